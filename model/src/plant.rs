@@ -1,6 +1,6 @@
 //! The stage: parameters, state and the integrator.
 
-use crate::friction::{Branch, FrictionModel};
+use crate::friction::{Branch, BranchLaw, FrictionModel};
 
 /// Physical parameters (PROTOCOL.md section 1). `Default` gives the protocol's defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -25,9 +25,11 @@ pub struct Params {
     pub max_substep: f64,
 }
 
+/// Invalid parameter or state value.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamError(pub String);
 
+/// Rejected [`Plant::advance`] call.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepError(pub String);
 
@@ -47,49 +49,225 @@ pub struct State {
     pub branch: Branch,
 }
 
+#[derive(Clone, Debug)]
 pub struct Plant {
     params: Params,
     state: State,
 }
 
+/// Default largest internal step [s]: 5 RK4 sub-steps per 1 ms communication step. Halving it
+/// changes x by < 4e-11 m over the 3 s test trials (criterion: 1e-9 m); 1e-4 would double the cost.
+pub const DEFAULT_MAX_SUBSTEP: f64 = 2e-4;
+/// Most events (reversals, saturations) located inside one sub-step; the rest of the sub-step is
+/// integrated without event location, so chattering near rest cannot hang `advance`.
+const MAX_EVENTS_PER_SUBSTEP: usize = 8;
+/// Most sub-steps in one `advance` (guards against h / max_substep overflowing).
+const MAX_SUBSTEPS: f64 = 1e9;
+
 impl Default for Params {
     fn default() -> Self {
-        todo!("PROTOCOL.md section 1 defaults")
+        Params {
+            j: 0.015,
+            d: 0.1,
+            k_t: 0.715,
+            r: 1.91e-3,
+            t_c: 3.2,
+            x_region: 10e-6,
+            x_mu: 5e-6,
+            friction: FrictionModel::Dahl,
+            max_substep: DEFAULT_MAX_SUBSTEP,
+        }
     }
 }
 
 impl Params {
     /// Checks every value is finite and physical (J, K_T, R, T_c, x_region, x_mu, max_substep > 0; D >= 0).
     pub fn validate(&self) -> Result<(), ParamError> {
-        todo!()
+        let positive = [
+            ("J", self.j),
+            ("K_T", self.k_t),
+            ("R", self.r),
+            ("T_c", self.t_c),
+            ("x_region", self.x_region),
+            ("x_mu", self.x_mu),
+            ("max_substep", self.max_substep),
+        ];
+        for (name, v) in positive {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ParamError(format!(
+                    "{name} must be finite and > 0, got {v}"
+                )));
+            }
+        }
+        if !(self.d.is_finite() && self.d >= 0.0) {
+            return Err(ParamError(format!(
+                "D must be finite and >= 0, got {}",
+                self.d
+            )));
+        }
+        for (name, v) in [
+            ("dahl_sigma", self.dahl_sigma()),
+            ("approx_stiffness", self.approx_stiffness()),
+        ] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(ParamError(format!("{name} is not finite and > 0: {v}")));
+            }
+        }
+        Ok(())
     }
     /// Dahl stiffness `sigma = T_c ln(40) / (x_region / R)` [N m/rad].
     pub fn dahl_sigma(&self) -> f64 {
-        todo!()
+        self.t_c * 40f64.ln() / (self.x_region / self.r)
     }
     /// Stiffness of the `approx` element `2 T_c R / x_mu` [N m/rad].
     pub fn approx_stiffness(&self) -> f64 {
-        todo!()
+        2.0 * self.t_c * self.r / self.x_mu
+    }
+    /// The friction law on branch `b`.
+    fn law(&self, b: Branch) -> BranchLaw {
+        let coef = match self.friction {
+            FrictionModel::Dahl => self.dahl_sigma() / self.t_c,
+            FrictionModel::Approx => self.approx_stiffness(),
+            FrictionModel::None => 0.0,
+        };
+        BranchLaw::new(self.friction, self.t_c, coef, b)
     }
 }
 
 impl State {
     /// The initial state of every trial: t = 0, th = 0, w = 0, T_f = 0, no branch yet.
     pub fn initial() -> Self {
-        todo!()
+        State {
+            t: 0.0,
+            th: 0.0,
+            w: 0.0,
+            branch: Branch::REST,
+        }
     }
+    /// `[t, th, w, th_rev, t_f_rev, dir]`.
     pub fn to_array(&self) -> [f64; STATE_LEN] {
-        todo!()
+        let b = &self.branch;
+        [self.t, self.th, self.w, b.th_rev, b.t_f_rev, b.dir]
     }
     /// Inverse of [`State::to_array`]; rejects non-finite values and a direction not in {-1, 0, 1}.
     pub fn from_array(a: &[f64; STATE_LEN]) -> Result<Self, ParamError> {
-        todo!()
+        if let Some(k) = a.iter().position(|v| !v.is_finite()) {
+            return Err(ParamError(format!(
+                "state element {k} is not finite: {}",
+                a[k]
+            )));
+        }
+        if ![-1.0, 0.0, 1.0].contains(&a[5]) {
+            return Err(ParamError(format!(
+                "branch direction must be -1, 0 or 1, got {}",
+                a[5]
+            )));
+        }
+        Ok(State {
+            t: a[0],
+            th: a[1],
+            w: a[2],
+            branch: Branch {
+                th_rev: a[3],
+                t_f_rev: a[4],
+                dir: a[5],
+            },
+        })
     }
 }
 
+/// Right-hand side for one constant input: `J w' = u - D w - T_f(th)`, `th' = w`.
+struct Rhs {
+    u: f64,
+    d: f64,
+    inv_j: f64,
+    law: BranchLaw,
+}
+
+impl Rhs {
+    #[inline(always)]
+    fn acc(&self, th: f64, w: f64) -> f64 {
+        (self.u - self.d * w - self.law.torque(th)) * self.inv_j
+    }
+
+    /// One classical RK4 step of size `h` from `(th, w)`, with `a0 = acc(th, w)` given.
+    #[inline(always)]
+    fn rk4(&self, th: f64, w: f64, a0: f64, h: f64) -> (f64, f64) {
+        let hh = 0.5 * h;
+        let w2 = w + hh * a0;
+        let a2 = self.acc(th + hh * w, w2);
+        let w3 = w + hh * a2;
+        let a3 = self.acc(th + hh * w2, w3);
+        let w4 = w + h * a3;
+        let a4 = self.acc(th + h * w3, w4);
+        let h6 = h / 6.0;
+        (
+            th + h6 * (w + 2.0 * (w2 + w3) + w4),
+            w + h6 * (a0 + 2.0 * (a2 + a3) + a4),
+        )
+    }
+}
+
+fn sign(v: f64) -> f64 {
+    if v > 0.0 {
+        1.0
+    } else if v < 0.0 {
+        -1.0
+    } else {
+        0.0
+    }
+}
+
+/// Illinois (modified regula falsi) on `g` over `(0, tb]` with `g(0) = g0 > 0 >= gb = g(tb)`.
+/// Returns the right bracket end (where `g <= 0`, i.e. just at or past the event) and the state
+/// there, so the event is never found again at the start of the next piece.
+fn locate(
+    mut g: impl FnMut(f64) -> (f64, (f64, f64)),
+    g0: f64,
+    tb: f64,
+    gb: f64,
+    end: (f64, f64),
+) -> (f64, (f64, f64)) {
+    let (mut a, mut fa, mut b, mut fb, mut xb) = (0.0, g0, tb, gb, end);
+    let mut side = 0;
+    for _ in 0..60 {
+        if fb == 0.0 || b - a <= 1e-12 * tb {
+            break;
+        }
+        let mut c = (a * fb - b * fa) / (fb - fa);
+        if !(c > a && c < b) {
+            c = 0.5 * (a + b);
+        }
+        let (fc, xc) = g(c);
+        if fc > 0.0 {
+            a = c;
+            fa = fc;
+            if side == -1 {
+                fb *= 0.5;
+            }
+            side = -1;
+        } else {
+            b = c;
+            fb = fc;
+            xb = xc;
+            if side == 1 {
+                fa *= 0.5;
+            }
+            side = 1;
+        }
+    }
+    (b, xb)
+}
+
 impl Plant {
+    /// A plant at [`State::initial`].
     pub fn new(params: Params) -> Result<Self, ParamError> {
-        todo!()
+        Self::with_state(params, State::initial())
+    }
+    /// A plant at a given state.
+    pub fn with_state(params: Params, state: State) -> Result<Self, ParamError> {
+        params.validate()?;
+        Ok(Plant { params, state })
     }
     pub fn params(&self) -> &Params {
         &self.params
@@ -108,8 +286,126 @@ impl Plant {
     /// [N m] held constant. Errors on non-finite or non-positive `h` or non-finite inputs, and
     /// leaves the state untouched then.
     pub fn advance(&mut self, i: f64, t_ext: f64, h: f64) -> Result<(), StepError> {
-        todo!()
+        if !(h.is_finite() && h > 0.0) {
+            return Err(StepError(format!(
+                "step size must be finite and > 0, got {h}"
+            )));
+        }
+        if !i.is_finite() || !t_ext.is_finite() {
+            return Err(StepError(format!(
+                "inputs must be finite, got i = {i}, T_ext = {t_ext}"
+            )));
+        }
+        // Equal sub-steps of at most max_substep; the 1e-9 slack keeps rounding of the ratio from adding one.
+        let n = (h / self.params.max_substep - 1e-9).ceil().max(1.0);
+        if n > MAX_SUBSTEPS {
+            return Err(StepError(format!(
+                "step {h} s needs {n} sub-steps (max {MAX_SUBSTEPS})"
+            )));
+        }
+        let p = &self.params;
+        let mut rhs = Rhs {
+            u: p.k_t * i - t_ext,
+            d: p.d,
+            inv_j: 1.0 / p.j,
+            law: p.law(self.state.branch),
+        };
+        let hs = h / n;
+        let (mut th, mut w) = (self.state.th, self.state.w);
+        for _ in 0..n as u64 {
+            self.substep(&mut rhs, &mut th, &mut w, hs);
+        }
+        let t = self.state.t + h;
+        if !(th.is_finite() && w.is_finite() && t.is_finite()) {
+            return Err(StepError(format!(
+                "integration diverged (th = {th}, w = {w}, t = {t})"
+            )));
+        }
+        self.state = State {
+            t,
+            th,
+            w,
+            branch: rhs.law.b,
+        };
+        Ok(())
     }
+
+    /// Integrates one sub-step of size `hs`, locating reversals (and the approx saturation kink).
+    fn substep(&self, rhs: &mut Rhs, th: &mut f64, w: &mut f64, hs: f64) {
+        let model = self.params.friction;
+        let mut rem = hs;
+        let mut events = 0;
+        loop {
+            let a0;
+            if model == FrictionModel::None {
+                a0 = rhs.acc(*th, *w);
+            } else {
+                let b = rhs.law.b;
+                let tf = rhs.law.torque(*th);
+                if *w == 0.0 {
+                    // At rest: the net torque decides whether and where motion starts.
+                    let s = sign(rhs.u - tf);
+                    if s == 0.0 {
+                        return; // equilibrium: nothing moves for the rest of the sub-step
+                    }
+                    if s != b.dir {
+                        rhs.law = self.params.law(Branch {
+                            th_rev: *th,
+                            t_f_rev: tf,
+                            dir: s,
+                        });
+                    }
+                } else if *w * b.dir <= 0.0 {
+                    // Moving without a matching branch (restored state or event cap hit).
+                    rhs.law = self.params.law(Branch {
+                        th_rev: *th,
+                        t_f_rev: tf,
+                        dir: sign(*w),
+                    });
+                }
+                // T_f is continuous across a branch start, so `tf` holds on the new branch too.
+                a0 = (rhs.u - rhs.d * *w - tf) * rhs.inv_j;
+            }
+            let (th0, w0) = (*th, *w);
+            let (mut th1, mut w1) = rhs.rk4(th0, w0, a0, rem);
+            if model == FrictionModel::None || events >= MAX_EVENTS_PER_SUBSTEP {
+                (*th, *w) = (th1, w1);
+                return;
+            }
+            let law = rhs.law;
+            let s = law.b.dir;
+            let mut tau = rem;
+            let mut reversal = false;
+            if s * w1 < 0.0 {
+                // g = s w(tau) (or s w(tau)/tau when starting at rest, whose limit at 0 is s a0 > 0).
+                let at_rest = w0 == 0.0;
+                let g = |t: f64| {
+                    let x = rhs.rk4(th0, w0, a0, t);
+                    (if at_rest { s * x.1 / t } else { s * x.1 }, x)
+                };
+                let g0 = if at_rest { s * a0 } else { s * w0 };
+                let gb = if at_rest { s * w1 / rem } else { s * w1 };
+                (tau, (th1, w1)) = locate(g, g0, rem, gb, (th1, w1));
+                reversal = true;
+            }
+            if model == FrictionModel::Approx && !law.saturated(th0) && law.saturated(th1) {
+                let g = |t: f64| {
+                    let x = rhs.rk4(th0, w0, a0, t);
+                    (s * (law.th_sat - x.0), x)
+                };
+                let (g0, gb) = (s * (law.th_sat - th0), s * (law.th_sat - th1));
+                (tau, (th1, w1)) = locate(g, g0, tau, gb, (th1, w1));
+                reversal = false;
+            }
+            (*th, *w) = (th1, if reversal { 0.0 } else { w1 });
+            if tau >= rem {
+                return;
+            }
+            rem -= tau;
+            events += 1;
+        }
+    }
+
     /// Stage position x = R th [m].
     pub fn x(&self) -> f64 {
         self.params.r * self.state.th
@@ -120,6 +416,6 @@ impl Plant {
     }
     /// Friction torque T_f [N m] at the current state.
     pub fn friction_torque(&self) -> f64 {
-        todo!()
+        self.params.law(self.state.branch).torque(self.state.th)
     }
 }
