@@ -3,9 +3,17 @@
 //! `trajectory --input in.csv --step 0.001 --stop 3.0 [--friction dahl|approx|none] [--output out.csv]`
 //!
 //! `in.csv` has header `time,i`: a piecewise-constant current; a row's value holds from its time on,
-//! and of rows with the same time the later wins (as in fmpy). The current applied over
-//! `[t_k, t_k + step)` is the row in force at `t_k` (the last with time <= t_k + 1e-12; the first
-//! row before that). Output, header `time,x,v,T_f`, has a row at every `t_k = k step` up to `stop`.
+//! and of rows with the same time the later wins (as in fmpy). The value in force at a time `s` is
+//! the last row with time <= s + 1e-12 (the first row before that).
+//!
+//! Two rows with the same time are an input event (a jump of the current), as for fmpy. Like fmpy
+//! with an FMU that can handle variable communication step sizes, the communication interval
+//! `[t_k, t_k + step)` is split at every event strictly inside it (not within fmpy's `isclose`, a
+//! relative 1e-9, of `t_k` or `t_k + step`); each piece is advanced with the value in force at its
+//! start, so the new value applies from the event's exact time on. Rows at other times are
+//! sampled only at piece starts (fmpy interpolates between rows, equal for a piecewise-constant
+//! input written as rows at both ends of each segment). Output, header `time,x,v,T_f`, has a row
+//! at every `t_k = k step` up to `stop`.
 
 use ballscrew_model::{FrictionModel, Params, Plant};
 use std::io::Write;
@@ -88,6 +96,22 @@ fn read_input(path: &str) -> Result<Vec<(f64, f64)>, String> {
     Ok(rows)
 }
 
+/// Input events: the times shared by two consecutive rows (as fmpy's `Input.findEvents`), sorted.
+fn input_events(rows: &[(f64, f64)]) -> Vec<f64> {
+    let mut events: Vec<f64> = rows
+        .windows(2)
+        .filter(|w| w[0].0 == w[1].0)
+        .map(|w| w[0].0)
+        .collect();
+    events.dedup();
+    events
+}
+
+/// Python's `math.isclose` with its default tolerance (relative 1e-9), as fmpy compares times.
+fn isclose(a: f64, b: f64) -> bool {
+    a == b || (a - b).abs() <= 1e-9 * a.abs().max(b.abs())
+}
+
 fn run(args: &Args) -> Result<(), String> {
     let rows = read_input(&args.input)?;
     let params = Params {
@@ -97,7 +121,9 @@ fn run(args: &Args) -> Result<(), String> {
     let mut plant = Plant::new(params).map_err(|e| e.0)?;
     let n = (args.stop / args.step + 1e-9).floor() as u64;
     let mut out = String::from("time,x,v,T_f\n");
+    let events = input_events(&rows);
     let mut row = 0;
+    let mut event = 0;
     for k in 0..=n {
         let t = k as f64 * args.step;
         out.push_str(&format!(
@@ -109,12 +135,29 @@ fn run(args: &Args) -> Result<(), String> {
         if k == n {
             break;
         }
-        while row + 1 < rows.len() && rows[row + 1].0 <= t + 1e-12 {
-            row += 1;
+        let end = (k + 1) as f64 * args.step;
+        // Piece boundaries: t, the events strictly inside (t, end), end.
+        let mut start = t;
+        loop {
+            while event < events.len() && (events[event] <= start || isclose(events[event], start))
+            {
+                event += 1;
+            }
+            let stop = match events.get(event) {
+                Some(&e) if e < end && !isclose(e, end) => e,
+                _ => end,
+            };
+            while row + 1 < rows.len() && rows[row + 1].0 <= start + 1e-12 {
+                row += 1;
+            }
+            plant
+                .advance(rows[row].1, 0.0, stop - start)
+                .map_err(|e| e.0)?;
+            if stop == end {
+                break;
+            }
+            start = stop;
         }
-        plant
-            .advance(rows[row].1, 0.0, args.step)
-            .map_err(|e| e.0)?;
     }
     match &args.output {
         Some(p) => std::fs::write(p, out).map_err(|e| format!("cannot write {p}: {e}")),

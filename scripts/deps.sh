@@ -1,0 +1,20 @@
+#!/usr/bin/env bash
+# System packages the build and the tests need, installed only where missing (Debian, as root):
+#   libclang-dev  bindgen in fmi-sys (the `fmi` crate that loads FMUs)
+#   python3-venv  the .venv for the fmpy cross-tool tests
+set -euo pipefail
+needed=(libclang-dev python3-venv)
+missing=()
+for pkg in "${needed[@]}"; do
+    if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then
+        missing+=("$pkg")
+    fi
+done
+if ((${#missing[@]} > 0)); then
+    echo "deps: installing ${missing[*]}"
+    export DEBIAN_FRONTEND=noninteractive
+    sudo_cmd=()
+    [[ $(id -u) -eq 0 ]] || sudo_cmd=(sudo)
+    "${sudo_cmd[@]}" apt-get update -qq
+    "${sudo_cmd[@]}" apt-get install -y -qq --no-install-recommends "${missing[@]}" >/dev/null
+fi

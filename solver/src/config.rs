@@ -1,0 +1,229 @@
+//! Run configuration. `Config::case(n)` gives the defaults of PROTOCOL.md for Case n; a TOML file
+//! overrides any field (`deny_unknown_fields`, so a typo is an error, not a silent default).
+
+use std::collections::BTreeMap;
+use std::path::Path;
+
+use ballscrew_model::Params;
+use serde::{Deserialize, Serialize};
+
+use crate::design::{DesignSettings, NominalPlant};
+use crate::plant::PlantOverrides;
+use crate::reference::Reference;
+
+/// A learning method (PROTOCOL.md section 4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum Method {
+    /// Standard ILC, eq. (8).
+    #[serde(rename = "s-ilc")]
+    SIlc,
+    /// P-ILC with the conventional basis [r_ddot, r_dot], eq. (16).
+    #[serde(rename = "conv-pilc")]
+    ConvPilc,
+    /// P-ILC with the proposed basis [r_ddot, r_dot, b_rf], eq. (19).
+    #[serde(rename = "prop-pilc")]
+    PropPilc,
+}
+
+impl Method {
+    pub const ALL: [Method; 3] = [Method::SIlc, Method::ConvPilc, Method::PropPilc];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::SIlc => "s-ilc",
+            Method::ConvPilc => "conv-pilc",
+            Method::PropPilc => "prop-pilc",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<Self, String> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| format!("unknown method `{s}` (expected s-ilc, conv-pilc or prop-pilc)"))
+    }
+}
+
+/// `trials` consecutive trials on one reference.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Phase {
+    /// A built-in reference (`ref1` .. `ref6`) or a name defined under `[references]`.
+    pub reference: String,
+    pub trials: usize,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// A name for the run, shown in reports.
+    pub name: String,
+    /// Length of a trial [s]; N = trial_length / ts samples after the first.
+    pub trial_length: f64,
+    /// Slope width x_mu of the proposed friction basis function [m].
+    pub x_mu: f64,
+    /// A trial stops as diverged when |e| exceeds this [m].
+    pub divergence_bound: f64,
+    /// Learn even when eq. (12) gives a figure >= 1.
+    pub force: bool,
+    pub methods: Vec<Method>,
+    /// The model the controller and the learning filters are designed for.
+    pub nominal: NominalPlant,
+    pub design: DesignSettings,
+    /// Parameters written to the plant (FMU or embedded) before initialisation.
+    pub plant: PlantOverrides,
+    /// User-defined references by name.
+    pub references: BTreeMap<String, Reference>,
+    /// Which reference in which trials.
+    pub schedule: Vec<Phase>,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self::case(1).expect("case 1 exists")
+    }
+}
+
+fn phases(a: &str, b: &str) -> Vec<Phase> {
+    [a, b]
+        .into_iter()
+        .map(|r| Phase {
+            reference: r.to_string(),
+            trials: 5,
+        })
+        .collect()
+}
+
+impl Config {
+    /// PROTOCOL.md section 5: Case 1 (ref1, ref2), Case 2 (ref3, ref4), Case 3 (ref5, ref6).
+    pub fn case(n: u32) -> Option<Self> {
+        let (a, b) = match n {
+            1 => ("ref1", "ref2"),
+            2 => ("ref3", "ref4"),
+            3 => ("ref5", "ref6"),
+            _ => return None,
+        };
+        let truth = Params::default();
+        Some(Self {
+            name: format!("case{n}"),
+            trial_length: 3.0,
+            x_mu: truth.x_mu,
+            divergence_bound: 0.05,
+            force: false,
+            methods: Method::ALL.to_vec(),
+            nominal: NominalPlant::default(),
+            design: DesignSettings::default(),
+            plant: PlantOverrides::default(),
+            references: BTreeMap::new(),
+            schedule: phases(a, b),
+        })
+    }
+
+    /// Reads a TOML file; a field it leaves out keeps its Case 1 default. Relative CSV paths of
+    /// references are taken relative to the file's folder.
+    pub fn from_file(path: &Path) -> Result<Self, String> {
+        let text = std::fs::read_to_string(path)
+            .map_err(|e| format!("cannot read config {}: {e}", path.display()))?;
+        let mut c: Config = toml::from_str(&text)
+            .map_err(|e| format!("config {}: {}", path.display(), e.message()))?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        c.references = std::mem::take(&mut c.references)
+            .into_iter()
+            .map(|(k, r)| (k, r.with_base_dir(dir)))
+            .collect();
+        c.validate()
+            .map_err(|e| format!("config {}: {e}", path.display()))?;
+        Ok(c)
+    }
+
+    pub fn from_toml(text: &str) -> Result<Self, String> {
+        let c: Config = toml::from_str(text).map_err(|e| e.message().to_string())?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// Number of samples after the first: N.
+    pub fn n_samples(&self) -> usize {
+        (self.trial_length / self.design.ts).round() as usize
+    }
+
+    pub fn total_trials(&self) -> usize {
+        self.schedule.iter().map(|p| p.trials).sum()
+    }
+
+    /// The reference used in trial `j` (1-based) and its name.
+    pub fn reference_of_trial(&self, j: usize) -> Option<(&str, Reference)> {
+        let mut end = 0;
+        for p in &self.schedule {
+            end += p.trials;
+            if j <= end {
+                return self
+                    .reference(&p.reference)
+                    .map(|r| (p.reference.as_str(), r));
+            }
+        }
+        None
+    }
+
+    pub fn reference(&self, name: &str) -> Option<Reference> {
+        self.references
+            .get(name)
+            .cloned()
+            .or_else(|| name.parse::<Reference>().ok())
+    }
+
+    /// Truncates or extends (with the last phase's reference) the schedule to `n` trials.
+    pub fn set_total_trials(&mut self, n: usize) {
+        let mut left = n;
+        let mut out = Vec::new();
+        for p in &self.schedule {
+            if left == 0 {
+                break;
+            }
+            let t = p.trials.min(left);
+            out.push(Phase {
+                reference: p.reference.clone(),
+                trials: t,
+            });
+            left -= t;
+        }
+        if left > 0 {
+            if let Some(last) = out.last_mut() {
+                last.trials += left;
+            }
+        }
+        self.schedule = out;
+    }
+
+    pub fn validate(&self) -> Result<(), String> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(format!("{name} must be a positive number, got {v}"))
+            }
+        };
+        pos("trial_length", self.trial_length)?;
+        pos("x_mu", self.x_mu)?;
+        pos("divergence_bound", self.divergence_bound)?;
+        pos("design.ts", self.design.ts)?;
+        if self.n_samples() < 2 {
+            return Err("trial_length must span at least two samples".into());
+        }
+        if self.methods.is_empty() {
+            return Err("methods is empty".into());
+        }
+        if self.schedule.is_empty() || self.total_trials() == 0 {
+            return Err("the schedule has no trials".into());
+        }
+        for p in &self.schedule {
+            if self.reference(&p.reference).is_none() {
+                return Err(format!(
+                    "schedule names reference `{}`, which is neither built in (ref1..ref6) nor defined under [references]",
+                    p.reference
+                ));
+            }
+        }
+        Ok(())
+    }
+}

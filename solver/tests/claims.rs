@@ -1,0 +1,139 @@
+//! The paper's claims (PROTOCOL.md section 7) with exactly the protocol's thresholds, on the
+//! default cases with the embedded plant (the FMU gives the same numbers: see `fmu_plant.rs`).
+
+use pilc::config::{Config, Method};
+use pilc::plant::{EmbeddedPlant, FrictionName};
+use pilc::run::{self, RunOutcome};
+
+const PROP: Method = Method::PropPilc;
+const CONV: Method = Method::ConvPilc;
+const SILC: Method = Method::SIlc;
+
+fn run_case(config: &Config) -> RunOutcome {
+    let mut plant = EmbeddedPlant::new(&config.plant).unwrap();
+    let out = run::run(config, &mut plant, |_| {}).unwrap();
+    assert!(out.error.is_none(), "run stopped: {:?}", out.error);
+    out
+}
+
+fn rms(o: &RunOutcome, m: Method, j: usize) -> f64 {
+    o.get(m, j).unwrap().rms_m
+}
+
+fn max(o: &RunOutcome, m: Method, j: usize) -> f64 {
+    o.get(m, j).unwrap().max_m
+}
+
+/// Claims 1-3, shared by Case 1 and Case 2.
+fn claims_1_to_3(o: &RunOutcome) {
+    for j in [5, 10] {
+        assert!(
+            3.0 * rms(o, PROP, j) <= rms(o, CONV, j),
+            "claim 1, trial {j}: prop RMS {} not 3x below conv {}",
+            rms(o, PROP, j),
+            rms(o, CONV, j)
+        );
+        assert!(
+            3.0 * max(o, PROP, j) <= max(o, CONV, j),
+            "claim 1, trial {j}: prop max {} not 3x below conv {}",
+            max(o, PROP, j),
+            max(o, CONV, j)
+        );
+    }
+    assert!(
+        rms(o, PROP, 6) <= 2.0 * rms(o, PROP, 5),
+        "claim 2: prop RMS at trial 6"
+    );
+    assert!(
+        max(o, PROP, 6) <= 2.0 * max(o, PROP, 5),
+        "claim 2: prop max at trial 6"
+    );
+    assert!(
+        rms(o, SILC, 6) >= 3.0 * rms(o, SILC, 5),
+        "claim 2: S-ILC must relearn"
+    );
+    assert!(
+        rms(o, SILC, 5) < rms(o, PROP, 5),
+        "claim 3: S-ILC RMS at trial 5"
+    );
+    assert!(
+        max(o, SILC, 5) < max(o, PROP, 5),
+        "claim 3: S-ILC max at trial 5"
+    );
+}
+
+#[test]
+fn case1_claims_1_to_4() {
+    let o = run_case(&Config::case(1).unwrap());
+    claims_1_to_3(&o);
+    let truth = o.theta_true.unwrap();
+    for j in [5, 10] {
+        let th = o.get(PROP, j).unwrap().theta_next.clone().unwrap();
+        for k in 0..3 {
+            let rel = (th[k] - truth[k]) / truth[k];
+            assert!(
+                rel.abs() <= 0.20,
+                "claim 4, trial {j}: theta[{k}] off by {rel:.3}"
+            );
+        }
+        assert!(
+            th[2] < truth[2],
+            "claim 4, trial {j}: T_c/K_T must be underestimated"
+        );
+        let conv = o.get(CONV, j).unwrap().theta_next.clone().unwrap();
+        let rel_d = (conv[1] - truth[1]) / truth[1];
+        assert!(
+            rel_d.abs() > 0.5,
+            "claim 4, trial {j}: conv D/(R K_T) off by only {rel_d:.3}"
+        );
+    }
+}
+
+#[test]
+fn case2_claims_1_to_3() {
+    claims_1_to_3(&run_case(&Config::case(2).unwrap()));
+}
+
+/// With the `approx` truth the proposed basis is nearly exact: T_c/K_T within 6 % and below
+/// (an independent implementation of the protocol gets -4.7 %).
+#[test]
+fn approx_truth_recovers_coulomb_friction() {
+    let mut c = Config::case(1).unwrap();
+    c.plant.friction_model = Some(FrictionName::Approx);
+    c.methods = vec![PROP];
+    c.set_total_trials(5);
+    let o = run_case(&c);
+    let th = o.get(PROP, 5).unwrap().theta_next.clone().unwrap();
+    let rel = (th[2] - 4.4755) / 4.4755;
+    assert!(rel < 0.0 && rel > -0.06, "T_c/K_T relative error {rel:.4}");
+}
+
+/// Case 3: the unbounded fit is meaningless on micro-motion, and the learner says so.
+#[test]
+fn case3_warns_about_untrustworthy_parameters() {
+    let mut c = Config::case(3).unwrap();
+    c.methods = vec![PROP];
+    let o = run_case(&c);
+    let mut warned = 0;
+    for t in &o.trials {
+        let est = t.estimate.as_ref().unwrap();
+        let negative = est.theta.iter().any(|v| *v < 0.0);
+        let weak = est.shares[..2].iter().any(|s| *s < 0.01);
+        assert_eq!(
+            negative || weak,
+            !t.warnings.is_empty(),
+            "trial {}: warnings {:?} for theta {:?} shares {:?}",
+            t.trial,
+            t.warnings,
+            est.theta,
+            est.shares
+        );
+        warned += usize::from(!t.warnings.is_empty());
+    }
+    assert!(warned > 0, "no Case 3 trial was flagged");
+    let json = pilc::report::summary_json(&o.result(&c));
+    assert!(
+        json.contains("cannot be trusted"),
+        "summary.json carries the warnings"
+    );
+}

@@ -1,0 +1,71 @@
+//! The packaged FMU (through the `fmi` crate) and the embedded model give the same trials.
+//! Needs `cargo xtask fmu` first (scripts/test.sh does it); BALLSCREW_FMU overrides the path.
+
+use std::path::PathBuf;
+
+use pilc::config::{Config, Method};
+use pilc::plant::{EmbeddedPlant, FmuPlant, FrictionName};
+use pilc::run;
+
+fn packaged_fmu() -> PathBuf {
+    if let Some(p) = std::env::var_os("BALLSCREW_FMU") {
+        return p.into();
+    }
+    let target = std::env::var_os("CARGO_TARGET_DIR")
+        .map(PathBuf::from)
+        .unwrap_or_else(|| PathBuf::from(env!("CARGO_MANIFEST_DIR")).join("../target"));
+    let p = target.join("fmu/BallScrewStage.fmu");
+    assert!(
+        p.is_file(),
+        "{} is missing: run `cargo xtask fmu` first",
+        p.display()
+    );
+    p
+}
+
+fn compare(config: &Config) {
+    let mut fmu = FmuPlant::load(&packaged_fmu(), &config.plant, config.trial_length).unwrap();
+    let mut emb = EmbeddedPlant::new(&config.plant).unwrap();
+    let a = run::run(config, &mut fmu, |_| {}).unwrap();
+    let b = run::run(config, &mut emb, |_| {}).unwrap();
+    assert!(a.error.is_none() && b.error.is_none());
+    assert_eq!(a.theta_true, b.theta_true);
+    assert_eq!(a.trials.len(), b.trials.len());
+    for (x, y) in a.trials.iter().zip(&b.trials) {
+        // Same plant code, same inputs, same arithmetic: 1e-12 relative leaves room only for
+        // nothing but rounding, as the issue asks.
+        let rel = ((x.rms_m - y.rms_m) / y.rms_m).abs();
+        assert!(
+            rel <= 1e-12,
+            "trial {} {:?}: rms {} vs {}",
+            x.trial,
+            x.method,
+            x.rms_m,
+            y.rms_m
+        );
+    }
+}
+
+#[test]
+fn fmu_and_embedded_plant_give_the_same_case1() {
+    let mut c = Config::case(1).unwrap();
+    c.set_total_trials(7);
+    compare(&c);
+}
+
+#[test]
+fn plant_parameters_reach_the_fmu() {
+    let mut c = Config::case(2).unwrap();
+    c.plant.friction_model = Some(FrictionName::Approx);
+    c.plant.t_c = Some(2.0);
+    c.methods = vec![Method::PropPilc];
+    c.set_total_trials(3);
+    compare(&c);
+    let mut fmu = FmuPlant::load(&packaged_fmu(), &c.plant, c.trial_length).unwrap();
+    let th = run::theta_true(&mut fmu).unwrap().unwrap();
+    assert!(
+        (th[2] - 2.0 / 0.715).abs() < 1e-12,
+        "T_c/K_T read back {}",
+        th[2]
+    );
+}

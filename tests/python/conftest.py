@@ -1,0 +1,65 @@
+"""Shared fixtures of the Python cross-tool tests.
+
+The artefacts under test come from the environment (scripts/test.sh sets them):
+  BALLSCREW_FMU          the packaged FMU      (default: <repo>/target/fmu/BallScrewStage.fmu)
+  BALLSCREW_TRAJECTORY   the trajectory example (default: <repo>/target/debug/examples/trajectory)
+A missing artefact is a failure, never a skip.
+"""
+
+import os
+import pathlib
+
+import pytest
+
+ROOT = pathlib.Path(__file__).resolve().parents[2]
+
+H = 1e-3  # communication step [s] (PROTOCOL.md: Ts = 1 ms)
+STOP = 3.0  # trial length [s]
+N = 3000  # steps per trial
+
+
+def _target_dir() -> pathlib.Path:
+    target = os.environ.get("CARGO_TARGET_DIR")
+    if target:
+        path = pathlib.Path(target)
+        return path if path.is_absolute() else ROOT / path
+    return ROOT / "target"
+
+
+def _artefact(var: str, default: pathlib.Path, how: str) -> pathlib.Path:
+    path = pathlib.Path(os.environ.get(var, str(default)))
+    if not path.is_file():
+        pytest.fail(f"{path} not found ({var}); {how}", pytrace=False)
+    return path
+
+
+@pytest.fixture(scope="session")
+def fmu_path() -> pathlib.Path:
+    return _artefact(
+        "BALLSCREW_FMU",
+        _target_dir() / "fmu" / "BallScrewStage.fmu",
+        "package it with `cargo xtask fmu` (or run bash scripts/test.sh)",
+    )
+
+
+@pytest.fixture(scope="session")
+def trajectory_bin() -> pathlib.Path:
+    return _artefact(
+        "BALLSCREW_TRAJECTORY",
+        _target_dir() / "debug" / "examples" / "trajectory",
+        "build it with `cargo build -p ballscrew-model --example trajectory`",
+    )
+
+
+@pytest.fixture(scope="session")
+def model_description(fmu_path):
+    from fmpy import read_model_description
+
+    return read_model_description(str(fmu_path))
+
+
+@pytest.fixture(scope="session")
+def unzipped(fmu_path, tmp_path_factory):
+    from fmpy import extract
+
+    return extract(str(fmu_path), unzipdir=str(tmp_path_factory.mktemp("fmu")))
