@@ -8,6 +8,7 @@ use ballscrew_model::Params;
 use serde::{Deserialize, Serialize};
 
 use crate::design::{DesignSettings, NominalPlant};
+use crate::estimator::EstimatorSettings;
 use crate::plant::PlantOverrides;
 use crate::reference::Reference;
 
@@ -70,6 +71,8 @@ pub struct Config {
     /// The model the controller and the learning filters are designed for.
     pub nominal: NominalPlant,
     pub design: DesignSettings,
+    /// How P-ILC estimates theta (default: the paper's least squares, eq. 23b).
+    pub estimator: EstimatorSettings,
     /// Parameters written to the plant (FMU or embedded) before initialisation.
     pub plant: PlantOverrides,
     /// User-defined references by name.
@@ -113,6 +116,7 @@ impl Config {
             methods: Method::ALL.to_vec(),
             nominal: NominalPlant::default(),
             design: DesignSettings::default(),
+            estimator: EstimatorSettings::default(),
             plant: PlantOverrides::default(),
             references: BTreeMap::new(),
             schedule: phases(a, b),
@@ -210,6 +214,7 @@ impl Config {
         if self.n_samples() < 2 {
             return Err("trial_length must span at least two samples".into());
         }
+        self.estimator.validate(&self.nominal)?;
         if self.methods.is_empty() {
             return Err("methods is empty".into());
         }

@@ -256,14 +256,14 @@ impl Learner {
             },
             Some(cols) => {
                 let basis = basis_of(method).expect("P-ILC has a basis");
-                let est = self.estimate(basis, &cols, &f_tilde).map_err(|detail| {
-                    LearnError::Estimate {
+                let est = self
+                    .estimate(basis, &cols, &f_tilde, sig)
+                    .map_err(|detail| LearnError::Estimate {
                         trial: j,
                         method: method.name(),
                         reference: ref_name.clone(),
                         detail,
-                    }
-                })?;
+                    })?;
                 if method == Method::PropPilc {
                     let th3 = state.theta_next[2];
                     report.compensation = Some(cols[2].iter().map(|b| th3 * b).collect());
@@ -284,24 +284,34 @@ impl Learner {
         Ok(report)
     }
 
-    /// theta_{j+1} = argmin || S_n P_n f~ - S_n P_n Psi theta ||  (23b).
+    /// theta_{j+1} = argmin || S_n P_n f~ - S_n P_n Psi theta ||  (23b), with the configured
+    /// options (filtered regressor, motion rows, bounds).
     fn estimate(
         &self,
         basis: Basis,
         psi: &[Vec<f64>],
         f_tilde: &[f64],
+        sig: &RefSignal,
     ) -> Result<Estimate, String> {
-        let cols: Vec<Vec<f64>> = psi.iter().map(|c| self.design.apply_sp(c)).collect();
+        let settings = &self.config.estimator;
+        let cols: Vec<Vec<f64>> = psi
+            .iter()
+            .map(|c| {
+                if settings.filtered {
+                    self.design.apply_sp(&self.design.apply_q(c))
+                } else {
+                    self.design.apply_sp(c)
+                }
+            })
+            .collect();
         let b = self.design.apply_sp(f_tilde);
+        let names = basis.parameter_names().iter().map(|s| s.to_string());
         let opts = LsOptions {
-            names: Some(
-                basis
-                    .parameter_names()
-                    .iter()
-                    .map(|s| s.to_string())
-                    .collect(),
-            ),
-            ..Default::default()
+            names: Some(names.collect()),
+            rows: settings
+                .motion_rows
+                .then(|| crate::estimator::motion_rows(&sig.r_dot)),
+            bounds: settings.bounds_for(basis, &self.config.nominal)?,
         };
         estimate::least_squares(&cols, &b, &opts).map_err(|e| e.to_string())
     }

@@ -14,6 +14,7 @@ pub mod bench;
 pub mod config;
 pub mod design;
 pub mod estimate;
+pub mod estimator;
 pub mod learner;
 pub mod plant;
 pub mod reference;

@@ -60,6 +60,18 @@ enum Command {
         /// Learn even if eq. (12) gives a convergence figure >= 1.
         #[arg(long)]
         force: bool,
+        /// theta estimator: `paper` (eq. 23b, default) or a comma list of `motion-rows`
+        /// (fit only where the reference moves) and `filtered` (regressor through Q as well).
+        #[arg(long)]
+        estimator: Option<String>,
+        /// Box bounds on theta, solved with Clarabel: `physical` (all >= 0) or `nominal:P`
+        /// (inertia and viscosity within +-P % of the nominal model, T_c/K_T >= 0).
+        #[arg(long)]
+        bounds: Option<String>,
+        /// Also print each estimate's diagnostics (condition number, column correlation and
+        /// shares of the fitted signal, active bounds).
+        #[arg(long, short)]
+        verbose: bool,
         /// Print only the final table, no progress bar.
         #[arg(long, short)]
         quiet: bool,
@@ -131,6 +143,9 @@ fn cmd_run(
     trials: Option<usize>,
     out: &Path,
     force: bool,
+    estimator: Option<&str>,
+    bounds: Option<&str>,
+    verbose: bool,
     quiet: bool,
 ) -> Result<(), String> {
     let cases: Vec<u32> = if config_path.is_some() {
@@ -154,6 +169,12 @@ fn cmd_run(
             config.set_total_trials(n);
         }
         config.force |= force;
+        if let Some(e) = estimator {
+            config.estimator.parse_options(e)?;
+        }
+        if let Some(b) = bounds {
+            config.estimator.bounds = Some(pilc::estimator::BoundsSpec::Preset(b.to_string()));
+        }
         config.validate()?;
         let dir = if cases.len() > 1 {
             out.join(&config.name)
@@ -183,6 +204,13 @@ fn cmd_run(
                 None => rows.iter().for_each(|r| println!("{r}")),
             }
             for t in reports {
+                if let (true, Some(est)) = (verbose, &t.estimate) {
+                    let line = report::diagnostics_line(t.trial, t.method, est);
+                    match &bar {
+                        Some(b) => b.println(line),
+                        None => println!("{line}"),
+                    }
+                }
                 for w in &t.warnings {
                     eprintln!("warning: trial {} {}: {w}", t.trial, t.method.name());
                 }
@@ -248,6 +276,9 @@ fn main() -> ExitCode {
             trials,
             out,
             force,
+            estimator,
+            bounds,
+            verbose,
             quiet,
         } => cmd_run(
             case,
@@ -258,6 +289,9 @@ fn main() -> ExitCode {
             *trials,
             out,
             *force,
+            estimator.as_deref(),
+            bounds.as_deref(),
+            *verbose,
             *quiet,
         ),
         Command::Design { config } => cmd_design(config.as_deref()),

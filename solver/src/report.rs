@@ -9,6 +9,7 @@ use std::path::{Path, PathBuf};
 use serde::Serialize;
 
 use crate::config::{Config, Method};
+use crate::estimate::Estimate;
 use crate::learner::TrialReport;
 
 /// Writes `bytes` to `path` so that a reader sees either the old file or the whole new one.
@@ -162,5 +163,34 @@ pub fn table_row(t: &TrialReport) -> String {
         t.rms_m * 1e6,
         t.max_m * 1e6,
         fmt_theta(&t.theta_next)
+    )
+}
+
+/// One line of estimator diagnostics (`pilc run --verbose`).
+pub fn diagnostics_line(trial: usize, method: Method, est: &Estimate) -> String {
+    let fmt = |v: &[f64]| {
+        v.iter()
+            .map(|x| format!("{x:.3}"))
+            .collect::<Vec<_>>()
+            .join(" ")
+    };
+    let corr: Vec<String> = est
+        .correlation
+        .iter()
+        .map(|r| format!("[{}]", fmt(r)))
+        .collect();
+    let active: Vec<String> = est
+        .active_bounds
+        .iter()
+        .map(|a| a.map_or("-".to_string(), |s| format!("{s:?}").to_lowercase()))
+        .collect();
+    format!(
+        "       {trial:>3} {:<10} cond {:.2}  shares [{}]  correlation {}  active bounds [{}]  ({})",
+        method.name(),
+        est.cond,
+        fmt(&est.shares),
+        corr.join(""),
+        active.join(" "),
+        est.solver
     )
 }

@@ -26,6 +26,12 @@ fn max(o: &RunOutcome, m: Method, j: usize) -> f64 {
 
 /// Claims 1-3, shared by Case 1 and Case 2.
 fn claims_1_to_3(o: &RunOutcome) {
+    claim_1(o);
+    claim_2(o);
+    claim_3(o);
+}
+
+fn claim_1(o: &RunOutcome) {
     for j in [5, 10] {
         assert!(
             3.0 * rms(o, PROP, j) <= rms(o, CONV, j),
@@ -40,6 +46,9 @@ fn claims_1_to_3(o: &RunOutcome) {
             max(o, CONV, j)
         );
     }
+}
+
+fn claim_2(o: &RunOutcome) {
     assert!(
         rms(o, PROP, 6) <= 2.0 * rms(o, PROP, 5),
         "claim 2: prop RMS at trial 6"
@@ -52,6 +61,9 @@ fn claims_1_to_3(o: &RunOutcome) {
         rms(o, SILC, 6) >= 3.0 * rms(o, SILC, 5),
         "claim 2: S-ILC must relearn"
     );
+}
+
+fn claim_3(o: &RunOutcome) {
     assert!(
         rms(o, SILC, 5) < rms(o, PROP, 5),
         "claim 3: S-ILC RMS at trial 5"
@@ -136,4 +148,54 @@ fn case3_warns_about_untrustworthy_parameters() {
         json.contains("cannot be trusted"),
         "summary.json carries the warnings"
     );
+}
+
+/// Issue 4's Case 1 option: `filtered,motion-rows` brings every theta component within 5 % of
+/// the truth after trial 5 and keeps claims 1 and 3 in Cases 1 and 2. What it misses (measured,
+/// in docs/estimation.md): T_c/K_T is -6.9 % after trial 10, and in Case 1 claim 2's trial-6 RMS
+/// is 2.04x trial 5 (limit 2x), so claim 2 is asserted for Case 2 only.
+#[test]
+fn filtered_motion_rows_estimator() {
+    for case in [1, 2] {
+        let mut c = Config::case(case).unwrap();
+        c.estimator.parse_options("filtered,motion-rows").unwrap();
+        let o = run_case(&c);
+        claim_1(&o);
+        claim_3(&o);
+        if case == 2 {
+            claim_2(&o);
+        }
+        if case == 1 {
+            let truth = o.theta_true.unwrap();
+            let th = o.get(PROP, 5).unwrap().theta_next.clone().unwrap();
+            for k in 0..3 {
+                let rel = (th[k] - truth[k]) / truth[k];
+                assert!(
+                    rel.abs() <= 0.05,
+                    "theta[{k}] off by {rel:.4} after trial 5"
+                );
+            }
+        }
+    }
+}
+
+/// Issue 4's Case 3 option: bounds around the nominal model keep theta physical, the viscosity
+/// within 2x of the truth, and the error at trial 6 within 2x of trial 5.
+#[test]
+fn nominal_bounds_keep_case3_physical() {
+    let mut c = Config::case(3).unwrap();
+    c.methods = vec![PROP];
+    c.estimator.bounds = Some(pilc::estimator::BoundsSpec::Preset("nominal:30".into()));
+    let o = run_case(&c);
+    let truth = o.theta_true.unwrap();
+    for t in &o.trials {
+        let th = t.theta_next.as_ref().unwrap();
+        assert!(th.iter().all(|v| *v >= 0.0), "trial {}: {th:?}", t.trial);
+        assert!(
+            th[1] <= 2.0 * truth[1] && th[1] >= 0.5 * truth[1],
+            "trial {}: {th:?}",
+            t.trial
+        );
+    }
+    assert!(rms(&o, PROP, 6) <= 2.0 * rms(&o, PROP, 5));
 }
