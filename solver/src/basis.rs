@@ -7,9 +7,6 @@ use serde::{Deserialize, Serialize};
 
 use crate::reference::RefSignal;
 
-/// Default slope width x_mu [m] of the friction basis function (eq. 18).
-pub const X_MU_DEFAULT: f64 = 5e-6;
-
 /// Relative threshold below which r_dot counts as zero (rest): |r_dot| <= 1e-12 max|r_dot|.
 pub const REST_REL_TOL: f64 = 1e-12;
 
@@ -141,7 +138,9 @@ mod tests {
 
     const TS: f64 = 1e-3;
     const N: usize = 3000;
-    const XMU: f64 = X_MU_DEFAULT;
+    fn xmu() -> f64 {
+        ballscrew_model::Params::default().x_mu
+    }
 
     fn sampled(n: u32) -> RefSignal {
         Reference::builtin(n).unwrap().sample(TS, N).unwrap()
@@ -165,23 +164,23 @@ mod tests {
     fn ref1_shape_fig11c() {
         // Ref 1 moves up to 10 mm (t = 0.5 s), down to 0 (1 s), up (1.5 s), down (2 s).
         let sig = sampled(1);
-        let b = b_rf(&sig.r, &sig.r_dot, XMU);
+        let b = b_rf(&sig.r, &sig.r_dot, xmu());
         assert_eq!(b[0], 0.0);
         // Rises from 0 and saturates at +1 once |r - r0| = x_mu/2 (t ~ 5 ms for Ref 1).
-        let k_sat = sig.r.iter().position(|&r| r >= XMU / 2.0).unwrap();
+        let k_sat = sig.r.iter().position(|&r| r >= xmu() / 2.0).unwrap();
         assert_eq!(k_sat, 6);
         for (bk, rk) in b[1..k_sat].iter().zip(&sig.r[1..]) {
-            assert!((bk - 2.0 * rk / XMU).abs() < 1e-12 && *bk < 1.0);
+            assert!((bk - 2.0 * rk / xmu()).abs() < 1e-12 && *bk < 1.0);
         }
         assert!(b[k_sat..500].iter().all(|&v| v == 1.0));
         // r_dot = 0 at the turning points; after each, b goes monotonically from the old
         // level to the new one over x_mu of travel from the turning point.
         for (k_turn, from) in [(500, 1.0), (1000, -1.0), (1500, 1.0)] {
             assert_eq!(b[k_turn], 0.0);
-            let step = 2.0 * (sig.r[k_turn + 1] - sig.r[k_turn]).abs() / XMU;
+            let step = 2.0 * (sig.r[k_turn + 1] - sig.r[k_turn]).abs() / xmu();
             assert!((b[k_turn + 1] - from * (1.0 - step)).abs() < 1e-12);
             let k_new = (k_turn + 1..k_turn + 500)
-                .find(|&k| (sig.r[k] - sig.r[k_turn]).abs() >= XMU)
+                .find(|&k| (sig.r[k] - sig.r[k_turn]).abs() >= xmu())
                 .unwrap();
             assert!(
                 b[k_new..k_turn + 500].iter().all(|&v| v == -from),
@@ -207,7 +206,7 @@ mod tests {
     fn zero_exactly_at_rest_and_continuous_across_reversals() {
         for n in 1..=6 {
             let sig = sampled(n);
-            let b = b_rf(&sig.r, &sig.r_dot, XMU);
+            let b = b_rf(&sig.r, &sig.r_dot, xmu());
             let s = motion_sign(&sig.r_dot);
             let mut last: Option<usize> = None; // last sample in motion
             let (mut reversals, mut saturated) = (0, 0);
@@ -221,7 +220,7 @@ mod tests {
                     // At a reversal b restarts from the saturated old level -sign: continuous
                     // if b was saturated (not so after Ref 6's short strokes).
                     reversals += 1;
-                    let step = 2.0 * (sig.r[k] - sig.r[k - 1]).abs() / XMU;
+                    let step = 2.0 * (sig.r[k] - sig.r[k - 1]).abs() / xmu();
                     assert!((b[k] + s[k] * (1.0 - step)).abs() < 1e-12, "ref{n} k={k}");
                     saturated += usize::from(b[j].abs() == 1.0);
                 }
@@ -241,7 +240,7 @@ mod tests {
     #[test]
     fn ref2_reversals_at_knots() {
         let sig = sampled(2);
-        let b = b_rf(&sig.r, &sig.r_dot, XMU);
+        let b = b_rf(&sig.r, &sig.r_dot, xmu());
         // Every interior knot reverses the direction: up, down, up, down.
         for (k_knot, before, after) in [(800, 1.0, -1.0), (1400, -1.0, 1.0), (1900, 1.0, -1.0)] {
             assert_eq!(b[k_knot], 0.0, "rest at the knot {k_knot}");
@@ -249,8 +248,8 @@ mod tests {
             // Right after the reversal b is still near the old friction level.
             assert!((b[k_knot + 1] - before).abs() < 1e-3, "{k_knot}");
             let k1 = (k_knot + 1..k_knot + 300).find(|&k| b[k] == after).unwrap();
-            assert!((sig.r[k1] - sig.r[k_knot]).abs() >= XMU);
-            assert!((sig.r[k1 - 1] - sig.r[k_knot]).abs() < XMU);
+            assert!((sig.r[k1] - sig.r[k_knot]).abs() >= xmu());
+            assert!((sig.r[k1 - 1] - sig.r[k_knot]).abs() < xmu());
         }
     }
 
@@ -267,37 +266,37 @@ mod tests {
             ],
         };
         let sig = r.sample(TS, N).unwrap();
-        let b = b_rf(&sig.r, &sig.r_dot, XMU);
+        let b = b_rf(&sig.r, &sig.r_dot, xmu());
         assert!(b[1000..=1500].iter().all(|&v| v == 0.0));
         assert_eq!(b[999], 1.0);
         assert_eq!(b[1501], 1.0, "moving on in the same direction keeps +1");
         // The reversal at k = 2001: b starts from the old level +1.
-        assert!((b[2001] - (1.0 - 2.0 * (sig.r[2000] - sig.r[2001]) / XMU)).abs() < 1e-12);
+        assert!((b[2001] - (1.0 - 2.0 * (sig.r[2000] - sig.r[2001]) / xmu())).abs() < 1e-12);
         // A reversal across a rest: down, rest, up.
         let r = Reference::MinJerk {
             knots: vec![(0.0, 0.0), (1.0, -1e-3), (1.5, -1e-3), (2.0, 0.0)],
         };
         let sig = r.sample(TS, N).unwrap();
-        let b = b_rf(&sig.r, &sig.r_dot, XMU);
+        let b = b_rf(&sig.r, &sig.r_dot, xmu());
         assert_eq!(b[999], -1.0);
         let dx = sig.r[1501] - sig.r[1500];
-        assert!((b[1501] - (2.0 * dx / XMU - 1.0)).abs() < 1e-12 && b[1501] < -0.99);
+        assert!((b[1501] - (2.0 * dx / xmu() - 1.0)).abs() < 1e-12 && b[1501] < -0.99);
     }
 
     #[test]
     fn zero_reference_gives_zero() {
         let z = vec![0.0; 11];
-        assert!(b_rf(&z, &z, XMU).iter().all(|&v| v == 0.0));
+        assert!(b_rf(&z, &z, xmu()).iter().all(|&v| v == 0.0));
     }
 
     #[test]
     fn regressor_columns() {
         let sig = sampled(4);
-        let c = regressor(Basis::Conventional, &sig, XMU);
+        let c = regressor(Basis::Conventional, &sig, xmu());
         assert_eq!(c, vec![sig.r_ddot.clone(), sig.r_dot.clone()]);
-        let p = regressor(Basis::Proposed, &sig, XMU);
+        let p = regressor(Basis::Proposed, &sig, xmu());
         assert_eq!(p.len(), 3);
-        assert_eq!(p[2], b_rf(&sig.r, &sig.r_dot, XMU));
+        assert_eq!(p[2], b_rf(&sig.r, &sig.r_dot, xmu()));
         let f = feedforward(&p, &[1.0, 2.0, 3.0]);
         assert_eq!(f[7], p[0][7] + 2.0 * p[1][7] + 3.0 * p[2][7]);
     }

@@ -392,12 +392,16 @@ fn a_million_rows() {
 
 #[test]
 fn recovers_the_true_theta_from_the_proposed_regressor() {
-    use crate::basis::{regressor, Basis, X_MU_DEFAULT};
+    use crate::basis::{regressor, Basis};
     use crate::reference::Reference;
     let theta = [10.984, 73.225, 4.4755];
     for n in 1..=6 {
         let sig = Reference::builtin(n).unwrap().sample(1e-3, 3000).unwrap();
-        let cols = regressor(Basis::Proposed, &sig, X_MU_DEFAULT);
+        let cols = regressor(
+            Basis::Proposed,
+            &sig,
+            ballscrew_model::Params::default().x_mu,
+        );
         let b: Vec<f64> = (0..sig.len())
             .map(|k| (0..3).map(|i| cols[i][k] * theta[i]).sum())
             .collect();
