@@ -1,4 +1,4 @@
-//! Ball-screw-driven positioning stage with rolling friction (PROTOCOL.md section 1).
+//! Ball-screw-driven positioning stage with rolling friction (docs/protocol.md section 1).
 //!
 //! Pure Rust, no FFI, nothing of FMI: the plant is plain data ([`Params`], [`State`]) and one
 //! integrator ([`Plant::advance`]) that lands exactly on `t + h`.

@@ -2,7 +2,7 @@
 
 use crate::friction::{Branch, BranchLaw, FrictionModel};
 
-/// Physical parameters (PROTOCOL.md section 1). `Default` gives the protocol's defaults.
+/// Physical parameters (docs/protocol.md section 1). `Default` gives the protocol's defaults.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Params {
     /// Inertia J [kg m^2].

@@ -4,7 +4,7 @@ The artefacts under test come from the environment (scripts/test.sh sets them):
   BALLSCREW_FMU          the packaged FMU      (default: <repo>/target/fmu/BallScrewStage.fmu)
   BALLSCREW_TRAJECTORY   the trajectory example (default: <repo>/target/debug/examples/trajectory)
   BALLSCREW_CROSS_CHECK  the cross-check kit folder (default: <target>/cross-check/fmus/2.0/cs/
-                         linux64/ballscrew-fmu/<workspace version>/BallScrewStage)
+                         linux64/ballscrew-stage/<workspace version>/BallScrewStage)
   BALLSCREW_FMI_SIM      the fmi-sim binary     (default: <target>/tools/bin/fmi-sim)
 A missing artefact is a failure, never a skip.
 """
@@ -16,7 +16,7 @@ import pytest
 
 ROOT = pathlib.Path(__file__).resolve().parents[2]
 
-H = 1e-3  # communication step [s] (PROTOCOL.md: Ts = 1 ms)
+H = 1e-3  # communication step [s] (docs/protocol.md: Ts = 1 ms)
 STOP = 3.0  # trial length [s]
 N = 3000  # steps per trial
 
@@ -78,7 +78,7 @@ def _workspace_version() -> str:
 @pytest.fixture(scope="session")
 def cross_check_kit() -> pathlib.Path:
     default = (
-        _target_dir() / "cross-check" / "fmus" / "2.0" / "cs" / "linux64" / "ballscrew-fmu"
+        _target_dir() / "cross-check" / "fmus" / "2.0" / "cs" / "linux64" / "ballscrew-stage"
         / _workspace_version() / "BallScrewStage"
     )
     path = pathlib.Path(os.environ.get("BALLSCREW_CROSS_CHECK", str(default)))

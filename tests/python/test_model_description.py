@@ -2,7 +2,7 @@
 
 import math
 
-# PROTOCOL.md section 1 defaults.
+# docs/protocol.md section 1 defaults.
 DEFAULTS = {
     "J": 0.015,
     "D": 0.1,

@@ -13,7 +13,7 @@ is piecewise constant for fmpy and for the example alike. Two encodings of a cha
 * `held`: the change is a ramp over 1 us right after the change time (0.2505 -> 0.250501): no
   input event for fmpy, which samples the input at the grid points only, where it equals the
   segment's value; so the current of step k is the value in force at t_k for both tools (the
-  zero-order hold of PROTOCOL.md).
+  zero-order hold of docs/protocol.md).
 
 Tolerances (the two runs make the same plant calls up to rounding, not bit for bit: fmpy's step
 is (k+1)*h - k*h, a few ulps off h; it interpolates the input with weights w and 1-w, which can

@@ -13,7 +13,7 @@ use fmi::fmi2::schema::Fmi2ModelDescription;
 pub mod capi;
 pub mod fuzz;
 
-/// Communication step of every test [s] (PROTOCOL.md: Ts = 1 ms).
+/// Communication step of every test [s] (docs/protocol.md: Ts = 1 ms).
 pub const H: f64 = 1e-3;
 /// Number of communication steps of a whole trial (3 s).
 pub const N: usize = 3000;

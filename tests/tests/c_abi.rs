@@ -585,7 +585,7 @@ fn do_step_rejects_bad_communication_points_and_steps() {
 
 #[test]
 fn do_step_accepts_a_master_s_rounding() {
-    // PROTOCOL.md: a communication point continuing the last step within 1e-9 (relative) or
+    // docs/protocol.md: a communication point continuing the last step within 1e-9 (relative) or
     // 1e-12 s is accepted. A master computing k*Ts lands within a few ulps of the FMU's sum.
     let fmu = Loaded::new();
     let inst = initialised(&fmu, "rounding");

@@ -231,14 +231,14 @@ fn one(vr: Vr) -> Arrays {
     }
 }
 
-/// FINDING 1 (fmu/src/fmi2/api.rs, `do_step`): a step whose end `t + h` overflows to +inf
+/// FINDING 1 (fmu/export/src/fmi2/api.rs, `do_step`): a step whose end `t + h` overflows to +inf
 /// returned fmi2OK. Reached with friction `none`, the stage at rest, `max_substep` = 1e308 (a
 /// valid parameter) and t = f64::MAX, h = 1e308: the plant counts its own time from 0, so it
 /// stays finite, but the instance's time becomes +inf. Then fmi2LastSuccessfulTime is +inf, the
 /// FMU's own serialized state is refused by fmi2DeSerializeFMUstate ("value 1 is not finite"),
 /// and since |t - inf| <= 1e-9 * inf any finite communication point "continues" the last step
 /// (a step from t = 0 returns fmi2OK, and time goes back to 0.001). Expected: fmi2Error, as for
-/// a step past the stop time (fixed in fmu/src/fmi2/api.rs; this keeps it fixed).
+/// a step past the stop time (fixed in fmu/export/src/fmi2/api.rs; this keeps it fixed).
 #[test]
 fn finding_1_step_end_overflows_to_infinity() {
     let fx = Fixture::new();

@@ -15,14 +15,14 @@
 use std::fs;
 use std::path::{Path, PathBuf};
 
-use ballscrew_fmu::MODEL_IDENTIFIER;
 use ballscrew_model::{Params, Plant};
 
 use crate::package::{package, platform_folder, target_dir};
 use crate::Result;
 
-/// The exporting tool's name in the kit path (the FMU's generationTool is `ballscrew-fmu`).
-pub const TOOL: &str = "ballscrew-fmu";
+/// The exporting tool's name in the kit path (the FMU's generationTool is `ballscrew-stage`).
+pub const TOOL: &str = "ballscrew-stage";
+const MODEL_IDENTIFIER: &str = "BallScrewStage";
 pub const VERSION: &str = env!("CARGO_PKG_VERSION");
 
 const START: f64 = 0.0;

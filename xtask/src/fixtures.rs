@@ -8,15 +8,13 @@ pub fn specs() -> Vec<FmuSpec> {
 }
 
 /// `FaultyStage.fmu`: the stage with an injected fault (tests/faulty-fmu), for the learner's
-/// fault tests (solver/tests/fmu_faults.rs).
+/// fault tests (solver/pilc/tests/fmu_faults.rs).
 fn faulty_stage() -> FmuSpec {
     FmuSpec {
         package: "faulty-fmu",
         lib_stem: "faulty_fmu",
-        model_identifier: faulty_fmu::MODEL_IDENTIFIER,
-        guid: faulty_fmu::GUID,
-        model_description: faulty_fmu::model_description_xml(),
-        documentation: None,
+        files_bin: "faulty-stage-files",
+        model_identifier: "FaultyStage",
         out_folder: "fmu/fixtures",
     }
 }

@@ -1,5 +1,5 @@
 //! Project tasks:
-//! - `cargo xtask fmu`: builds ballscrew-fmu in release and packages `<target>/fmu/BallScrewStage.fmu`.
+//! - `cargo xtask fmu`: builds ballscrew-stage in release and packages `<target>/fmu/BallScrewStage.fmu`.
 //! - `cargo xtask fixtures`: packages the test-only FMUs into `<target>/fmu/fixtures/`.
 //! - `cargo xtask cross-check`: writes the FMI Cross-Check kit under `<target>/cross-check/`.
 
@@ -11,25 +11,22 @@ use std::env;
 use std::path::PathBuf;
 use std::process::ExitCode;
 
-use ballscrew_fmu::{documentation_html, model_description_xml, GUID, MODEL_IDENTIFIER};
 use package::FmuSpec;
 
 type Result<T> = std::result::Result<T, String>;
 
 const USAGE: &str = "usage: cargo xtask <task>
-  fmu          build ballscrew-fmu (release) and write <target>/fmu/BallScrewStage.fmu
+  fmu          build ballscrew-stage (release) and write <target>/fmu/BallScrewStage.fmu
   fixtures     package the test-only FMUs into <target>/fmu/fixtures/
   cross-check  write the FMI Cross-Check kit under <target>/cross-check/";
 
 /// The FMU users get.
 pub fn stage_spec() -> FmuSpec {
     FmuSpec {
-        package: "ballscrew-fmu",
-        lib_stem: "ballscrew_fmu",
-        model_identifier: MODEL_IDENTIFIER,
-        guid: GUID,
-        model_description: model_description_xml(),
-        documentation: Some(documentation_html()),
+        package: "ballscrew-stage",
+        lib_stem: "ballscrew_stage",
+        files_bin: "ballscrew-stage-files",
+        model_identifier: "BallScrewStage",
         out_folder: "fmu",
     }
 }

@@ -1,5 +1,7 @@
-//! Packaging one FMU: build its cdylib in release, check it against the model description,
-//! and write `<target>/<folder>/<MODEL_IDENTIFIER>.fmu` atomically.
+//! Packaging one FMU: build its model crate in release (the cdylib and its files binary), let the
+//! binary write modelDescription.xml and the documentation, check the library against them, and
+//! write `<target>/<folder>/<MODEL_IDENTIFIER>.fmu` atomically. The packager links no model
+//! crate: it only runs what the model crate built.
 
 use std::env;
 use std::io::{Read, Write};
@@ -11,19 +13,53 @@ use zip::{CompressionMethod, ZipArchive, ZipWriter};
 
 use crate::Result;
 
-/// What goes into one .fmu.
+/// Which model crate makes one .fmu.
 pub struct FmuSpec {
-    /// Cargo package that builds the library (`ballscrew-fmu`).
+    /// Cargo package of the model crate (`ballscrew-stage`).
     pub package: &'static str,
-    /// Library name as cargo writes it, without prefix or extension (`ballscrew_fmu`).
+    /// Library name as cargo writes it, without prefix or extension (`ballscrew_stage`).
     pub lib_stem: &'static str,
+    /// Its binary that writes the FMU's other files (`fmu_export::files::main`).
+    pub files_bin: &'static str,
     pub model_identifier: &'static str,
-    pub guid: &'static str,
-    pub model_description: String,
-    /// documentation/index.html, if the FMU has one.
-    pub documentation: Option<String>,
     /// Folder under the target directory (`fmu`).
     pub out_folder: &'static str,
+}
+
+/// What the files binary wrote.
+struct ModelFiles {
+    guid: String,
+    model_description: Vec<u8>,
+    documentation: Option<Vec<u8>>,
+}
+
+fn model_files(spec: &FmuSpec, target: &Path) -> Result<ModelFiles> {
+    let bin = target.join("release").join(spec.files_bin);
+    let dir = target.join("fmu").join(format!(
+        ".files-{}-{}",
+        spec.model_identifier,
+        std::process::id()
+    ));
+    let _ = std::fs::remove_dir_all(&dir);
+    let status = Command::new(&bin)
+        .arg(&dir)
+        .status()
+        .map_err(|e| format!("cannot run {}: {e}", bin.display()))?;
+    let read = |rel: &str| std::fs::read(dir.join(rel));
+    let files = if status.success() {
+        (|| {
+            Ok::<_, std::io::Error>(ModelFiles {
+                guid: String::from_utf8_lossy(&read("guid.txt")?).into_owned(),
+                model_description: read("modelDescription.xml")?,
+                documentation: read("documentation/index.html").ok(),
+            })
+        })()
+        .map_err(|e| format!("{} wrote no complete set of files: {e}", bin.display()))
+    } else {
+        Err(format!("{} failed ({status})", bin.display()))
+    };
+    let _ = std::fs::remove_dir_all(&dir);
+    files
 }
 
 pub fn workspace_root() -> PathBuf {
@@ -105,16 +141,22 @@ pub fn package(spec: &FmuSpec) -> Result<PathBuf> {
     let (built, packaged) = library_names(spec);
     let lib_path = target.join("release").join(&built);
     let lib = std::fs::read(&lib_path).map_err(|e| format!("read {}: {e}", lib_path.display()))?;
+    let files = model_files(spec, &target)?;
+    let guid = files.guid.as_str();
 
-    // The library must be built from the same sources as this xtask's rlib.
-    if !contains(&lib, spec.guid.as_bytes()) {
+    // The library must be built from the same sources as the files binary.
+    if !contains(&lib, guid.as_bytes())
+        || !contains(
+            &files.model_description,
+            format!("guid=\"{guid}\"").as_bytes(),
+        )
+    {
         return Err(format!(
-            "{} does not contain the GUID {} of modelDescription.xml (stale build?)",
+            "{} and its modelDescription.xml do not both hold the GUID {guid} (stale build?)",
             lib_path.display(),
-            spec.guid
         ));
     }
-    let missing: Vec<&str> = ballscrew_fmu::fmi2::FUNCTIONS
+    let missing: Vec<&str> = fmu_export::fmi2::FUNCTIONS
         .iter()
         .copied()
         .filter(|f| !contains(&lib, format!("{f}\0").as_bytes()))
@@ -128,15 +170,11 @@ pub fn package(spec: &FmuSpec) -> Result<PathBuf> {
 
     let binary = format!("binaries/{folder}/{packaged}");
     let mut entries: Vec<(&str, &[u8], u32)> = vec![
-        (
-            "modelDescription.xml",
-            spec.model_description.as_bytes(),
-            0o644,
-        ),
+        ("modelDescription.xml", &files.model_description, 0o644),
         (&binary, &lib, 0o755),
     ];
-    if let Some(html) = &spec.documentation {
-        entries.push(("documentation/index.html", html.as_bytes(), 0o644));
+    if let Some(html) = &files.documentation {
+        entries.push(("documentation/index.html", html, 0o644));
     }
 
     let out_dir = target.join(spec.out_folder);
@@ -151,7 +189,7 @@ pub fn package(spec: &FmuSpec) -> Result<PathBuf> {
     }
     std::fs::rename(&tmp_path, &final_path)
         .map_err(|e| format!("rename to {}: {e}", final_path.display()))?;
-    eprintln!("{id}: GUID {}, {} bytes of library", spec.guid, lib.len());
+    eprintln!("{id}: GUID {guid}, {} bytes of library", lib.len());
     Ok(final_path)
 }
 

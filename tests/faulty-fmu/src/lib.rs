@@ -11,9 +11,14 @@
 //!   reaches fault_time; fmi2SetFMUstate does not rewind the count (fmi2Reset does), so a master
 //!   restoring the initial state before each trial sees the fault in trial `fault_run`.
 //!
-//! Packaged by `cargo xtask fixtures` into `<target>/fmu/fixtures/FaultyStage.fmu`.
+//! Packaged by `cargo xtask fixtures` (with the files the `faulty-stage-files` binary writes) into `<target>/fmu/fixtures/FaultyStage.fmu`.
 
 mod model;
+/// The stage's binding (variable table and model adapter) compiled into this crate: a cdylib
+/// cannot link the `ballscrew-stage` crate, whose `fmi2*` symbols would clash with these.
+#[path = "../../../fmu/ballscrew-stage/src/stage.rs"]
+#[allow(dead_code)] // the parts of the binding the fixture does not lift
+mod stage;
 mod table;
 
 pub use model::{FaultKind, FaultyStage};
@@ -24,9 +29,4 @@ pub const MODEL_IDENTIFIER: &str = "FaultyStage";
 /// GUID: a hash of this crate's sources and of the stage's (see build.rs).
 pub const GUID: &str = env!("FAULTY_FMU_GUID");
 
-/// The modelDescription.xml of this FMU.
-pub fn model_description_xml() -> String {
-    ballscrew_fmu::fmi2::xml::model_description::<FaultyStage>()
-}
-
-ballscrew_fmu::export_fmi2_model!(crate::FaultyStage);
+fmu_export::export_fmi2!(crate::FaultyStage);

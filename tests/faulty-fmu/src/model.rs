@@ -1,8 +1,8 @@
 //! The stage model with the fault injection (see the crate documentation).
 
-use ballscrew_fmu::fmi2::vars::{DefaultExperiment, ModelInfo, Variable};
-use ballscrew_fmu::fmi2::{Discard, Model, StepEnd};
-use ballscrew_fmu::stage::{Stage, StageSnapshot};
+use crate::stage::{Stage, StageSnapshot};
+use fmu_export::fmi2::vars::{DefaultExperiment, ModelInfo, Variable};
+use fmu_export::fmi2::{Discard, Model, StepEnd};
 
 /// What goes wrong at `fault_time`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
@@ -89,7 +89,7 @@ impl Model for FaultyStage {
         author: "ballscrew project",
         version: env!("CARGO_PKG_VERSION"),
         generation_tool: concat!("faulty-fmu ", env!("CARGO_PKG_VERSION"), " (Rust)"),
-        units: &ballscrew_fmu::stage::UNITS,
+        units: &crate::stage::UNITS,
         enums: &crate::table::ENUMS,
         experiment: DefaultExperiment {
             start_time: Stage::INFO.experiment.start_time,

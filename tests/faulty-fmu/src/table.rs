@@ -2,10 +2,10 @@
 //! reference and attributes; outputs read NaN while a `nan` fault is on), then the fault
 //! parameters.
 
-use ballscrew_fmu::fmi2::vars::Causality::{Output, Parameter};
-use ballscrew_fmu::fmi2::vars::Variability::Fixed;
-use ballscrew_fmu::fmi2::vars::*;
-use ballscrew_fmu::stage::{FRICTION_TYPE, VARIABLES as STAGE};
+use crate::stage::{FRICTION_TYPE, VARIABLES as STAGE};
+use fmu_export::fmi2::vars::Causality::{Output, Parameter};
+use fmu_export::fmi2::vars::Variability::Fixed;
+use fmu_export::fmi2::vars::*;
 
 use crate::model::{FaultKind, FaultyStage};
 
@@ -206,11 +206,11 @@ pub static ENUMS: [EnumType; 2] = [
 #[cfg(test)]
 mod tests {
     use super::*;
-    use ballscrew_fmu::fmi2::Model;
+    use fmu_export::fmi2::Model;
 
     #[test]
     fn the_stage_rows_are_lifted_unchanged() {
-        let (m, s) = (FaultyStage::new(), ballscrew_fmu::Stage::new());
+        let (m, s) = (FaultyStage::new(), crate::stage::Stage::new());
         for (a, b) in VARIABLES.iter().zip(&STAGE) {
             assert_eq!(
                 (a.name, a.vr, a.causality, a.initial),

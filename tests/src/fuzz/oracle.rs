@@ -1,4 +1,4 @@
-//! What the fuzzer expects of the glue (`fmu/src/fmi2/api.rs`, `instance.rs`, `state.rs`),
+//! What the fuzzer expects of the glue (`fmu/export/src/fmi2/api.rs`, `instance.rs`, `state.rs`),
 //! written down independently: the state each call is allowed in, the transitions, and the
 //! argument checks whose outcome is certain. Where the outcome depends on the model (a step
 //! that diverges), the expectation is [`Expect::OkOrError`].

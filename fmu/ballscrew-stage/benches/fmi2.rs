@@ -1,0 +1,115 @@
+//! Cost of the exported FMI functions, called directly through the rlib (the same code as the
+//! C ABI of the .so): a 1 ms fmi2DoStep with the default parameters (Dahl friction), and one
+//! fmi2SetReal + one fmi2GetReal.
+
+use ballscrew_stage::*;
+use criterion::{criterion_group, criterion_main, Criterion};
+use fmu_export::fmi2::types::fmi2Status::fmi2OK;
+use fmu_export::fmi2::types::*;
+use std::ffi::{c_char, c_void, CString};
+use std::hint::black_box;
+
+type Fixed =
+    unsafe extern "C" fn(*mut c_void, *const c_char, fmi2Status, *const c_char, *const c_char);
+type Variadic =
+    unsafe extern "C" fn(*mut c_void, *const c_char, fmi2Status, *const c_char, *const c_char, ...);
+
+unsafe extern "C" fn quiet(
+    _: *mut c_void,
+    _: *const c_char,
+    _: fmi2Status,
+    _: *const c_char,
+    _: *const c_char,
+) {
+}
+
+fn instance() -> fmi2Component {
+    let cb = fmi2CallbackFunctions {
+        // SAFETY: the FMU passes no variadic arguments; with none, a function with the same
+        // fixed parameters is called correctly through the variadic pointer (x86-64, AArch64).
+        logger: Some(unsafe { std::mem::transmute::<Fixed, Variadic>(quiet) }),
+        allocateMemory: None,
+        freeMemory: None,
+        stepFinished: None,
+        componentEnvironment: std::ptr::null_mut(),
+    };
+    let name = CString::new("bench").unwrap();
+    let guid = CString::new(GUID).unwrap();
+    let c = unsafe {
+        fmi2Instantiate(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        )
+    };
+    assert!(!c.is_null());
+    assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
+    assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
+    assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
+    c
+}
+
+fn bench(crit: &mut Criterion) {
+    const VR_I: u32 = 0;
+    const VR_X: u32 = 2;
+    let h = 1e-3;
+
+    // Constant current: the stage accelerates to a steady speed, friction saturated.
+    let c = instance();
+    unsafe { fmi2SetReal(c, &VR_I, 1, &5.0) };
+    let mut k = 0u64;
+    crit.bench_function("fmi2DoStep 1 ms, i = 5 A", |b| {
+        b.iter(|| {
+            let s = fmi2DoStep(c, k as f64 * h, black_box(h), fmi2True);
+            k += 1;
+            s
+        })
+    });
+    unsafe { fmi2FreeInstance(c) };
+
+    // A trial-like input: 2 Hz sine of 8 A (reversals, Dahl transients), set before each step.
+    let c = instance();
+    let currents: Vec<f64> = (0..3000)
+        .map(|k| 8.0 * (2.0 * std::f64::consts::PI * 2.0 * k as f64 * h).sin())
+        .collect();
+    let mut k = 0u64;
+    crit.bench_function("fmi2SetReal + fmi2DoStep 1 ms, 2 Hz sine", |b| {
+        b.iter(|| {
+            let i = currents[(k % 3000) as usize];
+            unsafe { fmi2SetReal(c, &VR_I, 1, &i) };
+            let s = fmi2DoStep(c, k as f64 * h, black_box(h), fmi2True);
+            k += 1;
+            s
+        })
+    });
+    unsafe { fmi2FreeInstance(c) };
+
+    // The plant alone, for the glue's share of the above.
+    let mut plant = ballscrew_model::Plant::new(ballscrew_model::Params::default()).unwrap();
+    let mut k = 0usize;
+    crit.bench_function("Plant::advance 1 ms, 2 Hz sine (no FMI)", |b| {
+        b.iter(|| {
+            let r = plant.advance(currents[k % 3000], 0.0, black_box(h));
+            k += 1;
+            r
+        })
+    });
+
+    let c = instance();
+    let mut x = 0.0;
+    crit.bench_function("fmi2SetReal + fmi2GetReal (one value each)", |b| {
+        b.iter(|| unsafe {
+            fmi2SetReal(c, &VR_I, 1, &black_box(1.5));
+            fmi2GetReal(c, &VR_X, 1, &mut x);
+            black_box(x)
+        })
+    });
+    unsafe { fmi2FreeInstance(c) };
+}
+
+criterion_group!(benches, bench);
+criterion_main!(benches);

@@ -1,0 +1,441 @@
+//! The ball-screw stage bound to the FMI glue: THE variable table and the model adapter.
+//!
+//! The table below is the single source of the value references, of get/set dispatch, of
+//! modelDescription.xml ([`fmu_export::fmi2::xml::model_description`]) and of documentation/index.html.
+
+use ballscrew_model::{FrictionModel, Params, Plant, State, STATE_LEN};
+use fmu_export::fmi2::vars::Causality::{Input, Output, Parameter};
+use fmu_export::fmi2::vars::Variability::{Continuous, Fixed};
+use fmu_export::fmi2::vars::*;
+use fmu_export::fmi2::Model;
+
+/// Model identifier: name of the library in `binaries/<platform>/` and of the .fmu.
+pub const MODEL_IDENTIFIER: &str = "BallScrewStage";
+
+/// Model data of one FMU instance.
+pub struct Stage {
+    params: Params,
+    i: f64,
+    t_ext: f64,
+    plant: Plant,
+}
+
+/// A complete copy of a [`Stage`].
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct StageSnapshot {
+    pub params: Params,
+    pub i: f64,
+    pub t_ext: f64,
+    pub state: State,
+}
+
+impl Stage {
+    /// Changes one parameter; rejected (nothing changed) unless the parameters stay valid.
+    /// Only called before initialization ends, when the plant is at its initial state.
+    fn set_param(&mut self, change: impl FnOnce(&mut Params)) -> Result<(), String> {
+        let mut params = self.params;
+        change(&mut params);
+        params.validate().map_err(|e| e.0)?;
+        self.plant = Plant::new(params).map_err(|e| e.0)?;
+        self.params = params;
+        Ok(())
+    }
+}
+
+const NO_DEPS: &[u32] = &[];
+
+macro_rules! param {
+    ($name:literal, $vr:literal, $field:ident, $unit:literal, $display:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            description: $desc,
+            causality: Parameter,
+            variability: Fixed,
+            initial: Some(Initial::Exact),
+            kind: Kind::Real {
+                unit: Some($unit),
+                display_unit: $display,
+                min: Some(0.0),
+                max: None,
+                get: |s| s.params.$field,
+                set: Some(|s, v| s.set_param(|p| p.$field = v)),
+            },
+            depends_on: NO_DEPS,
+        }
+    };
+}
+
+macro_rules! output {
+    ($name:literal, $vr:literal, $unit:literal, $display:expr, $get:expr, $desc:literal) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            description: $desc,
+            causality: Output,
+            variability: Continuous,
+            initial: Some(Initial::Calculated),
+            kind: Kind::Real {
+                unit: Some($unit),
+                display_unit: $display,
+                min: None,
+                max: None,
+                get: $get,
+                set: None,
+            },
+            depends_on: NO_DEPS, // no direct feedthrough: outputs are functions of the state
+        }
+    };
+}
+
+/// THE variable table (value reference = position). Start values are those of a fresh
+/// [`Stage`], i.e. `Params::default()` and zero inputs.
+pub static VARIABLES: [Variable<Stage>; 14] = [
+    Variable {
+        name: "i",
+        vr: 0,
+        description: "Motor current, held constant over each communication step",
+        causality: Input,
+        variability: Continuous,
+        initial: None,
+        kind: Kind::Real {
+            unit: Some("A"),
+            display_unit: None,
+            min: None,
+            max: None,
+            get: |s| s.i,
+            set: Some(|s, v| {
+                s.i = v;
+                Ok(())
+            }),
+        },
+        depends_on: NO_DEPS,
+    },
+    Variable {
+        name: "T_ext",
+        vr: 1,
+        description: "External load torque on the motor shaft, held over each step",
+        causality: Input,
+        variability: Continuous,
+        initial: None,
+        kind: Kind::Real {
+            unit: Some("N.m"),
+            display_unit: None,
+            min: None,
+            max: None,
+            get: |s| s.t_ext,
+            set: Some(|s, v| {
+                s.t_ext = v;
+                Ok(())
+            }),
+        },
+        depends_on: NO_DEPS,
+    },
+    output!(
+        "x",
+        2,
+        "m",
+        Some("mm"),
+        |s| s.plant.x(),
+        "Stage position x = R*th"
+    ),
+    output!(
+        "v",
+        3,
+        "m/s",
+        Some("mm/s"),
+        |s| s.plant.v(),
+        "Stage speed v = R*w"
+    ),
+    output!(
+        "T_f",
+        4,
+        "N.m",
+        None,
+        |s| s.plant.friction_torque(),
+        "Rolling-friction torque"
+    ),
+    param!(
+        "J",
+        5,
+        j,
+        "kg.m2",
+        None,
+        "Inertia of motor, screw and table (> 0)"
+    ),
+    param!(
+        "D",
+        6,
+        d,
+        "N.m.s/rad",
+        None,
+        "Viscous friction coefficient (>= 0)"
+    ),
+    param!("K_T", 7, k_t, "N.m/A", None, "Motor torque constant (> 0)"),
+    param!(
+        "R",
+        8,
+        r,
+        "m/rad",
+        Some("mm/rad"),
+        "Screw lead per radian (> 0)"
+    ),
+    param!("T_c", 9, t_c, "N.m", None, "Coulomb friction torque (> 0)"),
+    param!(
+        "x_region",
+        10,
+        x_region,
+        "m",
+        Some("um"),
+        "Dahl: stage travel after a reversal to within 5 % of +-T_c (> 0)"
+    ),
+    param!(
+        "x_mu",
+        11,
+        x_mu,
+        "m",
+        Some("um"),
+        "approx: slope width of the elasto-plastic element (> 0)"
+    ),
+    param!(
+        "max_substep",
+        12,
+        max_substep,
+        "s",
+        Some("ms"),
+        "Largest internal integration step (> 0)"
+    ),
+    Variable {
+        name: "friction_model",
+        vr: 13,
+        description: "Rolling-friction law: none, dahl or approx",
+        causality: Parameter,
+        variability: Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Enumeration {
+            declared_type: "FrictionModel",
+            get: |s| s.params.friction as i32,
+            set: Some(|s, v| {
+                let model = FrictionModel::from_index(i64::from(v))
+                    .ok_or_else(|| format!("{v} is not a friction model (0, 1 or 2)"))?;
+                s.set_param(|p| p.friction = model)
+            }),
+        },
+        depends_on: NO_DEPS,
+    },
+];
+
+const fn base(kg: i32, m: i32, s: i32, a: i32, rad: i32) -> BaseUnit {
+    BaseUnit {
+        kg,
+        m,
+        s,
+        a,
+        rad,
+        ..BaseUnit::SI
+    }
+}
+
+const fn du(name: &'static str, factor: f64) -> DisplayUnit {
+    DisplayUnit { name, factor }
+}
+
+pub static UNITS: [UnitDef; 9] = [
+    UnitDef {
+        name: "A",
+        base: base(0, 0, 0, 1, 0),
+        display: &[],
+    },
+    UnitDef {
+        name: "N.m",
+        base: base(1, 2, -2, 0, 0),
+        display: &[],
+    },
+    UnitDef {
+        name: "m",
+        base: base(0, 1, 0, 0, 0),
+        display: &[du("mm", 1e3), du("um", 1e6)],
+    },
+    UnitDef {
+        name: "m/s",
+        base: base(0, 1, -1, 0, 0),
+        display: &[du("mm/s", 1e3)],
+    },
+    UnitDef {
+        name: "kg.m2",
+        base: base(1, 2, 0, 0, 0),
+        display: &[],
+    },
+    UnitDef {
+        name: "N.m.s/rad",
+        base: base(1, 2, -1, 0, -1),
+        display: &[],
+    },
+    UnitDef {
+        name: "N.m/A",
+        base: base(1, 2, -2, -1, 0),
+        display: &[],
+    },
+    UnitDef {
+        name: "m/rad",
+        base: base(0, 1, 0, 0, -1),
+        display: &[du("mm/rad", 1e3)],
+    },
+    UnitDef {
+        name: "s",
+        base: base(0, 0, 1, 0, 0),
+        display: &[du("ms", 1e3)],
+    },
+];
+
+pub static FRICTION_TYPE: [EnumType; 1] = [EnumType {
+    name: "FrictionModel",
+    description: "Rolling-friction law of the plant",
+    items: &[
+        EnumItem {
+            name: "none",
+            value: 0,
+            description: "No friction",
+        },
+        EnumItem {
+            name: "dahl",
+            value: 1,
+            description: "Dahl model in the screw angle, exponent 1 (default truth)",
+        },
+        EnumItem {
+            name: "approx",
+            value: 2,
+            description: "Elasto-plastic element equal to the paper's approximation (17)",
+        },
+    ],
+}];
+
+impl Model for Stage {
+    const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
+    const GUID: &'static str = crate::GUID;
+    const INFO: ModelInfo = ModelInfo {
+        model_name: MODEL_IDENTIFIER,
+        description: "Ball-screw-driven positioning stage with rolling friction (J dw/dt = \
+                      K_T i - D w - T_f - T_ext, x = R th)",
+        author: "ballscrew project",
+        version: env!("CARGO_PKG_VERSION"),
+        generation_tool: concat!("ballscrew-stage ", env!("CARGO_PKG_VERSION"), " (Rust)"),
+        units: &UNITS,
+        enums: &FRICTION_TYPE,
+        experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 3.0,
+            step_size: 1e-3,
+        },
+    };
+    const SNAPSHOT_LEN: usize = 11 + STATE_LEN;
+    type Snapshot = StageSnapshot;
+
+    fn new() -> Self {
+        let params = Params::default();
+        let plant = Plant::new(params).expect("the default parameters are valid");
+        Stage {
+            params,
+            i: 0.0,
+            t_ext: 0.0,
+            plant,
+        }
+    }
+
+    fn variables() -> &'static [Variable<Self>] {
+        &VARIABLES
+    }
+
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        self.params
+            .validate()
+            .map_err(|e| format!("invalid parameters: {}", e.0))?;
+        self.plant = Plant::new(self.params).map_err(|e| e.0)?;
+        Ok(())
+    }
+
+    #[inline]
+    fn do_step(&mut self, h: f64) -> Result<(), String> {
+        self.plant.advance(self.i, self.t_ext, h).map_err(|e| e.0)
+    }
+
+    fn snapshot(&self) -> StageSnapshot {
+        StageSnapshot {
+            params: self.params,
+            i: self.i,
+            t_ext: self.t_ext,
+            state: *self.plant.state(),
+        }
+    }
+
+    fn restore(&mut self, s: &StageSnapshot) -> Result<(), String> {
+        let mut plant = Plant::new(s.params).map_err(|e| e.0)?;
+        plant.set_state(s.state);
+        *self = Stage {
+            params: s.params,
+            i: s.i,
+            t_ext: s.t_ext,
+            plant,
+        };
+        Ok(())
+    }
+
+    fn snapshot_to_f64(s: &StageSnapshot, out: &mut [f64]) {
+        let p = &s.params;
+        out[..11].copy_from_slice(&[
+            p.j,
+            p.d,
+            p.k_t,
+            p.r,
+            p.t_c,
+            p.x_region,
+            p.x_mu,
+            f64::from(p.friction as i32),
+            p.max_substep,
+            s.i,
+            s.t_ext,
+        ]);
+        out[11..11 + STATE_LEN].copy_from_slice(&s.state.to_array());
+    }
+
+    fn snapshot_from_f64(a: &[f64]) -> Result<StageSnapshot, String> {
+        if a.len() != Self::SNAPSHOT_LEN {
+            return Err(format!(
+                "{} model values, expected {}",
+                a.len(),
+                Self::SNAPSHOT_LEN
+            ));
+        }
+        if a.iter().any(|v| !v.is_finite()) {
+            return Err("non-finite model value".into());
+        }
+        let friction = Some(a[7])
+            .filter(|f| f.fract() == 0.0 && f.abs() < 1e6)
+            .and_then(|f| FrictionModel::from_index(f as i64))
+            .ok_or_else(|| format!("invalid friction model {}", a[7]))?;
+        let params = Params {
+            j: a[0],
+            d: a[1],
+            k_t: a[2],
+            r: a[3],
+            t_c: a[4],
+            x_region: a[5],
+            x_mu: a[6],
+            friction,
+            max_substep: a[8],
+        };
+        params
+            .validate()
+            .map_err(|e| format!("invalid parameters: {}", e.0))?;
+        let mut state = [0.0; STATE_LEN];
+        state.copy_from_slice(&a[11..]);
+        let state =
+            State::from_array(&state).map_err(|e| format!("invalid plant state: {}", e.0))?;
+        Ok(StageSnapshot {
+            params,
+            i: a[9],
+            t_ext: a[10],
+            state,
+        })
+    }
+}

@@ -1,0 +1,119 @@
+//! The glue with a model that panics: fmi2Fatal and a logged message, never an unwind into C.
+
+mod common;
+use common::*;
+use fmu_export::fmi2::api;
+use fmu_export::fmi2::vars::*;
+use fmu_export::fmi2::Model;
+use std::ffi::CString;
+
+struct Boom;
+
+static VARS: [Variable<Boom>; 1] = [Variable {
+    name: "y",
+    vr: 0,
+    description: "panics when read",
+    causality: Causality::Output,
+    variability: Variability::Continuous,
+    initial: Some(Initial::Calculated),
+    kind: Kind::Real {
+        unit: None,
+        display_unit: None,
+        min: None,
+        max: None,
+        get: |_| panic!("getter exploded"),
+        set: None,
+    },
+    depends_on: &[],
+}];
+
+impl Model for Boom {
+    const MODEL_IDENTIFIER: &'static str = "Boom";
+    const GUID: &'static str = "{boom}";
+    const INFO: ModelInfo = ModelInfo {
+        model_name: "Boom",
+        description: "",
+        author: "",
+        version: "0",
+        generation_tool: "",
+        units: &[],
+        enums: &[],
+        experiment: DefaultExperiment {
+            start_time: 0.0,
+            stop_time: 1.0,
+            step_size: 0.1,
+        },
+    };
+    const SNAPSHOT_LEN: usize = 0;
+    type Snapshot = ();
+    fn new() -> Self {
+        Boom
+    }
+    fn variables() -> &'static [Variable<Self>] {
+        &VARS
+    }
+    fn exit_initialization(&mut self) -> Result<(), String> {
+        Ok(())
+    }
+    fn do_step(&mut self, _h: f64) -> Result<(), String> {
+        panic!("step exploded")
+    }
+    fn snapshot(&self) {}
+    fn restore(&mut self, _: &()) -> Result<(), String> {
+        Ok(())
+    }
+    fn snapshot_to_f64(_: &(), _: &mut [f64]) {}
+    fn snapshot_from_f64(_: &[f64]) -> Result<(), String> {
+        Ok(())
+    }
+}
+
+#[test]
+fn panics_become_fatal_and_are_logged() {
+    let log = Log::default();
+    let cb = callbacks(&log);
+    let name = CString::new("boom").unwrap();
+    let guid = CString::new("{boom}").unwrap();
+    let c = unsafe {
+        api::instantiate::<Boom>(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            0,
+        )
+    };
+    assert!(!c.is_null());
+    assert_eq!(
+        api::setup_experiment::<Boom>(c, 0, 0.0, 0.0, 0, 0.0),
+        fmi2OK
+    );
+    assert_eq!(api::enter_initialization_mode::<Boom>(c), fmi2OK);
+    let mut y = 0.0;
+    assert_eq!(
+        unsafe { api::get_real::<Boom>(c, &0, 1, &mut y) },
+        fmi2Fatal
+    );
+    assert_eq!(api::reset::<Boom>(c), fmi2OK);
+    assert_eq!(
+        api::setup_experiment::<Boom>(c, 0, 0.0, 0.0, 0, 0.0),
+        fmi2OK
+    );
+    assert_eq!(api::enter_initialization_mode::<Boom>(c), fmi2OK);
+    assert_eq!(api::exit_initialization_mode::<Boom>(c), fmi2OK);
+    assert_eq!(api::do_step::<Boom>(c, 0.0, 0.1, 0), fmi2Fatal);
+    // After the fatal error the instance is in the error state.
+    assert_eq!(api::do_step::<Boom>(c, 0.0, 0.1, 0), fmi2Error);
+    unsafe { api::free_instance::<Boom>(c) };
+    let e = log.entries.lock().unwrap();
+    for needle in ["getter exploded", "step exploded"] {
+        assert!(
+            e.iter().any(|e| e.status == fmi2Fatal as i32
+                && e.name == "boom"
+                && e.message.contains(needle)),
+            "{needle}: {e:?}"
+        );
+    }
+}

@@ -1,0 +1,92 @@
+//! `pilc`: S-ILC and P-ILC trial by trial against an FMI 2.0 plant. A thin binary over the
+//! `pilc` library (learning) and `pilc-report` (figures and page): arguments, progress bar,
+//! terminal table and the benchmark live here.
+
+mod bench;
+mod run;
+mod table;
+
+use std::path::PathBuf;
+use std::process::ExitCode;
+
+use clap::{Parser, Subcommand};
+
+use pilc::config::Config;
+use pilc::design::Design;
+
+/// Iterative learning control of a ball-screw stage through FMI 2.0: standard ILC (S-ILC),
+/// conventional P-ILC and the proposed P-ILC with a rolling-friction basis function.
+#[derive(Parser)]
+#[command(name = "pilc", version, about, long_about = None)]
+struct Cli {
+    #[command(subcommand)]
+    command: Command,
+}
+
+#[derive(Subcommand)]
+enum Command {
+    /// Run a case: every trial of its schedule for every method, print the per-trial table and
+    /// write summary.json, one CSV per trial and method, report.html and its figures into --out.
+    Run(run::RunArgs),
+    /// Rebuild report.html and the figures (SVG, PNG) of an existing run folder from its
+    /// summary.json and trial CSV files, without running any trial.
+    Report {
+        /// Run folder written by `pilc run` (for example out/case1).
+        dir: PathBuf,
+    },
+    /// Measure the learning update for N = 3e3 .. 1e6 beside dense lifted matrices, and a
+    /// whole Case 1 run through the FMU and the embedded model. Build with --release.
+    Bench {
+        /// Plant FMU for the Case 1 timing (default: the packaged one, if it exists).
+        #[arg(long)]
+        fmu: Option<PathBuf>,
+    },
+    /// Print the design: controller, P_n(z), S_n P_n(z) with its zeros, L, Q and eq. (12).
+    Design {
+        /// TOML file overriding the defaults.
+        #[arg(long)]
+        config: Option<PathBuf>,
+    },
+}
+
+/// What a command failed with: the error and its causes, for one `error:` line.
+type Failure = Box<dyn std::error::Error>;
+
+fn write_report(dir: &std::path::Path) -> Result<(), Failure> {
+    let files = pilc_report::write_report(dir)?;
+    println!(
+        "wrote {} and {} figure files in {:.2} s",
+        files.html.display(),
+        files.images.len(),
+        files.seconds
+    );
+    Ok(())
+}
+
+fn cmd_design(config: Option<&std::path::Path>) -> Result<(), Failure> {
+    let config = match config {
+        Some(p) => Config::from_file(p)?,
+        None => Config::default(),
+    };
+    let design = Design::new(&config.nominal, &config.design)?;
+    println!("{}", design.describe());
+    Ok(())
+}
+
+fn main() -> ExitCode {
+    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    let cli = Cli::parse();
+    let result = match &cli.command {
+        Command::Run(args) => run::cmd_run(args),
+        Command::Report { dir } => write_report(dir),
+        Command::Design { config } => cmd_design(config.as_deref()),
+        Command::Bench { fmu } => bench::cmd_bench(fmu.as_deref()),
+    };
+    match result {
+        Ok(()) => ExitCode::SUCCESS,
+        Err(e) => {
+            eprintln!("error: {}", pilc::error::chain(e.as_ref()));
+            ExitCode::FAILURE
+        }
+    }
+}

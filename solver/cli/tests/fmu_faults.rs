@@ -1,0 +1,71 @@
+//! `pilc run` against the fixture FaultyStage.fmu failing in trial 3: one error line, a
+//! non-zero exit, and the finished trials written with `completed: false`.
+//! Needs `cargo xtask fixtures` first; BALLSCREW_FAULTY_FMU overrides the path.
+
+use std::path::Path;
+use std::process::Command;
+
+use pilc::config::Method;
+
+#[path = "../../pilc/tests/common/mod.rs"]
+mod common;
+
+fn fixture() -> std::path::PathBuf {
+    common::artefact(
+        "BALLSCREW_FAULTY_FMU",
+        "fmu/fixtures/FaultyStage.fmu",
+        "run `cargo xtask fixtures` first",
+    )
+}
+
+fn check_written(dir: &Path, error: &str) {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["completed"], serde_json::Value::Bool(false));
+    let e = v["error"].as_str().expect("an error in summary.json");
+    assert!(e.contains(error), "summary error {e:?} lacks {error:?}");
+    for m in Method::ALL {
+        for j in [1, 2] {
+            let p = pilc::run_folder::trial_csv_path(dir, m, j);
+            assert!(p.is_file(), "{} is missing", p.display());
+        }
+        assert!(!pilc::run_folder::trial_csv_path(dir, m, 3).exists());
+    }
+}
+
+#[test]
+fn cli_run_stops_with_one_error_line() {
+    let fmu = fixture();
+    let d = tempfile::tempdir().unwrap();
+    let cfg = d.path().join("faulty.toml");
+    std::fs::write(
+        &cfg,
+        "name = \"faulty\"\n\n[plant.fmu_parameters]\nfault_kind = 1\nfault_time = 1.234\n\
+         fault_run = 7\n",
+    )
+    .unwrap();
+    let out = Command::new(env!("CARGO_BIN_EXE_pilc"))
+        .args(["run", "--fmu"])
+        .arg(&fmu)
+        .args([
+            "--config",
+            "faulty.toml",
+            "--trials",
+            "4",
+            "--out",
+            "o",
+            "--quiet",
+        ])
+        .current_dir(d.path())
+        .output()
+        .expect("pilc runs");
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success(), "expected failure: {stderr}");
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "one error line expected: {stderr}");
+    let line = errors[0];
+    for needle in ["trial 3", "t = 1.234000 s", "fmi2Error"] {
+        assert!(line.contains(needle), "`{needle}` not in: {line}");
+    }
+    check_written(&d.path().join("o"), "trial 3 (s-ilc)");
+}

@@ -1,0 +1,303 @@
+//! P-ILC basis functions Psi(r) (docs/protocol.md section 4, eqs. (16), (18), (19)).
+
+use std::fmt;
+use std::str::FromStr;
+
+use serde::{Deserialize, Serialize};
+
+use crate::reference::RefSignal;
+
+/// Relative threshold below which r_dot counts as zero (rest): |r_dot| <= 1e-12 max|r_dot|.
+pub const REST_REL_TOL: f64 = 1e-12;
+
+/// Which basis functions the feedforward is built from.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum Basis {
+    /// Psi = [r_ddot, r_dot] (16).
+    #[serde(rename = "conv", alias = "conventional")]
+    Conventional,
+    /// Psi = [r_ddot, r_dot, b_rf] (19).
+    #[serde(rename = "prop", alias = "proposed")]
+    Proposed,
+}
+
+const NAMES: [&str; 3] = ["J/(R K_T)", "D/(R K_T)", "T_c/K_T"];
+const UNITS: [&str; 3] = ["A s^2/m", "A s/m", "A"];
+
+impl Basis {
+    /// Number of parameters (columns of Psi).
+    pub fn len(self) -> usize {
+        match self {
+            Basis::Conventional => 2,
+            Basis::Proposed => 3,
+        }
+    }
+
+    /// Always false; present for clippy's `len_without_is_empty`.
+    pub fn is_empty(self) -> bool {
+        false
+    }
+
+    /// Names of theta's components: a prefix of ["J/(R K_T)", "D/(R K_T)", "T_c/K_T"].
+    pub fn parameter_names(self) -> &'static [&'static str] {
+        &NAMES[..self.len()]
+    }
+
+    /// Units of theta's components: a prefix of ["A s^2/m", "A s/m", "A"].
+    pub fn parameter_units(self) -> &'static [&'static str] {
+        &UNITS[..self.len()]
+    }
+}
+
+impl fmt::Display for Basis {
+    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
+        f.write_str(match self {
+            Basis::Conventional => "conv",
+            Basis::Proposed => "prop",
+        })
+    }
+}
+
+impl FromStr for Basis {
+    type Err = String;
+
+    fn from_str(s: &str) -> Result<Self, Self::Err> {
+        match s.trim().to_ascii_lowercase().as_str() {
+            "conv" | "conventional" => Ok(Basis::Conventional),
+            "prop" | "proposed" => Ok(Basis::Proposed),
+            _ => Err(format!("unknown basis {s:?}: expected conv or prop")),
+        }
+    }
+}
+
+/// Sign of r_dot with rest (|r_dot| <= 1e-12 max|r_dot|) as 0.
+pub fn motion_sign(r_dot: &[f64]) -> Vec<f64> {
+    let tol = REST_REL_TOL * r_dot.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    r_dot
+        .iter()
+        .map(|&v| if v.abs() <= tol { 0.0 } else { v.signum() })
+        .collect()
+}
+
+/// Friction basis function b_rf = sign(r_dot) min(2 x_r / x_mu - 1, 1) (eq. 18).
+///
+/// x_r is the travel since the last reversal: a reversal is at sample k when the nonzero sign
+/// of r_dot differs from the last nonzero sign (rests in between do not count, nor does a start
+/// from rest); from there x_r = |r - r[k-1]|. Before the first reversal x_r = x_mu/2 + |r - r[0]|,
+/// so b_rf starts from 0.
+pub fn b_rf(r: &[f64], r_dot: &[f64], x_mu: f64) -> Vec<f64> {
+    assert_eq!(r.len(), r_dot.len(), "r and r_dot lengths differ");
+    assert!(x_mu > 0.0, "x_mu must be > 0");
+    let sign = motion_sign(r_dot);
+    let mut last = 0.0;
+    let mut origin: Option<f64> = None; // r[k-1] at the last reversal
+    sign.iter()
+        .enumerate()
+        .map(|(k, &s)| {
+            if s != 0.0 {
+                if last != 0.0 && s != last {
+                    origin = Some(r[k - 1]);
+                }
+                last = s;
+            }
+            let x_r = match origin {
+                Some(r0) => (r[k] - r0).abs(),
+                None => 0.5 * x_mu + (r[k] - r[0]).abs(),
+            };
+            s * (2.0 * x_r / x_mu - 1.0).min(1.0)
+        })
+        .collect()
+}
+
+/// Columns of Psi(r): [r_ddot, r_dot] or [r_ddot, r_dot, b_rf].
+pub fn regressor(basis: Basis, sig: &RefSignal, x_mu: f64) -> Vec<Vec<f64>> {
+    let mut cols = vec![sig.r_ddot.clone(), sig.r_dot.clone()];
+    if basis == Basis::Proposed {
+        cols.push(b_rf(&sig.r, &sig.r_dot, x_mu));
+    }
+    cols
+}
+
+/// f = Psi theta (24).
+pub fn feedforward(cols: &[Vec<f64>], theta: &[f64]) -> Vec<f64> {
+    assert_eq!(
+        cols.len(),
+        theta.len(),
+        "columns and theta differ in length"
+    );
+    let n = cols.first().map_or(0, Vec::len);
+    (0..n)
+        .map(|k| cols.iter().zip(theta).map(|(c, t)| c[k] * t).sum())
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+    use crate::reference::Reference;
+
+    const TS: f64 = 1e-3;
+    const N: usize = 3000;
+    fn xmu() -> f64 {
+        ballscrew_model::Params::default().x_mu
+    }
+
+    fn sampled(n: u32) -> RefSignal {
+        Reference::builtin(n).unwrap().sample(TS, N).unwrap()
+    }
+
+    #[test]
+    fn names_and_serde() {
+        assert_eq!(
+            Basis::Conventional.parameter_names(),
+            ["J/(R K_T)", "D/(R K_T)"]
+        );
+        assert_eq!(Basis::Proposed.parameter_units(), ["A s^2/m", "A s/m", "A"]);
+        assert_eq!(serde_json::to_string(&Basis::Proposed).unwrap(), "\"prop\"");
+        let b: Basis = serde_json::from_str("\"conventional\"").unwrap();
+        assert_eq!(b, Basis::Conventional);
+        assert_eq!("Prop".parse::<Basis>().unwrap(), Basis::Proposed);
+        assert!("x".parse::<Basis>().is_err());
+    }
+
+    #[test]
+    fn ref1_shape_fig11c() {
+        // Ref 1 moves up to 10 mm (t = 0.5 s), down to 0 (1 s), up (1.5 s), down (2 s).
+        let sig = sampled(1);
+        let b = b_rf(&sig.r, &sig.r_dot, xmu());
+        assert_eq!(b[0], 0.0);
+        // Rises from 0 and saturates at +1 once |r - r0| = x_mu/2 (t ~ 5 ms for Ref 1).
+        let k_sat = sig.r.iter().position(|&r| r >= xmu() / 2.0).unwrap();
+        assert_eq!(k_sat, 6);
+        for (bk, rk) in b[1..k_sat].iter().zip(&sig.r[1..]) {
+            assert!((bk - 2.0 * rk / xmu()).abs() < 1e-12 && *bk < 1.0);
+        }
+        assert!(b[k_sat..500].iter().all(|&v| v == 1.0));
+        // r_dot = 0 at the turning points; after each, b goes monotonically from the old
+        // level to the new one over x_mu of travel from the turning point.
+        for (k_turn, from) in [(500, 1.0), (1000, -1.0), (1500, 1.0)] {
+            assert_eq!(b[k_turn], 0.0);
+            let step = 2.0 * (sig.r[k_turn + 1] - sig.r[k_turn]).abs() / xmu();
+            assert!((b[k_turn + 1] - from * (1.0 - step)).abs() < 1e-12);
+            let k_new = (k_turn + 1..k_turn + 500)
+                .find(|&k| (sig.r[k] - sig.r[k_turn]).abs() >= xmu())
+                .unwrap();
+            assert!(
+                b[k_new..k_turn + 500].iter().all(|&v| v == -from),
+                "{k_turn}"
+            );
+            let ramp = &b[k_turn + 1..=k_new];
+            assert!(
+                ramp.windows(2).all(|w| (w[1] - w[0]) * from < 0.0),
+                "{k_turn}"
+            );
+            assert!(ramp[..ramp.len() - 1].iter().all(|v| v.abs() < 1.0));
+            eprintln!(
+                "turn at {k_turn}: {} samples to reach {}",
+                k_new - k_turn,
+                -from
+            );
+        }
+        // At rest from t = 2 s on.
+        assert!(b[2000..].iter().all(|&v| v == 0.0));
+    }
+
+    #[test]
+    fn zero_exactly_at_rest_and_continuous_across_reversals() {
+        for n in 1..=6 {
+            let sig = sampled(n);
+            let b = b_rf(&sig.r, &sig.r_dot, xmu());
+            let s = motion_sign(&sig.r_dot);
+            let mut last: Option<usize> = None; // last sample in motion
+            let (mut reversals, mut saturated) = (0, 0);
+            for k in 0..=N {
+                assert!(b[k].abs() <= 1.0);
+                assert_eq!(b[k] == 0.0, s[k] == 0.0, "ref{n} k={k}");
+                if s[k] == 0.0 {
+                    continue;
+                }
+                if let Some(j) = last.filter(|&j| s[j] != s[k]) {
+                    // At a reversal b restarts from the saturated old level -sign: continuous
+                    // if b was saturated (not so after Ref 6's short strokes).
+                    reversals += 1;
+                    let step = 2.0 * (sig.r[k] - sig.r[k - 1]).abs() / xmu();
+                    assert!((b[k] + s[k] * (1.0 - step)).abs() < 1e-12, "ref{n} k={k}");
+                    saturated += usize::from(b[j].abs() == 1.0);
+                }
+                last = Some(k);
+            }
+            // Ref 1, 2, 3, 5: three reversals. Ref 4, 6: r_dot ~ sin x (5.5 - 6 sin^2 x),
+            // x = 2 pi t, has 8 more sign changes, where sin^2 x = 11/12.
+            let expect = [3, 3, 3, 11, 3, 11][n as usize - 1];
+            assert_eq!(reversals, expect, "ref{n}");
+            eprintln!("ref{n}: {reversals} reversals, {saturated} from saturated b_rf");
+            if n <= 4 {
+                assert_eq!(saturated, reversals, "ref{n}");
+            }
+        }
+    }
+
+    #[test]
+    fn ref2_reversals_at_knots() {
+        let sig = sampled(2);
+        let b = b_rf(&sig.r, &sig.r_dot, xmu());
+        // Every interior knot reverses the direction: up, down, up, down.
+        for (k_knot, before, after) in [(800, 1.0, -1.0), (1400, -1.0, 1.0), (1900, 1.0, -1.0)] {
+            assert_eq!(b[k_knot], 0.0, "rest at the knot {k_knot}");
+            assert_eq!(b[k_knot - 1], before, "{k_knot}");
+            // Right after the reversal b is still near the old friction level.
+            assert!((b[k_knot + 1] - before).abs() < 1e-3, "{k_knot}");
+            let k1 = (k_knot + 1..k_knot + 300).find(|&k| b[k] == after).unwrap();
+            assert!((sig.r[k1] - sig.r[k_knot]).abs() >= xmu());
+            assert!((sig.r[k1 - 1] - sig.r[k_knot]).abs() < xmu());
+        }
+    }
+
+    #[test]
+    fn knot_without_reversal_and_rest_between() {
+        // Up, pause (rest for 0.5 s), up again, then down: the pause is not a reversal.
+        let r = Reference::MinJerk {
+            knots: vec![
+                (0.0, 0.0),
+                (1.0, 1e-3),
+                (1.5, 1e-3),
+                (2.0, 2e-3),
+                (2.5, 0.0),
+            ],
+        };
+        let sig = r.sample(TS, N).unwrap();
+        let b = b_rf(&sig.r, &sig.r_dot, xmu());
+        assert!(b[1000..=1500].iter().all(|&v| v == 0.0));
+        assert_eq!(b[999], 1.0);
+        assert_eq!(b[1501], 1.0, "moving on in the same direction keeps +1");
+        // The reversal at k = 2001: b starts from the old level +1.
+        assert!((b[2001] - (1.0 - 2.0 * (sig.r[2000] - sig.r[2001]) / xmu())).abs() < 1e-12);
+        // A reversal across a rest: down, rest, up.
+        let r = Reference::MinJerk {
+            knots: vec![(0.0, 0.0), (1.0, -1e-3), (1.5, -1e-3), (2.0, 0.0)],
+        };
+        let sig = r.sample(TS, N).unwrap();
+        let b = b_rf(&sig.r, &sig.r_dot, xmu());
+        assert_eq!(b[999], -1.0);
+        let dx = sig.r[1501] - sig.r[1500];
+        assert!((b[1501] - (2.0 * dx / xmu() - 1.0)).abs() < 1e-12 && b[1501] < -0.99);
+    }
+
+    #[test]
+    fn zero_reference_gives_zero() {
+        let z = vec![0.0; 11];
+        assert!(b_rf(&z, &z, xmu()).iter().all(|&v| v == 0.0));
+    }
+
+    #[test]
+    fn regressor_columns() {
+        let sig = sampled(4);
+        let c = regressor(Basis::Conventional, &sig, xmu());
+        assert_eq!(c, vec![sig.r_ddot.clone(), sig.r_dot.clone()]);
+        let p = regressor(Basis::Proposed, &sig, xmu());
+        assert_eq!(p.len(), 3);
+        assert_eq!(p[2], b_rf(&sig.r, &sig.r_dot, xmu()));
+        let f = feedforward(&p, &[1.0, 2.0, 3.0]);
+        assert_eq!(f[7], p[0][7] + 2.0 * p[1][7] + 3.0 * p[2][7]);
+    }
+}

@@ -1,0 +1,326 @@
+//! Run configuration. `Config::case(n)` gives the defaults of docs/protocol.md for Case n; a TOML
+//! file overrides any field (`deny_unknown_fields`, so a typo is an error, not a silent default).
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use ballscrew_model::Params;
+use serde::{Deserialize, Serialize};
+
+use crate::design::{DesignSettings, NominalPlant};
+use crate::estimator::EstimatorSettings;
+use crate::plant::PlantOverrides;
+use crate::reference::Reference;
+
+#[derive(Debug, thiserror::Error)]
+pub enum ConfigError {
+    #[error("cannot read config {}", path.display())]
+    Read {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("config {}", path.display())]
+    Parse {
+        path: PathBuf,
+        #[source]
+        source: toml::de::Error,
+    },
+    #[error("config")]
+    ParseText(#[source] toml::de::Error),
+    /// A value the config may not take; `path` is the file, when there is one.
+    #[error("{}{message}", path.as_ref().map_or(String::new(), |p| format!("config {}: ", p.display())))]
+    Invalid {
+        path: Option<PathBuf>,
+        message: String,
+    },
+    #[error("unknown case {0} (expected 1, 2 or 3)")]
+    UnknownCase(u32),
+    #[error("unknown method `{0}` (expected s-ilc, conv-pilc or prop-pilc)")]
+    UnknownMethod(String),
+    #[error("unknown reference `{0}`")]
+    UnknownReference(String),
+    #[error("the schedule has no trial {0}")]
+    NoSuchTrial(usize),
+}
+
+impl ConfigError {
+    pub fn invalid(message: impl Into<String>) -> Self {
+        ConfigError::Invalid {
+            path: None,
+            message: message.into(),
+        }
+    }
+
+    /// The same error, said of the config file `path`.
+    fn in_file(self, path: &Path) -> Self {
+        match self {
+            ConfigError::Invalid { message, .. } => ConfigError::Invalid {
+                path: Some(path.to_path_buf()),
+                message,
+            },
+            other => other,
+        }
+    }
+}
+
+/// A learning method (docs/protocol.md section 4).
+#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+pub enum Method {
+    /// Standard ILC, eq. (8).
+    #[serde(rename = "s-ilc")]
+    SIlc,
+    /// P-ILC with the conventional basis [r_ddot, r_dot], eq. (16).
+    #[serde(rename = "conv-pilc")]
+    ConvPilc,
+    /// P-ILC with the proposed basis [r_ddot, r_dot, b_rf], eq. (19).
+    #[serde(rename = "prop-pilc")]
+    PropPilc,
+}
+
+impl Method {
+    pub const ALL: [Method; 3] = [Method::SIlc, Method::ConvPilc, Method::PropPilc];
+
+    pub fn name(self) -> &'static str {
+        match self {
+            Method::SIlc => "s-ilc",
+            Method::ConvPilc => "conv-pilc",
+            Method::PropPilc => "prop-pilc",
+        }
+    }
+
+    pub fn parse(s: &str) -> Result<Self, ConfigError> {
+        Self::ALL
+            .into_iter()
+            .find(|m| m.name() == s)
+            .ok_or_else(|| ConfigError::UnknownMethod(s.to_string()))
+    }
+}
+
+/// `trials` consecutive trials on one reference.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Phase {
+    /// A built-in reference (`ref1` .. `ref6`) or a name defined under `[references]`.
+    pub reference: String,
+    pub trials: usize,
+}
+
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct Config {
+    /// A name for the run, shown in reports.
+    pub name: String,
+    /// Length of a trial [s]; N = trial_length / ts samples after the first.
+    pub trial_length: f64,
+    /// Slope width x_mu of the proposed friction basis function [m].
+    pub x_mu: f64,
+    /// A trial stops as diverged when |e| exceeds this [m].
+    pub divergence_bound: f64,
+    /// Learn even when eq. (12) gives a figure >= 1.
+    pub force: bool,
+    pub methods: Vec<Method>,
+    /// The model the controller and the learning filters are designed for.
+    pub nominal: NominalPlant,
+    pub design: DesignSettings,
+    /// How P-ILC estimates theta (default: the paper's least squares, eq. 23b).
+    pub estimator: EstimatorSettings,
+    /// Parameters written to the plant (FMU or embedded) before initialisation.
+    pub plant: PlantOverrides,
+    /// User-defined references by name.
+    pub references: BTreeMap<String, Reference>,
+    /// Which reference in which trials.
+    pub schedule: Vec<Phase>,
+}
+
+impl Default for Config {
+    fn default() -> Self {
+        Self::case(1).expect("case 1 exists")
+    }
+}
+
+fn phases(a: &str, b: &str) -> Vec<Phase> {
+    [a, b]
+        .into_iter()
+        .map(|r| Phase {
+            reference: r.to_string(),
+            trials: 5,
+        })
+        .collect()
+}
+
+impl Config {
+    /// docs/protocol.md section 5: Case 1 (ref1, ref2), Case 2 (ref3, ref4), Case 3 (ref5, ref6).
+    pub fn case(n: u32) -> Option<Self> {
+        let (a, b) = match n {
+            1 => ("ref1", "ref2"),
+            2 => ("ref3", "ref4"),
+            3 => ("ref5", "ref6"),
+            _ => return None,
+        };
+        let truth = Params::default();
+        Some(Self {
+            name: format!("case{n}"),
+            trial_length: 3.0,
+            x_mu: truth.x_mu,
+            divergence_bound: 0.05,
+            force: false,
+            methods: Method::ALL.to_vec(),
+            nominal: NominalPlant::default(),
+            design: DesignSettings::default(),
+            estimator: EstimatorSettings::default(),
+            plant: PlantOverrides::default(),
+            references: BTreeMap::new(),
+            schedule: phases(a, b),
+        })
+    }
+
+    /// Reads a TOML file; a field it leaves out keeps its Case 1 default. Relative CSV paths of
+    /// references are taken relative to the file's folder.
+    pub fn from_file(path: &Path) -> Result<Self, ConfigError> {
+        let text = std::fs::read_to_string(path).map_err(|source| ConfigError::Read {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let mut c: Config = toml::from_str(&text).map_err(|source| ConfigError::Parse {
+            path: path.to_path_buf(),
+            source,
+        })?;
+        let dir = path.parent().unwrap_or(Path::new("."));
+        c.references = std::mem::take(&mut c.references)
+            .into_iter()
+            .map(|(k, r)| (k, r.with_base_dir(dir)))
+            .collect();
+        c.validate().map_err(|e| e.in_file(path))?;
+        Ok(c)
+    }
+
+    /// Reads TOML text (relative CSV paths stay relative to the working directory).
+    pub fn from_toml(text: &str) -> Result<Self, ConfigError> {
+        let c: Config = toml::from_str(text).map_err(ConfigError::ParseText)?;
+        c.validate()?;
+        Ok(c)
+    }
+
+    /// The config as TOML text, which [`Config::from_toml`] reads back.
+    pub fn to_toml(&self) -> String {
+        toml::to_string(self).unwrap_or_else(|e| format!("# not representable as TOML: {e}\n"))
+    }
+
+    /// Number of samples after the first: N.
+    pub fn n_samples(&self) -> usize {
+        (self.trial_length / self.design.ts).round() as usize
+    }
+
+    pub fn total_trials(&self) -> usize {
+        self.schedule.iter().map(|p| p.trials).sum()
+    }
+
+    /// The reference used in trial `j` (1-based) and its name.
+    pub fn reference_of_trial(&self, j: usize) -> Option<(&str, Reference)> {
+        let mut end = 0;
+        for p in &self.schedule {
+            end += p.trials;
+            if j <= end {
+                return self
+                    .reference(&p.reference)
+                    .map(|r| (p.reference.as_str(), r));
+            }
+        }
+        None
+    }
+
+    pub fn reference(&self, name: &str) -> Option<Reference> {
+        self.references
+            .get(name)
+            .cloned()
+            .or_else(|| name.parse::<Reference>().ok())
+    }
+
+    /// Truncates or extends (with the last phase's reference) the schedule to `n` trials.
+    pub fn set_total_trials(&mut self, n: usize) {
+        let mut left = n;
+        let mut out = Vec::new();
+        for p in &self.schedule {
+            if left == 0 {
+                break;
+            }
+            let t = p.trials.min(left);
+            out.push(Phase {
+                reference: p.reference.clone(),
+                trials: t,
+            });
+            left -= t;
+        }
+        if left > 0 {
+            if let Some(last) = out.last_mut() {
+                last.trials += left;
+            }
+        }
+        self.schedule = out;
+    }
+
+    /// Trials (1-based) at which the schedule switches to another reference, with its name.
+    pub fn reference_changes(&self) -> Vec<(usize, String)> {
+        let mut out = Vec::new();
+        let mut first = 1;
+        let mut last: Option<&str> = None;
+        for p in &self.schedule {
+            if p.trials == 0 {
+                continue;
+            }
+            if last.is_some_and(|l| l != p.reference) {
+                out.push((first, p.reference.clone()));
+            }
+            last = Some(&p.reference);
+            first += p.trials;
+        }
+        out
+    }
+
+    /// The trial before and the trial after the first reference change (the first and last
+    /// trial of the schedule when the reference never changes).
+    pub fn before_after(&self) -> (usize, usize) {
+        match self.reference_changes().first() {
+            Some(&(j, _)) => (j - 1, j),
+            None => (1, self.total_trials().max(1)),
+        }
+    }
+
+    pub fn validate(&self) -> Result<(), ConfigError> {
+        let pos = |name: &str, v: f64| {
+            if v.is_finite() && v > 0.0 {
+                Ok(())
+            } else {
+                Err(ConfigError::invalid(format!(
+                    "{name} must be a positive number, got {v}"
+                )))
+            }
+        };
+        pos("trial_length", self.trial_length)?;
+        pos("x_mu", self.x_mu)?;
+        pos("divergence_bound", self.divergence_bound)?;
+        pos("design.ts", self.design.ts)?;
+        if self.n_samples() < 2 {
+            return Err(ConfigError::invalid(
+                "trial_length must span at least two samples",
+            ));
+        }
+        self.estimator.validate(&self.nominal)?;
+        if self.methods.is_empty() {
+            return Err(ConfigError::invalid("methods is empty"));
+        }
+        if self.schedule.is_empty() || self.total_trials() == 0 {
+            return Err(ConfigError::invalid("the schedule has no trials"));
+        }
+        for p in &self.schedule {
+            if self.reference(&p.reference).is_none() {
+                return Err(ConfigError::invalid(format!(
+                    "schedule names reference `{}`, which is neither built in (ref1..ref6) nor defined under [references]",
+                    p.reference
+                )));
+            }
+        }
+        Ok(())
+    }
+}

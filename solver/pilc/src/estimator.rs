@@ -1,0 +1,187 @@
+//! How P-ILC estimates theta between trials. The paper's (23b) is the default; the options go
+//! beyond it (the paper ends with "the estimation method ... should be reconsidered").
+
+use serde::{Deserialize, Serialize};
+
+use crate::basis::{motion_sign, Basis};
+use crate::config::ConfigError;
+use crate::design::NominalPlant;
+use crate::lsq::Bounds;
+
+/// Box bounds on theta.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(untagged)]
+pub enum BoundsSpec {
+    /// `"physical"` (every component >= 0) or `"nominal:P"` (inertia and viscosity within +-P %
+    /// of the nominal model's, T_c/K_T >= 0).
+    Preset(String),
+    /// Explicit bounds per component (original units; use a large number for "none").
+    Explicit { lower: Vec<f64>, upper: Vec<f64> },
+}
+
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[serde(default, deny_unknown_fields)]
+pub struct EstimatorSettings {
+    /// Fit only the samples where the reference moves (rest phases carry a holding friction that
+    /// no basis function describes).
+    pub motion_rows: bool,
+    /// Pass the regressor through the same Q as the S-ILC update: min ||S_n P_n f~ - S_n P_n Q Psi theta||.
+    pub filtered: bool,
+    /// Box bounds on theta, solved as a QP with Clarabel.
+    pub bounds: Option<BoundsSpec>,
+}
+
+impl EstimatorSettings {
+    /// Parses the CLI form: `paper`, or a comma list of `motion-rows` and `filtered`.
+    pub fn parse_options(&mut self, s: &str) -> Result<(), ConfigError> {
+        for part in s.split(',').map(str::trim) {
+            match part {
+                "paper" => {
+                    self.motion_rows = false;
+                    self.filtered = false;
+                }
+                "motion-rows" => self.motion_rows = true,
+                "filtered" => self.filtered = true,
+                other => {
+                    return Err(ConfigError::invalid(format!(
+                        "unknown estimator `{other}` (expected paper, motion-rows, filtered)"
+                    )))
+                }
+            }
+        }
+        Ok(())
+    }
+
+    /// A short name for tables: `paper`, `filtered,motion-rows+nominal:30`, ...
+    pub fn label(&self) -> String {
+        let mut parts = Vec::new();
+        if self.filtered {
+            parts.push("filtered");
+        }
+        if self.motion_rows {
+            parts.push("motion-rows");
+        }
+        let mut s = if parts.is_empty() {
+            "paper".to_string()
+        } else {
+            parts.join(",")
+        };
+        match &self.bounds {
+            Some(BoundsSpec::Preset(p)) => s += &format!("+{p}"),
+            Some(BoundsSpec::Explicit { .. }) => s += "+bounds",
+            None => {}
+        }
+        s
+    }
+
+    /// The numeric bounds for `basis`, or None when unbounded.
+    pub fn bounds_for(
+        &self,
+        basis: Basis,
+        nominal: &NominalPlant,
+    ) -> Result<Option<Bounds>, ConfigError> {
+        let n = basis.len();
+        let b = match &self.bounds {
+            None => return Ok(None),
+            Some(BoundsSpec::Explicit { lower, upper }) => {
+                if lower.len() < n || upper.len() < n {
+                    return Err(ConfigError::invalid(format!(
+                        "estimator bounds need {n} lower and upper values for {basis} P-ILC"
+                    )));
+                }
+                Bounds {
+                    lower: lower[..n].to_vec(),
+                    upper: upper[..n].to_vec(),
+                }
+            }
+            Some(BoundsSpec::Preset(p)) if p == "physical" => Bounds {
+                lower: vec![0.0; n],
+                upper: vec![f64::INFINITY; n],
+            },
+            Some(BoundsSpec::Preset(p)) => {
+                let pct: f64 = p
+                    .strip_prefix("nominal:")
+                    .and_then(|v| v.parse().ok())
+                    .filter(|v: &f64| v.is_finite() && *v >= 0.0)
+                    .ok_or_else(|| {
+                        ConfigError::invalid(format!(
+                            "unknown bounds `{p}` (expected physical or nominal:P with P >= 0 in %)"
+                        ))
+                    })?;
+                let theta_n = nominal.theta();
+                let mut lower = vec![0.0; n];
+                let mut upper = vec![f64::INFINITY; n];
+                for k in 0..n.min(2) {
+                    lower[k] = theta_n[k] * (1.0 - pct / 100.0);
+                    upper[k] = theta_n[k] * (1.0 + pct / 100.0);
+                }
+                Bounds { lower, upper }
+            }
+        };
+        // NaN bounds fail this too.
+        let ordered = |k: usize| {
+            b.lower[k]
+                .partial_cmp(&b.upper[k])
+                .is_some_and(|o| o.is_le())
+        };
+        if let Some(k) = (0..n).find(|&k| !ordered(k)) {
+            return Err(ConfigError::invalid(format!(
+                "estimator bounds: lower {} > upper {} for {}",
+                b.lower[k],
+                b.upper[k],
+                basis.parameter_names()[k]
+            )));
+        }
+        Ok(Some(b))
+    }
+
+    pub fn validate(&self, nominal: &NominalPlant) -> Result<(), ConfigError> {
+        self.bounds_for(Basis::Proposed, nominal).map(|_| ())
+    }
+}
+
+/// Rows where the reference moves: |r_dot| above [`REST_REL_TOL`](crate::basis::REST_REL_TOL)
+/// of its maximum (where [`motion_sign`] is not 0).
+pub fn motion_rows(r_dot: &[f64]) -> Vec<bool> {
+    motion_sign(r_dot).iter().map(|&s| s != 0.0).collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn presets_and_errors() {
+        let nom = NominalPlant::default();
+        let mut s = EstimatorSettings {
+            bounds: Some(BoundsSpec::Preset("nominal:30".into())),
+            ..Default::default()
+        };
+        let b = s.bounds_for(Basis::Proposed, &nom).unwrap().unwrap();
+        let th_j = nom.j / (nom.r * nom.k_t);
+        assert!((b.lower[0] - 0.7 * th_j).abs() < 1e-12 && (b.upper[0] - 1.3 * th_j).abs() < 1e-12);
+        assert_eq!((b.lower[2], b.upper[2]), (0.0, f64::INFINITY));
+        s.bounds = Some(BoundsSpec::Preset("physical".into()));
+        let b = s.bounds_for(Basis::Conventional, &nom).unwrap().unwrap();
+        assert_eq!(b.lower, vec![0.0, 0.0]);
+        s.bounds = Some(BoundsSpec::Preset("nominal:x".into()));
+        assert!(s.bounds_for(Basis::Proposed, &nom).is_err());
+        s.bounds = Some(BoundsSpec::Explicit {
+            lower: vec![0.0, 5.0, 0.0],
+            upper: vec![1.0, 4.0, 1.0],
+        });
+        let e = s.bounds_for(Basis::Proposed, &nom).unwrap_err().to_string();
+        assert!(e.contains("lower 5 > upper 4"), "{e}");
+        assert!(s.parse_options("filtered,motion-rows").is_ok());
+        assert_eq!(s.label(), "filtered,motion-rows+bounds");
+        assert!(s.parse_options("magic").is_err());
+    }
+
+    #[test]
+    fn motion_rows_mark_moving_samples() {
+        assert_eq!(
+            motion_rows(&[0.0, 1.0, -2.0, 1e-20, 0.0]),
+            vec![false, true, true, false, false]
+        );
+    }
+}

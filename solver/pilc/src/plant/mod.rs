@@ -1,0 +1,94 @@
+//! The plant a trial runs against: anything that can be reset, read, stepped and asked for its
+//! parameters. [`FmuPlant`] drives an FMI 2.0 co-simulation FMU through the `fmi` crate,
+//! [`EmbeddedPlant`] the `ballscrew-model` crate in-process.
+
+mod embedded;
+mod fmu;
+mod overrides;
+
+use std::collections::BTreeMap;
+use std::path::PathBuf;
+
+pub use embedded::EmbeddedPlant;
+pub use fmu::FmuPlant;
+pub use overrides::{FrictionName, PlantOverrides};
+
+/// A plant's parameters by name (its FMU variable names), as it uses them.
+pub type Parameters = BTreeMap<String, f64>;
+
+/// What a trial reads from the plant at each sample.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub struct Outputs {
+    /// Position [m].
+    pub x: f64,
+    /// Friction torque [N m] (NaN when the plant does not provide it).
+    pub t_f: f64,
+}
+
+/// A plant a trial can drive.
+pub trait Plant {
+    /// One line saying what this plant is.
+    fn describe(&self) -> String;
+    /// Puts the plant into its initial state at t = 0, ready to step.
+    fn reset(&mut self) -> Result<(), PlantError>;
+    /// Outputs at the current time.
+    fn outputs(&mut self) -> Result<Outputs, PlantError>;
+    /// Holds current `i` [A] over [t, t + h) and advances to t + h.
+    fn step(&mut self, t: f64, h: f64, i: f64) -> Result<(), PlantError>;
+    /// The plant's parameters as it uses them (read back from an FMU); empty when it has none.
+    fn parameters(&mut self) -> Result<Parameters, PlantError>;
+}
+
+#[derive(Debug, thiserror::Error)]
+pub enum PlantError {
+    #[error("FMU file {} does not exist", .0.display())]
+    NotFound(PathBuf),
+    #[error("{} is not a loadable FMU", path.display())]
+    Import {
+        path: PathBuf,
+        #[source]
+        source: fmi::Error,
+    },
+    #[error("{}: instantiation failed", path.display())]
+    Instantiate {
+        path: PathBuf,
+        #[source]
+        source: fmi::Error,
+    },
+    #[error(
+        "the FMU has no variable `{0}` (a plant needs an input `i` [A] and an output `x` [m])"
+    )]
+    MissingVariable(String),
+    /// A setting the plant cannot take (checked before it is instantiated).
+    #[error("{0}")]
+    Setting(String),
+    /// The model rejects the parameters.
+    #[error("invalid plant parameters: {0}")]
+    InvalidParameters(String),
+    #[error("FMU call {call} failed at t = {time:.6} s{detail}")]
+    Call {
+        call: &'static str,
+        time: f64,
+        /// What was set or read, with a leading ": ", or empty.
+        detail: String,
+        #[source]
+        source: fmi::fmi2::Fmi2Error,
+    },
+    /// fmi2DoStep from `time` did not complete: `status` is what it returned.
+    #[error("fmi2DoStep from t = {time:.6} s returned {status}{detail}")]
+    Step {
+        time: f64,
+        status: &'static str,
+        detail: String,
+    },
+    /// The embedded model failed to advance.
+    #[error("the model failed at t = {time:.6} s: {detail}")]
+    Model { time: f64, detail: String },
+    /// fmi2GetReal gave a NaN or infinite value of an output the learner reads.
+    #[error("fmi2GetReal returned {name} = {value} at t = {time:.6} s")]
+    NonFiniteOutput {
+        name: &'static str,
+        value: f64,
+        time: f64,
+    },
+}

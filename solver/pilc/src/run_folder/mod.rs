@@ -1,0 +1,46 @@
+//! The run folder a run leaves: `summary.json` ([`Summary`]: settings, plant, and per trial and
+//! method a [`TrialRecord`]) and `<method>/trial<j>.csv` ([`TrialSeries`]). One set of types,
+//! written by [`write_run`] and read back by [`RunFolder`].
+
+mod read;
+mod schema;
+mod write;
+
+use std::path::PathBuf;
+
+pub use read::{parse_trial_csv, CsvError, RunFolder};
+pub use schema::{
+    trial_csv_path, Convergence, MethodTrials, Summary, Trial, TrialRecord, TrialSeries,
+    SCHEMA_VERSION, TRIAL_CSV_HEADER,
+};
+pub use write::{summary_json, trial_csv, write_atomic, write_run};
+
+#[derive(Debug, thiserror::Error)]
+pub enum RunFolderError {
+    #[error("cannot access {}", path.display())]
+    Io {
+        path: PathBuf,
+        #[source]
+        source: std::io::Error,
+    },
+    #[error("{}: not a pilc summary", path.display())]
+    Json {
+        path: PathBuf,
+        #[source]
+        source: serde_json::Error,
+    },
+    #[error(
+        "{}: written by another version of pilc (schema_version {}, this pilc reads {SCHEMA_VERSION})",
+        path.display(),
+        found.map_or("missing".to_string(), |v| v.to_string())
+    )]
+    Version { path: PathBuf, found: Option<u32> },
+    #[error("{}", path.display())]
+    Csv {
+        path: PathBuf,
+        #[source]
+        source: CsvError,
+    },
+    #[error("{0}")]
+    Inconsistent(String),
+}

@@ -1,0 +1,150 @@
+//! The types of a run folder, serialised by the writer and deserialised by the reader: one
+//! schema, so the two cannot drift apart.
+
+use std::collections::BTreeMap;
+use std::path::{Path, PathBuf};
+
+use serde::{Deserialize, Serialize};
+
+use crate::config::{Config, Method};
+use crate::lsq::Estimate;
+
+/// Version of the run-folder format (`summary.json` and the trial CSVs). Raise it when a field
+/// changes meaning or goes; a reader refuses other versions.
+pub const SCHEMA_VERSION: u32 = 1;
+
+/// Columns of a trial CSV, in order: t, r, x, e, f, i, T_f, compensation.
+pub const TRIAL_CSV_HEADER: [&str; 8] = ["t", "r", "x", "e", "f", "i", "T_f", "compensation"];
+
+/// eq. (12) as the run's design computed it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Convergence {
+    /// max_w |Q(1 - S_n P_n L)|.
+    pub max_gain: f64,
+    pub n_q: usize,
+}
+
+/// One trial of one method: a row of `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct TrialRecord {
+    pub trial: usize,
+    pub method: Method,
+    pub reference: String,
+    /// RMS of e over all N+1 samples [m].
+    pub rms_m: f64,
+    /// max |e| [m].
+    pub max_m: f64,
+    /// theta applied in this trial (P-ILC only).
+    pub theta_applied: Option<Vec<f64>>,
+    /// theta estimated from this trial, applied in the next (P-ILC only).
+    pub theta_next: Option<Vec<f64>>,
+    /// 2-norm condition number of S_n P_n Psi with unit-norm columns (P-ILC only).
+    pub cond: Option<f64>,
+    /// Full diagnostics of the estimate (P-ILC only).
+    pub estimate: Option<Estimate>,
+    /// Parameters of this trial's estimate that cannot be trusted, and why.
+    #[serde(default)]
+    pub warnings: Vec<String>,
+}
+
+/// The signals of one trial, N+1 samples each: a trial CSV.
+#[derive(Clone, Debug, Default, PartialEq)]
+pub struct TrialSeries {
+    /// Time [s].
+    pub t: Vec<f64>,
+    /// Reference [m].
+    pub r: Vec<f64>,
+    /// Position [m].
+    pub x: Vec<f64>,
+    /// Tracking error r - x [m].
+    pub e: Vec<f64>,
+    /// Applied feedforward [A].
+    pub f: Vec<f64>,
+    /// Applied current i = C(e) + f [A].
+    pub i: Vec<f64>,
+    /// Plant friction torque [N m] (NaN where the plant does not report it).
+    pub t_f: Vec<f64>,
+    /// Friction compensation theta_3 * b_rf [A] (proposed P-ILC only).
+    pub compensation: Option<Vec<f64>>,
+}
+
+impl TrialSeries {
+    /// Number of samples.
+    pub fn len(&self) -> usize {
+        self.t.len()
+    }
+
+    pub fn is_empty(&self) -> bool {
+        self.t.is_empty()
+    }
+}
+
+/// What one trial of one method produced: its row and its signals.
+#[derive(Clone, Debug)]
+pub struct Trial {
+    pub record: TrialRecord,
+    pub series: TrialSeries,
+}
+
+/// The trials of one method in `summary.json`.
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+pub struct MethodTrials {
+    pub trials: Vec<TrialRecord>,
+}
+
+/// `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+pub struct Summary {
+    pub schema_version: u32,
+    pub case: String,
+    /// What the plant is (one line).
+    pub plant: String,
+    pub convergence: Convergence,
+    /// [J/(R K_T), D/(R K_T), T_c/K_T] of the plant, when it reports its parameters.
+    pub theta_true: Option<[f64; 3]>,
+    /// The plant's parameters by name, as it reported them (empty when it has none).
+    pub plant_parameters: BTreeMap<String, f64>,
+    /// False when the run stopped early; `error` says why.
+    pub completed: bool,
+    pub error: Option<String>,
+    /// Trials per method, in trial order.
+    pub methods: BTreeMap<Method, MethodTrials>,
+    pub settings: Config,
+}
+
+impl Summary {
+    /// The row of `method` in trial `trial`.
+    pub fn trial(&self, method: Method, trial: usize) -> Option<&TrialRecord> {
+        self.trials(method).iter().find(|t| t.trial == trial)
+    }
+
+    /// Every row of `method`, in trial order.
+    pub fn trials(&self, method: Method) -> &[TrialRecord] {
+        self.methods
+            .get(&method)
+            .map_or(&[], |m| m.trials.as_slice())
+    }
+
+    /// Each method's rows, in the order of `settings.methods`.
+    pub fn method_trials(&self) -> Vec<(Method, &[TrialRecord])> {
+        self.settings
+            .methods
+            .iter()
+            .map(|&m| (m, self.trials(m)))
+            .collect()
+    }
+
+    /// Number of trials that finished for the method with the most.
+    pub fn trials_done(&self) -> usize {
+        self.methods
+            .values()
+            .map(|m| m.trials.len())
+            .max()
+            .unwrap_or(0)
+    }
+}
+
+/// Where the CSV of `method`'s trial `trial` lives in run folder `dir`.
+pub fn trial_csv_path(dir: &Path, method: Method, trial: usize) -> PathBuf {
+    dir.join(method.name()).join(format!("trial{trial}.csv"))
+}

@@ -1,0 +1,41 @@
+//! The ready cases in examples/ are the docs/protocol.md defaults, and the custom example is valid.
+
+use std::path::PathBuf;
+
+use pilc::config::Config;
+
+fn example(name: &str) -> PathBuf {
+    PathBuf::from(env!("CARGO_MANIFEST_DIR"))
+        .join("../../examples")
+        .join(name)
+}
+
+#[test]
+fn case_files_equal_the_built_in_cases() {
+    for n in 1..=3 {
+        let file = Config::from_file(&example(&format!("case{n}.toml"))).unwrap();
+        assert_eq!(file, Config::case(n).unwrap(), "examples/case{n}.toml");
+    }
+}
+
+#[test]
+fn custom_example_parses_and_samples_its_references() {
+    let c = Config::from_file(&example("custom.toml")).unwrap();
+    assert_eq!(c.total_trials(), 15);
+    assert_eq!(c.design.n_q, 12);
+    for p in &c.schedule {
+        let r = c.reference(&p.reference).unwrap();
+        let sig = r.sample(c.design.ts, c.n_samples()).unwrap();
+        assert_eq!(sig.r.len(), c.n_samples() + 1, "{}", p.reference);
+    }
+}
+
+#[test]
+fn unknown_fields_and_references_are_errors() {
+    let e = pilc::error::chain(&Config::from_toml("n_qq = 3").unwrap_err());
+    assert!(e.contains("n_qq"), "{e}");
+    let e = Config::from_toml("[[schedule]]\nreference = \"nope\"\ntrials = 2")
+        .unwrap_err()
+        .to_string();
+    assert!(e.contains("nope"), "{e}");
+}

@@ -1,0 +1,63 @@
+//! The packaged FMU (through the `fmi` crate) and the embedded model give the same trials.
+//! Needs `cargo xtask fmu` first (scripts/test.sh does it); BALLSCREW_FMU overrides the path.
+
+use pilc::config::{Config, Method};
+use pilc::plant::Plant;
+use pilc::plant::{EmbeddedPlant, FmuPlant, FrictionName};
+use pilc::schedule::run_schedule;
+use pilc::truth;
+
+mod common;
+use common::packaged_fmu;
+
+fn compare(config: &Config) {
+    let mut fmu = FmuPlant::load(&packaged_fmu(), &config.plant, config.trial_length).unwrap();
+    let mut emb = EmbeddedPlant::new(&config.plant).unwrap();
+    let a = run_schedule(config, &mut fmu, |_| {}).unwrap().summary;
+    let b = run_schedule(config, &mut emb, |_| {}).unwrap().summary;
+    assert!(a.error.is_none() && b.error.is_none());
+    assert_eq!(a.theta_true, b.theta_true);
+    assert_eq!(a.plant_parameters, b.plant_parameters);
+    let rows = |s: &pilc::run_folder::Summary| -> Vec<_> {
+        s.methods.values().flat_map(|m| m.trials.clone()).collect()
+    };
+    let (a, b) = (rows(&a), rows(&b));
+    assert_eq!(a.len(), b.len());
+    for (x, y) in a.iter().zip(&b) {
+        // Same plant code, same inputs, same arithmetic: 1e-12 relative leaves room only for
+        // nothing but rounding, as the issue asks.
+        let rel = ((x.rms_m - y.rms_m) / y.rms_m).abs();
+        assert!(
+            rel <= 1e-12,
+            "trial {} {:?}: rms {} vs {}",
+            x.trial,
+            x.method,
+            x.rms_m,
+            y.rms_m
+        );
+    }
+}
+
+#[test]
+fn fmu_and_embedded_plant_give_the_same_case1() {
+    let mut c = Config::case(1).unwrap();
+    c.set_total_trials(7);
+    compare(&c);
+}
+
+#[test]
+fn plant_parameters_reach_the_fmu() {
+    let mut c = Config::case(2).unwrap();
+    c.plant.friction_model = Some(FrictionName::Approx);
+    c.plant.t_c = Some(2.0);
+    c.methods = vec![Method::PropPilc];
+    c.set_total_trials(3);
+    compare(&c);
+    let mut fmu = FmuPlant::load(&packaged_fmu(), &c.plant, c.trial_length).unwrap();
+    let th = truth::theta_true(&fmu.parameters().unwrap()).unwrap();
+    assert!(
+        (th[2] - 2.0 / 0.715).abs() < 1e-12,
+        "T_c/K_T read back {}",
+        th[2]
+    );
+}
