@@ -27,6 +27,7 @@ CASES = [("1", None), ("2", None), ("3", None), ("1", "approx")]
 
 def run(case, friction, estimator, bounds, out):
     args = [PILC, "run", "--plant", "embedded", "--methods", "prop-pilc", "--out", out, "-q",
+            "--overwrite",
             "--estimator", estimator]
     if friction:
         cfg = os.path.join(out + ".toml")

@@ -11,4 +11,4 @@ TARGET_DIR="$(cargo metadata --no-deps --format-version 1 \
     | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')"
 TARGET_DIR="${TARGET_DIR:-${CARGO_TARGET_DIR:-$ROOT/target}}"
 cargo build --release --quiet -p pilc-cli
-"$TARGET_DIR/release/pilc" run --case 1,2 --fmu "$TARGET_DIR/fmu/BallScrewStage.fmu" --out out "$@"
+"$TARGET_DIR/release/pilc" run --case 1,2 --fmu "$TARGET_DIR/fmu/BallScrewStage.fmu" --out out --overwrite "$@"

@@ -6,6 +6,7 @@ The artefacts under test come from the environment (scripts/test.sh sets them):
   BALLSCREW_CROSS_CHECK  the cross-check kit folder (default: <target>/cross-check/fmus/2.0/cs/
                          linux64/ballscrew-stage/<workspace version>/BallScrewStage)
   BALLSCREW_FMI_SIM      the fmi-sim binary     (default: <target>/tools/bin/fmi-sim)
+  PILC                   the pilc binary        (default: <target>/debug/pilc, built by cargo test)
 A missing artefact is a failure, never a skip.
 """
 
@@ -42,6 +43,15 @@ def fmu_path() -> pathlib.Path:
         "BALLSCREW_FMU",
         _target_dir() / "fmu" / "BallScrewStage.fmu",
         "package it with `cargo xtask fmu` (or run bash scripts/test.sh)",
+    )
+
+
+@pytest.fixture(scope="session")
+def pilc_bin() -> pathlib.Path:
+    return _artefact(
+        "PILC",
+        _target_dir() / "debug" / "pilc",
+        "build it with `cargo build -p pilc-cli`",
     )
 
 

@@ -115,7 +115,10 @@ fn update_lifted(m: &Lifted, p: &Problem, psi: &DMatrix<f64>) -> f64 {
 /// it exists, and through the embedded model.
 pub fn cmd_bench(fmu: Option<&Path>) -> Result<(), Failure> {
     let config = Config::case(1).expect("case 1");
-    let fmu_path = fmu.map(Path::to_path_buf).unwrap_or_else(packaged_fmu);
+    let fmu_path = fmu
+        .map(Path::to_path_buf)
+        .or_else(packaged_fmu)
+        .unwrap_or_default();
     let mut embedded = EmbeddedPlant::new(&config.plant)?;
     let mut plants: Vec<(&str, &mut dyn Plant)> = vec![("embedded", &mut embedded)];
     let mut fmu_plant;

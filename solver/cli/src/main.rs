@@ -3,6 +3,8 @@
 //! terminal table and the benchmark live here.
 
 mod bench;
+mod interrupt;
+mod out;
 mod run;
 mod table;
 
@@ -53,6 +55,7 @@ enum Command {
 type Failure = Box<dyn std::error::Error>;
 
 fn write_report(dir: &std::path::Path) -> Result<(), Failure> {
+    interrupt::stop_at_once();
     let files = pilc_report::write_report(dir)?;
     println!(
         "wrote {} and {} figure files in {:.2} s",
@@ -75,6 +78,8 @@ fn cmd_design(config: Option<&std::path::Path>) -> Result<(), Failure> {
 
 fn main() -> ExitCode {
     env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
+    // First, so that no signal finds the process without it.
+    interrupt::install();
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run(args) => run::cmd_run(args),
@@ -84,6 +89,10 @@ fn main() -> ExitCode {
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,
+        Err(e) if e.is::<run::Interrupted>() => {
+            eprintln!("interrupted: {e}");
+            ExitCode::from(interrupt::EXIT_INTERRUPTED)
+        }
         Err(e) => {
             eprintln!("error: {}", pilc::error::chain(e.as_ref()));
             ExitCode::FAILURE

@@ -1,23 +1,26 @@
 //! `pilc run`: the schedule of one or more cases against the chosen plant, with the table on the
-//! terminal and the run folder (and its report) on disk.
+//! terminal and each run folder (with its report) written whole: staged beside `--out`, renamed
+//! into place when complete.
 
 use std::io::IsTerminal;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Args, ValueEnum};
 use indicatif::{ProgressBar, ProgressStyle};
 
+use pilc::checks;
 use pilc::config::{Config, ConfigError, Method};
 use pilc::estimator::BoundsSpec;
 use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
-use pilc::run_folder::Trial;
-use pilc::schedule::run_schedule;
+use pilc::run_folder::{Staging, StopReason, Trial};
+use pilc::schedule::run_schedule_until;
 
-use crate::{table, write_report, Failure};
+use crate::out::Out;
+use crate::{interrupt, table, Failure};
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PlantKind {
-    /// The FMU given by --fmu, or the packaged target/fmu/BallScrewStage.fmu.
+    /// The FMU given by --fmu, or the one packaged beside this pilc.
     Fmu,
     /// The `model` crate in-process, without FMI.
     Embedded,
@@ -25,18 +28,18 @@ pub enum PlantKind {
 
 #[derive(Args)]
 pub struct RunArgs {
-    /// Case of docs/protocol.md: 1 (ref1 then ref2), 2 (ref3, ref4) or 3 (micro-motion ref5,
-    /// ref6). Ignored when --config is given. Several cases: --case 1,2.
-    #[arg(long, value_delimiter = ',', default_value = "1")]
-    case: Vec<u32>,
+    /// Case of docs/protocol.md: 1 (ref1 then ref2, the default), 2 (ref3, ref4) or 3
+    /// (micro-motion ref5, ref6). Several cases: --case 1,2.
+    #[arg(long, value_delimiter = ',', conflicts_with = "config")]
+    case: Option<Vec<u32>>,
     /// TOML file overriding the defaults (see examples/).
     #[arg(long)]
     config: Option<PathBuf>,
     /// Plant FMU (FMI 2.0 co-simulation with input `i` and output `x`).
     #[arg(long)]
     fmu: Option<PathBuf>,
-    /// Which plant to use; by default the FMU (--fmu or the packaged one) when it exists,
-    /// else the embedded model.
+    /// Which plant to use; by default the FMU (--fmu, or the one packaged beside this pilc by
+    /// `cargo xtask fmu`) when there is one, else the embedded model.
     #[arg(long, value_enum)]
     plant: Option<PlantKind>,
     /// Methods to run, comma-separated: s-ilc, conv-pilc, prop-pilc.
@@ -45,10 +48,15 @@ pub struct RunArgs {
     /// Number of trials (the schedule is cut or its last reference repeated).
     #[arg(long)]
     trials: Option<usize>,
-    /// Output folder; with several cases each gets a sub-folder named after the case.
+    /// Output folder; with several cases each gets a sub-folder named after the case. It must
+    /// not exist yet (a run folder always holds one whole run), unless --overwrite.
     #[arg(long, default_value = "out")]
     out: PathBuf,
-    /// Learn even if eq. (12) gives a convergence figure >= 1.
+    /// Replace an existing output folder (whole, once the new run is written).
+    #[arg(long)]
+    overwrite: bool,
+    /// Learn even if eq. (12) gives a convergence figure >= 1, or a reference needs more than
+    /// current_limit.
     #[arg(long)]
     force: bool,
     /// theta estimator: `paper` (eq. 23b, default) or a comma list of `motion-rows`
@@ -71,36 +79,60 @@ pub struct RunArgs {
     no_report: bool,
 }
 
-/// The packaged FMU of this build's target directory.
-pub fn packaged_fmu() -> PathBuf {
-    let target = std::env::var_os("CARGO_TARGET_DIR")
-        .map(PathBuf::from)
-        .unwrap_or_else(|| PathBuf::from("target"));
-    target.join("fmu").join("BallScrewStage.fmu")
+/// Where `cargo xtask fmu` puts the FMU for this pilc: `<target>/fmu/BallScrewStage.fmu`, the
+/// binary being `<target>/<profile>/pilc`. Found from the binary, not the working directory.
+pub fn packaged_fmu() -> Option<PathBuf> {
+    let exe = std::env::current_exe().ok()?;
+    let target = exe.parent()?.parent()?;
+    Some(target.join("fmu").join("BallScrewStage.fmu"))
 }
 
-fn open_plant(
-    kind: Option<PlantKind>,
-    fmu: Option<&Path>,
-    config: &Config,
-) -> Result<Box<dyn Plant>, Failure> {
-    let fmu_path = fmu.map(Path::to_path_buf).unwrap_or_else(packaged_fmu);
-    let kind = kind.unwrap_or(if fmu.is_some() || fmu_path.is_file() {
-        PlantKind::Fmu
-    } else {
-        eprintln!(
-            "note: {} not found (package it with `cargo xtask fmu`); using the embedded model",
-            fmu_path.display()
-        );
-        PlantKind::Embedded
-    });
-    Ok(match kind {
-        PlantKind::Fmu => Box::new(FmuPlant::load(
-            &fmu_path,
-            &config.plant,
-            config.trial_length,
-        )?),
-        PlantKind::Embedded => Box::new(EmbeddedPlant::new(&config.plant)?),
+/// How a run failed or was cut short, for the exit status.
+#[derive(Debug)]
+pub struct Interrupted(pub String);
+
+impl std::fmt::Display for Interrupted {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.0)
+    }
+}
+
+impl std::error::Error for Interrupted {}
+
+fn open_plant(args: &RunArgs, config: &Config) -> Result<Box<dyn Plant>, Failure> {
+    let packaged = packaged_fmu();
+    let fmu = match (args.plant, &args.fmu) {
+        (Some(PlantKind::Embedded), Some(_)) => {
+            return Err(ConfigError::invalid(
+                "--plant embedded and --fmu contradict each other: the embedded model uses no FMU",
+            )
+            .into());
+        }
+        (Some(PlantKind::Embedded), None) => None,
+        (_, Some(path)) => Some(path.clone()),
+        (kind, None) => match packaged.filter(|p| p.is_file()) {
+            Some(p) => Some(p),
+            None if kind == Some(PlantKind::Fmu) => {
+                return Err(ConfigError::invalid(format!(
+                    "--plant fmu: no --fmu given and no FMU packaged at {} (`cargo xtask fmu` \
+                     packages it)",
+                    packaged_fmu().unwrap_or_default().display()
+                ))
+                .into());
+            }
+            None => {
+                eprintln!(
+                    "note: no --fmu given and no FMU packaged at {} (`cargo xtask fmu`): \
+                     using the embedded model",
+                    packaged_fmu().unwrap_or_default().display()
+                );
+                None
+            }
+        },
+    };
+    Ok(match fmu {
+        Some(path) => Box::new(FmuPlant::load(&path, &config.plant, config.trial_length)?),
+        None => Box::new(EmbeddedPlant::new(&config.plant)?),
     })
 }
 
@@ -133,11 +165,11 @@ fn case_config(args: &RunArgs, case: u32) -> Result<Config, Failure> {
     Ok(config)
 }
 
-/// Prints a finished trial's rows (and diagnostics, warnings) above the progress bar.
-fn print_trial(trials: &[Trial], bar: Option<&ProgressBar>, verbose: bool) {
+/// Prints a finished trial's rows (and diagnostics, warnings).
+fn print_trial(out: &Out, trials: &[Trial], bar: Option<&ProgressBar>, verbose: bool) {
     let say = |line: String| match bar {
-        Some(b) => b.println(line),
-        None => println!("{line}"),
+        Some(b) => b.suspend(|| out.line(&line)),
+        None => out.line(&line),
     };
     for t in trials {
         say(table::row(&t.record));
@@ -148,7 +180,11 @@ fn print_trial(trials: &[Trial], bar: Option<&ProgressBar>, verbose: bool) {
             say(table::diagnostics(r.trial, r.method, est));
         }
         for w in &r.warnings {
-            eprintln!("warning: trial {} {}: {w}", r.trial, r.method.name());
+            let line = format!("warning: trial {} {}: {w}", r.trial, r.method.name());
+            match bar {
+                Some(b) => b.suspend(|| eprintln!("{line}")),
+                None => eprintln!("{line}"),
+            }
         }
     }
     if let Some(b) = bar {
@@ -157,21 +193,30 @@ fn print_trial(trials: &[Trial], bar: Option<&ProgressBar>, verbose: bool) {
 }
 
 pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
+    let out = Out::default();
+    let cases = args.case.clone().unwrap_or_else(|| vec![1]);
     let cases: Vec<u32> = if args.config.is_some() {
         vec![0]
     } else {
-        args.case.clone()
+        cases
     };
-    for &case in &cases {
-        let config = case_config(args, case)?;
-        let dir = if cases.len() > 1 {
+    // Every config first: a bad one stops the command before anything runs.
+    let configs = cases
+        .iter()
+        .map(|&c| case_config(args, c))
+        .collect::<Result<Vec<_>, _>>()?;
+    for config in &configs {
+        let dest = if configs.len() > 1 {
             args.out.join(&config.name)
         } else {
             args.out.clone()
         };
-        let mut plant = open_plant(args.plant, args.fmu.as_deref(), &config)?;
-        println!("== {}: plant {}", config.name, plant.describe());
-        println!("{}", table::header());
+        // The output folder is checked (free, writable, not locked) before the first trial.
+        let staging = Staging::begin(&dest, args.overwrite)?;
+        interrupt::guard(staging.cleanup_paths());
+        let mut plant = open_plant(args, config)?;
+        out.line(&format!("== {}: plant {}", config.name, plant.describe()));
+        out.line(&table::header());
         let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
             let b = ProgressBar::new(config.total_trials() as u64);
             b.set_style(
@@ -180,23 +225,52 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
             );
             b
         });
-        let output = run_schedule(&config, plant.as_mut(), |trials| {
-            print_trial(trials, bar.as_ref(), args.verbose)
-        })?;
+        let run = run_schedule_until(
+            config,
+            plant.as_mut(),
+            |trials| print_trial(&out, trials, bar.as_ref(), args.verbose),
+            &interrupt::STOP,
+        )?;
         if let Some(b) = bar {
             b.finish_and_clear();
         }
-        println!(
-            "convergence figure max|Q(1 - S_n P_n L)| = {:.4}",
-            output.summary.convergence.max_gain
-        );
-        output.write(&dir)?;
-        println!("wrote {}", dir.join("summary.json").display());
-        if !args.no_report {
-            write_report(&dir)?;
+        let gain = run.summary.convergence.max_gain;
+        out.line(&format!(
+            "convergence figure max|Q(1 - S_n P_n L)| = {}",
+            checks::format_gain(gain)
+        ));
+        for w in &run.summary.warnings {
+            eprintln!("warning: {w}");
         }
-        if let Some(e) = &output.summary.error {
-            return Err(format!("{}: run stopped early: {e}", config.name).into());
+        if run.summary.trials_done() == 0 && run.summary.stopped == Some(StopReason::Interrupted) {
+            // Interrupted before the first trial finished: nothing to keep.
+            return Err(Interrupted(format!(
+                "{}: interrupted before the first trial finished; nothing written",
+                config.name
+            ))
+            .into());
+        }
+        run.write(staging.dir())?;
+        if !args.no_report {
+            pilc_report::write_report(staging.dir())?;
+        }
+        let dir = staging.commit()?;
+        interrupt::release();
+        out.line(&format!("wrote {}", dir.display()));
+        match (&run.summary.stopped, &run.summary.error) {
+            (Some(StopReason::Interrupted), Some(e)) => {
+                return Err(Interrupted(format!(
+                    "{}: {e}; the {} finished trials are in {}",
+                    config.name,
+                    run.summary.trials_done(),
+                    dir.display()
+                ))
+                .into());
+            }
+            (_, Some(e)) => {
+                return Err(format!("{}: run stopped early: {e}", config.name).into());
+            }
+            _ => {}
         }
     }
     Ok(())

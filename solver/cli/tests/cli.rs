@@ -202,8 +202,11 @@ fn short_run_writes_summary_and_csv() {
     assert_eq!(trials.len(), 2);
     assert_eq!(trials[1]["theta_applied"], trials[0]["theta_next"]);
     assert!(v["methods"]["s-ilc"]["trials"][0]["theta_next"].is_null());
-    let csv = std::fs::read_to_string(d.path().join("o/prop-pilc/trial2.csv")).unwrap();
-    assert_eq!(csv.lines().next().unwrap(), "t,r,x,e,f,i,T_f,compensation");
+    let csv = std::fs::read_to_string(d.path().join("o/prop-pilc/trial02.csv")).unwrap();
+    assert_eq!(
+        csv.lines().next().unwrap(),
+        "t_s,r_m,x_m,e_m,f_A,i_A,T_f_Nm,comp_A"
+    );
     assert_eq!(csv.lines().count(), 3002);
     assert_no_temporaries(d.path());
 }
@@ -237,4 +240,65 @@ fn fmu_without_the_needed_variables() {
     out.finish().unwrap();
     let out = pilc(&["run", "--fmu", "renamed.fmu", "--out", "o"], d.path());
     assert_fails_with(&out, "no variable `x`");
+}
+
+#[test]
+fn toml_errors_name_the_line_and_column() {
+    let d = tempfile::tempdir().unwrap();
+    write(
+        d.path(),
+        "bad.toml",
+        "name = \"x\"\ntrial_length = \"long\"\n",
+    );
+    let out = pilc(&["run", "--config", "bad.toml"], d.path());
+    assert_fails_with(&out, "bad.toml:2:16:");
+}
+
+#[test]
+fn a_reference_in_mm_for_m_is_refused_unless_forced() {
+    let d = tempfile::tempdir().unwrap();
+    write(
+        d.path(),
+        "mm.toml",
+        "[references.big]\nkind = \"cosines\"\nt_end = 2.0\nterms = [{ amplitude_m = 5.0, freq_hz = 1.0 }]\n[[schedule]]\nreference = \"big\"\ntrials = 1\n",
+    );
+    let out = pilc(
+        &["run", "--config", "mm.toml", "--plant", "embedded"],
+        d.path(),
+    );
+    assert_fails_with(&out, "reference `big` needs");
+    assert!(String::from_utf8_lossy(&out.stderr).contains("current_limit = 10 A"));
+    assert!(
+        !d.path().join("out").exists(),
+        "refused before anything ran"
+    );
+}
+
+#[test]
+fn a_convergence_figure_near_1_warns_with_its_digits() {
+    let d = tempfile::tempdir().unwrap();
+    write(
+        d.path(),
+        "q0.toml",
+        "methods = [\"s-ilc\"]\n[design]\nn_q = 0\n",
+    );
+    let out = pilc(
+        &[
+            "run", "--config", "q0.toml", "--plant", "embedded", "--trials", "1", "-q",
+        ],
+        d.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let stdout = String::from_utf8_lossy(&out.stdout);
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(
+        stderr.contains("warning: the convergence figure"),
+        "{stderr}"
+    );
+    assert!(!stdout.contains("= 1.0000"), "{stdout}");
+    assert!(stdout.contains("= 0.99999"), "{stdout}");
 }

@@ -26,10 +26,10 @@ fn check_written(dir: &Path, error: &str) {
     assert!(e.contains(error), "summary error {e:?} lacks {error:?}");
     for m in Method::ALL {
         for j in [1, 2] {
-            let p = pilc::run_folder::trial_csv_path(dir, m, j);
+            let p = pilc::run_folder::trial_csv_path(dir, m, j, 4);
             assert!(p.is_file(), "{} is missing", p.display());
         }
-        assert!(!pilc::run_folder::trial_csv_path(dir, m, 3).exists());
+        assert!(!pilc::run_folder::trial_csv_path(dir, m, 3, 4).exists());
     }
 }
 

@@ -47,7 +47,7 @@ fn pilc_report_rebuilds_the_report_and_no_report_skips_it() {
     assert!(!dir.join(FIGURES_DIR).exists(), "--no-report draws nothing");
 
     let summary = std::fs::read(dir.join("summary.json")).unwrap();
-    let csv = std::fs::read(dir.join("prop-pilc").join("trial2.csv")).unwrap();
+    let csv = std::fs::read(dir.join("prop-pilc").join("trial02.csv")).unwrap();
     let out = pilc(&["report", "plain"]);
     assert!(
         out.status.success(),
@@ -68,7 +68,7 @@ fn pilc_report_rebuilds_the_report_and_no_report_skips_it() {
         "no trial re-run"
     );
     assert_eq!(
-        std::fs::read(dir.join("prop-pilc").join("trial2.csv")).unwrap(),
+        std::fs::read(dir.join("prop-pilc").join("trial02.csv")).unwrap(),
         csv
     );
 

@@ -3,6 +3,7 @@
 use std::fmt;
 use std::str::FromStr;
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::reference::RefSignal;
@@ -11,7 +12,9 @@ use crate::reference::RefSignal;
 pub const REST_REL_TOL: f64 = 1e-12;
 
 /// Which basis functions the feedforward is built from.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[derive(
+    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, JsonSchema,
+)]
 pub enum Basis {
     /// Psi = [r_ddot, r_dot] (16).
     #[serde(rename = "conv", alias = "conventional")]

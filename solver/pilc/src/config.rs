@@ -5,6 +5,7 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
 use ballscrew_model::Params;
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::design::{DesignSettings, NominalPlant};
@@ -20,11 +21,12 @@ pub enum ConfigError {
         #[source]
         source: std::io::Error,
     },
-    #[error("config {}", path.display())]
+    #[error("config {}:{line}:{column}: {message}", path.display())]
     Parse {
         path: PathBuf,
-        #[source]
-        source: toml::de::Error,
+        line: usize,
+        column: usize,
+        message: String,
     },
     #[error("config")]
     ParseText(#[source] toml::de::Error),
@@ -42,6 +44,14 @@ pub enum ConfigError {
     UnknownReference(String),
     #[error("the schedule has no trial {0}")]
     NoSuchTrial(usize),
+}
+
+/// 1-based line and column (in characters) of byte `offset` of `text`.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
 }
 
 impl ConfigError {
@@ -65,7 +75,9 @@ impl ConfigError {
 }
 
 /// A learning method (docs/protocol.md section 4).
-#[derive(Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize)]
+#[derive(
+    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, JsonSchema,
+)]
 pub enum Method {
     /// Standard ILC, eq. (8).
     #[serde(rename = "s-ilc")]
@@ -98,7 +110,7 @@ impl Method {
 }
 
 /// `trials` consecutive trials on one reference.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct Phase {
     /// A built-in reference (`ref1` .. `ref6`) or a name defined under `[references]`.
@@ -106,7 +118,7 @@ pub struct Phase {
     pub trials: usize,
 }
 
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Config {
     /// A name for the run, shown in reports.
@@ -117,8 +129,12 @@ pub struct Config {
     pub x_mu: f64,
     /// A trial stops as diverged when |e| exceeds this [m].
     pub divergence_bound: f64,
-    /// Learn even when eq. (12) gives a figure >= 1.
+    /// Learn even when eq. (12) gives a figure >= 1, or a reference needs more than
+    /// `current_limit`.
     pub force: bool,
+    /// Largest current [A] a reference may need from the nominal model (rigid body, without
+    /// friction) before the learner refuses to run it.
+    pub current_limit: f64,
     pub methods: Vec<Method>,
     /// The model the controller and the learning filters are designed for.
     pub nominal: NominalPlant,
@@ -165,6 +181,7 @@ impl Config {
             x_mu: truth.x_mu,
             divergence_bound: 0.05,
             force: false,
+            current_limit: 10.0,
             methods: Method::ALL.to_vec(),
             nominal: NominalPlant::default(),
             design: DesignSettings::default(),
@@ -182,9 +199,14 @@ impl Config {
             path: path.to_path_buf(),
             source,
         })?;
-        let mut c: Config = toml::from_str(&text).map_err(|source| ConfigError::Parse {
-            path: path.to_path_buf(),
-            source,
+        let mut c: Config = toml::from_str(&text).map_err(|e| {
+            let (line, column) = line_column(&text, e.span().map_or(0, |s| s.start));
+            ConfigError::Parse {
+                path: path.to_path_buf(),
+                line,
+                column,
+                message: e.message().trim_end().to_string(),
+            }
         })?;
         let dir = path.parent().unwrap_or(Path::new("."));
         c.references = std::mem::take(&mut c.references)
@@ -300,6 +322,7 @@ impl Config {
         pos("trial_length", self.trial_length)?;
         pos("x_mu", self.x_mu)?;
         pos("divergence_bound", self.divergence_bound)?;
+        pos("current_limit", self.current_limit)?;
         pos("design.ts", self.design.ts)?;
         if self.n_samples() < 2 {
             return Err(ConfigError::invalid(
@@ -309,6 +332,17 @@ impl Config {
         self.estimator.validate(&self.nominal)?;
         if self.methods.is_empty() {
             return Err(ConfigError::invalid("methods is empty"));
+        }
+        if let Some(m) = self
+            .methods
+            .iter()
+            .enumerate()
+            .find_map(|(k, m)| self.methods[..k].contains(m).then_some(m))
+        {
+            return Err(ConfigError::invalid(format!(
+                "methods lists {} twice",
+                m.name()
+            )));
         }
         if self.schedule.is_empty() || self.total_trials() == 0 {
             return Err(ConfigError::invalid("the schedule has no trials"));

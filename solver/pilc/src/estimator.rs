@@ -1,6 +1,7 @@
 //! How P-ILC estimates theta between trials. The paper's (23b) is the default; the options go
 //! beyond it (the paper ends with "the estimation method ... should be reconsidered").
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::basis::{motion_sign, Basis};
@@ -9,7 +10,7 @@ use crate::design::NominalPlant;
 use crate::lsq::Bounds;
 
 /// Box bounds on theta.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(untagged)]
 pub enum BoundsSpec {
     /// `"physical"` (every component >= 0) or `"nominal:P"` (inertia and viscosity within +-P %
@@ -19,7 +20,7 @@ pub enum BoundsSpec {
     Explicit { lower: Vec<f64>, upper: Vec<f64> },
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct EstimatorSettings {
     /// Fit only the samples where the reference moves (rest phases carry a holding friction that

@@ -38,6 +38,16 @@ pub enum LearnError {
          change n_q or the controller, or pass --force to learn anyway"
     )]
     NotConvergent(f64),
+    #[error(
+        "reference `{reference}` needs {planned:.3} A from the nominal model alone, above \
+         current_limit = {limit} A (a reference in mm instead of m?); raise current_limit or \
+         pass --force"
+    )]
+    CurrentLimit {
+        reference: String,
+        planned: f64,
+        limit: f64,
+    },
     #[error("trial {trial} ({method})")]
     Trial {
         trial: usize,
@@ -118,6 +128,18 @@ impl Learner {
                     source,
                 })?;
             signals.insert(p.reference.clone(), sig);
+        }
+        if !config.force {
+            for (name, sig) in &signals {
+                let planned = crate::checks::planned_current(&config.nominal, sig);
+                if planned > config.current_limit {
+                    return Err(LearnError::CurrentLimit {
+                        reference: name.clone(),
+                        planned,
+                        limit: config.current_limit,
+                    });
+                }
+            }
         }
         let states = config
             .methods
@@ -308,8 +330,8 @@ fn trust_warnings(basis: Basis, est: &Estimate) -> Vec<String> {
         // Inertia and viscosity columns: the friction column is what micro-motion excites.
         if k < 2 && est.shares[k] < MIN_SHARE {
             w.push(format!(
-                "{name}: its column carries only {:.2} % of the fitted signal (< {:.0} %): the reference does not excite it, the estimate cannot be trusted",
-                100.0 * est.shares[k],
+                "{name}: its column carries only {} of the fitted signal (< {:.0} %): the reference does not excite it, the estimate cannot be trusted",
+                crate::checks::percent_below(est.shares[k], MIN_SHARE),
                 100.0 * MIN_SHARE
             ));
         }

@@ -16,6 +16,7 @@
 //! ```
 
 pub mod basis;
+pub mod checks;
 pub mod closed_loop;
 pub mod config;
 pub mod design;

@@ -9,13 +9,14 @@ use std::fmt;
 use std::path::{Path, PathBuf};
 use std::str::FromStr;
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Tolerance [s] for comparing times (interval ends, knots, table range).
 pub const TIME_TOL: f64 = 1e-9;
 
 /// One term a * (1 - cos(2 pi f t)) of a [`Reference::Cosines`] reference.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CosTerm {
     /// Amplitude a [m]; the term peaks at 2a.
@@ -27,7 +28,7 @@ pub struct CosTerm {
 /// A position reference. In TOML, e.g.
 /// `{ kind = "cosines", t_end = 2.0, terms = [{ amplitude_m = 5e-3, freq_hz = 1.0 }] }`,
 /// `{ kind = "min-jerk", knots = [[0.0, 0.0], [0.8, 8e-3]] }` or `{ kind = "csv", path = "r.csv" }`.
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Reference {
     /// r = sum a (1 - cos(2 pi f t)) for t in [0, t_end] (closed), 0 after.
@@ -41,7 +42,7 @@ pub enum Reference {
 }
 
 /// A sampled reference: n+1 samples of r [m], r_dot [m/s], r_ddot [m/s^2].
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RefSignal {
     pub r: Vec<f64>,
     pub r_dot: Vec<f64>,

@@ -3,15 +3,18 @@
 
 use std::collections::BTreeMap;
 use std::path::Path;
+use std::sync::atomic::{AtomicBool, Ordering};
+use std::time::{Instant, SystemTime};
 
+use crate::basis::Basis;
 use crate::config::{Config, Method};
-use crate::error;
 use crate::learner::{LearnError, Learner};
 use crate::plant::Plant;
 use crate::run_folder::{
-    self, Convergence, MethodTrials, RunFolderError, Summary, Trial, TrialSeries, SCHEMA_VERSION,
+    self, Convergence, MethodTrials, Parameter, RunFolderError, StopReason, Summary, Trial,
+    TrialRecord, TrialSeries, SCHEMA_VERSION,
 };
-use crate::truth;
+use crate::{checks, error, truth};
 
 /// What a run produced: `summary.json` and the signals of every finished trial.
 pub struct RunOutput {
@@ -38,8 +41,21 @@ impl RunOutput {
 pub fn run_schedule(
     config: &Config,
     plant: &mut dyn Plant,
-    mut on_trial: impl FnMut(&[Trial]),
+    on_trial: impl FnMut(&[Trial]),
 ) -> Result<RunOutput, LearnError> {
+    run_schedule_until(config, plant, on_trial, &AtomicBool::new(false))
+}
+
+/// [`run_schedule`] that stops before the next trial once `stop` is set (an interrupt): the
+/// finished trials are kept and `summary.stopped` is [`StopReason::Interrupted`].
+pub fn run_schedule_until(
+    config: &Config,
+    plant: &mut dyn Plant,
+    mut on_trial: impl FnMut(&[Trial]),
+    stop: &AtomicBool,
+) -> Result<RunOutput, LearnError> {
+    let started = SystemTime::now();
+    let clock = Instant::now();
     let mut learner = Learner::new(config.clone())?;
     let parameters = plant.parameters()?;
     let mut methods: BTreeMap<Method, MethodTrials> = config
@@ -48,10 +64,25 @@ pub fn run_schedule(
         .map(|&m| (m, MethodTrials::default()))
         .collect();
     let mut series = BTreeMap::new();
+    let mut stopped = None;
     let mut failure = None;
     while !learner.finished() {
+        if stop.load(Ordering::SeqCst) {
+            stopped = Some(StopReason::Interrupted);
+            failure = Some(format!(
+                "interrupted before trial {} (SIGINT or SIGTERM)",
+                learner.next_trial()
+            ));
+            break;
+        }
         match learner.run_trial(plant) {
-            Ok(trials) => {
+            Ok(mut trials) => {
+                for t in &mut trials {
+                    let rows = &methods[&t.record.method].trials;
+                    t.record
+                        .warnings
+                        .extend(growth_on_reference(rows, &t.record));
+                }
                 on_trial(&trials);
                 for Trial { record, series: s } in trials {
                     series.insert((record.method, record.trial), s);
@@ -63,6 +94,7 @@ pub fn run_schedule(
                 }
             }
             Err(e) => {
+                stopped = Some(StopReason::Error);
                 failure = Some(error::chain(&e));
                 break;
             }
@@ -70,18 +102,59 @@ pub fn run_schedule(
     }
     let summary = Summary {
         schema_version: SCHEMA_VERSION,
+        pilc_version: env!("CARGO_PKG_VERSION").to_string(),
         case: config.name.clone(),
         plant: plant.describe(),
+        started: humantime::format_rfc3339_millis(started).to_string(),
+        duration_s: clock.elapsed().as_secs_f64(),
         convergence: Convergence {
             max_gain: learner.design().max_gain,
             n_q: config.design.n_q,
         },
+        theta_parameters: Basis::Proposed
+            .parameter_names()
+            .iter()
+            .zip(Basis::Proposed.parameter_units())
+            .map(|(name, unit)| Parameter {
+                name: name.to_string(),
+                unit: unit.to_string(),
+            })
+            .collect(),
         theta_true: truth::theta_true(&parameters),
         plant_parameters: parameters,
-        completed: failure.is_none(),
+        completed: stopped.is_none(),
+        stopped,
         error: failure,
+        warnings: checks::convergence_warning(learner.design().max_gain)
+            .into_iter()
+            .collect(),
         methods,
         settings: config.clone(),
     };
     Ok(RunOutput { summary, series })
+}
+
+/// S-ILC's warning when its RMS grew three trials in a row on the reference of `new`, once per
+/// stretch of trials on that reference.
+fn growth_on_reference(rows: &[TrialRecord], new: &TrialRecord) -> Option<String> {
+    if new.method != Method::SIlc {
+        return None;
+    }
+    let phase: Vec<&TrialRecord> = rows
+        .iter()
+        .rev()
+        .take_while(|r| r.reference == new.reference)
+        .collect();
+    let warned = |r: &&TrialRecord| {
+        r.warnings
+            .iter()
+            .any(|w| w.starts_with(checks::GROWTH_WARNING))
+    };
+    if phase.iter().any(warned) {
+        return None;
+    }
+    let mut same: Vec<f64> = phase.iter().map(|r| r.rms_m).collect();
+    same.reverse();
+    same.push(new.rms_m);
+    checks::growth_warning(&same)
 }

@@ -39,3 +39,45 @@ fn unknown_fields_and_references_are_errors() {
         .to_string();
     assert!(e.contains("nope"), "{e}");
 }
+
+/// examples/references.toml shows each reference kind; each samples to a trial that starts at
+/// rest, and the cosines and min-jerk forms meet their definitions at a few points.
+#[test]
+fn references_example_covers_every_kind() {
+    use pilc::reference::Reference;
+    let c = Config::from_file(&example("references.toml")).unwrap();
+    let kinds: Vec<&str> = c
+        .references
+        .values()
+        .map(|r| match r {
+            Reference::Cosines { .. } => "cosines",
+            Reference::MinJerk { .. } => "min-jerk",
+            Reference::Csv { .. } => "csv",
+        })
+        .collect();
+    for k in ["cosines", "min-jerk", "csv"] {
+        assert!(
+            kinds.contains(&k),
+            "{k} missing from examples/references.toml"
+        );
+    }
+    let tones = c
+        .reference("two-tones")
+        .unwrap()
+        .sample(1e-3, 3000)
+        .unwrap();
+    let t: f64 = 0.25;
+    let pi2 = 2.0 * std::f64::consts::PI;
+    let want = 2e-3 * (1.0 - (pi2 * t).cos()) + 0.5e-3 * (1.0 - (2.0 * pi2 * t).cos());
+    assert!(
+        (tones.r[250] - want).abs() < 1e-15,
+        "{} vs {want}",
+        tones.r[250]
+    );
+    let strokes = c.reference("strokes").unwrap().sample(1e-3, 3000).unwrap();
+    assert!((strokes.r[600] - 3e-3).abs() < 1e-15 && strokes.r_dot[600].abs() < 1e-12);
+    for name in ["two-tones", "strokes", "measured"] {
+        let s = c.reference(name).unwrap().sample(1e-3, 3000).unwrap();
+        assert!(s.r[0].abs() < 1e-12, "{name} starts at rest");
+    }
+}

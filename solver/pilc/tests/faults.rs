@@ -2,7 +2,7 @@
 //! the finished trials are kept.
 
 use pilc::config::{Config, Method};
-use pilc::plant::{EmbeddedPlant, Outputs, Parameters, Plant, PlantError};
+use pilc::plant::{EmbeddedPlant, Outputs, Parameters, Plant, PlantError, PlantInfo};
 use pilc::run_folder::Summary;
 use pilc::schedule::run_schedule;
 
@@ -16,8 +16,11 @@ struct Failing {
 }
 
 impl Plant for Failing {
-    fn describe(&self) -> String {
-        "failing test plant".into()
+    fn describe(&self) -> PlantInfo {
+        PlantInfo {
+            description: "failing test plant".into(),
+            fmu: None,
+        }
     }
     fn reset(&mut self) -> Result<(), PlantError> {
         self.trial += 1;

@@ -107,10 +107,10 @@ fn check_written(dir: &Path, error: &str) {
     assert!(e.contains(error), "summary error {e:?} lacks {error:?}");
     for m in Method::ALL {
         for j in [1, 2] {
-            let p = dir.join(m.name()).join(format!("trial{j}.csv"));
+            let p = pilc::run_folder::trial_csv_path(dir, m, j, 4);
             assert!(p.is_file(), "{} is missing", p.display());
         }
-        assert!(!dir.join(m.name()).join("trial3.csv").exists());
+        assert!(!pilc::run_folder::trial_csv_path(dir, m, 3, 4).exists());
     }
 }
 

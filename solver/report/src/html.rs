@@ -101,7 +101,7 @@ fn settings_section(out: &mut String, rec: &RunFolder) {
             esc(k)
         );
     };
-    row("plant", esc(&rec.summary.plant));
+    row("plant", esc(&rec.summary.plant.description));
     if !rec.summary.plant_parameters.is_empty() {
         let p: Vec<String> = rec
             .summary
@@ -286,10 +286,9 @@ pub fn page(rec: &RunFolder, figs: &[Figure]) -> String {
     }
     let _ = writeln!(
         out,
-        "<hr><p>Written by pilc {} from {}/summary.json and the per-trial CSV files; \
-         <code>pilc report DIR</code> rebuilds it.</p></body></html>",
+        "<hr><p>Written by pilc {} from the summary.json and the per-trial CSV files beside \
+         this page; <code>pilc report DIR</code> rebuilds it.</p></body></html>",
         env!("CARGO_PKG_VERSION"),
-        esc(&rec.dir.display().to_string())
     );
     out
 }

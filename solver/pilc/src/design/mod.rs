@@ -13,6 +13,7 @@ use std::f64::consts::PI;
 use std::fmt::Write as _;
 
 use nalgebra::{Complex, DMatrix, DVector};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 pub use filters::ControllerState;
@@ -23,16 +24,20 @@ pub use tf::{ContinuousTf, DiscreteTf};
 pub const UNIT_ZERO_TOL: f64 = 1e-9;
 
 /// Nominal plant `P_n(s) = R K_T / (J s^2 + D s)` from current [A] to position [m].
-#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct NominalPlant {
     /// Inertia J [kg m^2].
+    #[serde(rename = "J", alias = "j")]
     pub j: f64,
     /// Viscous friction D [N m s/rad].
+    #[serde(rename = "D", alias = "d")]
     pub d: f64,
     /// Torque constant K_T [N m/A].
+    #[serde(rename = "K_T", alias = "k_t")]
     pub k_t: f64,
     /// Lead R [m/rad].
+    #[serde(rename = "R", alias = "r")]
     pub r: f64,
 }
 
@@ -73,7 +78,7 @@ impl NominalPlant {
 }
 
 /// Design settings (defaults: docs/protocol.md sections 2-3).
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct DesignSettings {
     /// Sample time Ts [s].

@@ -310,9 +310,12 @@ fn settings_serde_and_errors() {
     assert_eq!(s.n_q, 8);
     assert_eq!(s.ts, 1e-3);
     assert!(toml::from_str::<DesignSettings>("nq = 8\n").is_err());
-    let p: NominalPlant = toml::from_str("j = 0.02\n").unwrap();
-    assert_eq!(p.d, 0.1);
-    assert!(toml::from_str::<NominalPlant>("J = 0.02\n").is_err());
+    // [nominal] spells J, D, K_T, R as [plant] does; the old lower-case keys still read.
+    let p: NominalPlant = toml::from_str("J = 0.02\nK_T = 0.8\n").unwrap();
+    assert_eq!((p.j, p.k_t, p.d), (0.02, 0.8, 0.1));
+    let old: NominalPlant = toml::from_str("j = 0.02\nk_t = 0.8\n").unwrap();
+    assert_eq!(old, p);
+    assert!(toml::from_str::<NominalPlant>("Jm = 0.02\n").is_err());
     let back: DesignSettings = toml::from_str(&toml::to_string(&s).unwrap()).unwrap();
     assert_eq!(back, s);
 

@@ -12,13 +12,14 @@ mod bounded;
 mod tests;
 
 use nalgebra::{DMatrix, DVector, SVD};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Scaled 2-norm condition number above which the regressor counts as rank deficient.
 pub const MAX_COND: f64 = 1e12;
 
 /// Box bounds on theta (original units); +-inf for "no bound".
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Bounds {
     pub lower: Vec<f64>,
     pub upper: Vec<f64>,
@@ -35,7 +36,7 @@ pub struct LsOptions {
 }
 
 /// Which bound a component of theta ends on.
-#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum BoundSide {
     Lower,
@@ -44,7 +45,7 @@ pub enum BoundSide {
     Fixed,
 }
 
-#[derive(Debug, Clone, PartialEq, Serialize, Deserialize)]
+#[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Estimate {
     pub theta: Vec<f64>,
     /// 2-norm condition number of A with its columns scaled to unit norm.

@@ -2,7 +2,7 @@
 
 use ballscrew_model::{Params, Plant as ModelPlant};
 
-use super::{Outputs, Parameters, Plant, PlantError, PlantOverrides};
+use super::{Outputs, Parameters, Plant, PlantError, PlantInfo, PlantOverrides};
 
 /// The ball-screw stage of the model crate, parameterised as the FMU would be.
 pub struct EmbeddedPlant {
@@ -23,11 +23,14 @@ impl EmbeddedPlant {
 }
 
 impl Plant for EmbeddedPlant {
-    fn describe(&self) -> String {
-        format!(
-            "embedded model crate (friction {})",
-            self.plant.params().friction.name()
-        )
+    fn describe(&self) -> PlantInfo {
+        PlantInfo {
+            description: format!(
+                "embedded model crate (friction {})",
+                self.plant.params().friction.name()
+            ),
+            fmu: None,
+        }
     }
 
     fn reset(&mut self) -> Result<(), PlantError> {

@@ -11,7 +11,7 @@ use fmi::fmi2::schema::{Causality, ScalarVariableElement};
 use fmi::fmi2::{Fmi2Error, Fmi2Res};
 use fmi::traits::{FmiImport, FmiStatus};
 
-use super::{Outputs, Parameters, Plant, PlantError, PlantOverrides};
+use super::{FmuIdentity, Outputs, Parameters, Plant, PlantError, PlantInfo, PlantOverrides};
 
 /// Value references the learner uses.
 struct Refs {
@@ -220,8 +220,27 @@ impl FmuPlant {
 }
 
 impl Plant for FmuPlant {
-    fn describe(&self) -> String {
-        format!("FMU {}", self.path.display())
+    fn describe(&self) -> PlantInfo {
+        let md = self.import.model_description();
+        let model_identifier = md
+            .co_simulation
+            .as_ref()
+            .map_or_else(|| md.model_name.clone(), |cs| cs.model_identifier.clone());
+        let identity = FmuIdentity {
+            path: std::path::absolute(&self.path).unwrap_or_else(|_| self.path.clone()),
+            guid: md.guid.clone(),
+            model_identifier,
+            generation_tool: md.generation_tool.clone(),
+        };
+        PlantInfo {
+            description: format!(
+                "FMU {} ({}, GUID {})",
+                identity.path.display(),
+                identity.model_identifier,
+                identity.guid
+            ),
+            fmu: Some(identity),
+        }
     }
 
     fn reset(&mut self) -> Result<(), PlantError> {

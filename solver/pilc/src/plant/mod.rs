@@ -9,12 +9,41 @@ mod overrides;
 use std::collections::BTreeMap;
 use std::path::PathBuf;
 
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
 pub use embedded::EmbeddedPlant;
 pub use fmu::FmuPlant;
 pub use overrides::{FrictionName, PlantOverrides};
 
 /// A plant's parameters by name (its FMU variable names), as it uses them.
 pub type Parameters = BTreeMap<String, f64>;
+
+/// What a plant is, for people and for `summary.json`.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct PlantInfo {
+    /// One line, e.g. `FMU /path/BallScrewStage.fmu (BallScrewStage, GUID {...})`.
+    pub description: String,
+    /// The FMU file, when the plant is one.
+    pub fmu: Option<FmuIdentity>,
+}
+
+/// Which FMU a run used.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct FmuIdentity {
+    /// Absolute path of the `.fmu` file.
+    pub path: PathBuf,
+    pub guid: String,
+    pub model_identifier: String,
+    /// `generationTool` of its model description, when it names one.
+    pub generation_tool: Option<String>,
+}
+
+impl std::fmt::Display for PlantInfo {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        f.write_str(&self.description)
+    }
+}
 
 /// What a trial reads from the plant at each sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -27,8 +56,8 @@ pub struct Outputs {
 
 /// A plant a trial can drive.
 pub trait Plant {
-    /// One line saying what this plant is.
-    fn describe(&self) -> String;
+    /// What this plant is.
+    fn describe(&self) -> PlantInfo;
     /// Puts the plant into its initial state at t = 0, ready to step.
     fn reset(&mut self) -> Result<(), PlantError>;
     /// Outputs at the current time.

@@ -3,11 +3,12 @@
 use std::collections::BTreeMap;
 
 use ballscrew_model::{FrictionModel, Params};
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// Plant parameters to write before initialisation; `None` keeps the plant's own start value.
 /// Names are the FMU's variable names.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlantOverrides {
     #[serde(rename = "J", skip_serializing_if = "Option::is_none")]
@@ -33,7 +34,7 @@ pub struct PlantOverrides {
     pub fmu_parameters: BTreeMap<String, f64>,
 }
 
-#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum FrictionName {
     None,

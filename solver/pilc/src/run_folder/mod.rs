@@ -1,18 +1,21 @@
 //! The run folder a run leaves: `summary.json` ([`Summary`]: settings, plant, and per trial and
-//! method a [`TrialRecord`]) and `<method>/trial<j>.csv` ([`TrialSeries`]). One set of types,
-//! written by [`write_run`] and read back by [`RunFolder`].
+//! method a [`TrialRecord`]) and `<method>/trial<jj>.csv` ([`TrialSeries`]). One set of types,
+//! written by [`write_run`] and read back by [`RunFolder`]. A run is written whole through a
+//! [`Staging`] folder, so a folder never holds parts of two runs.
 
 mod read;
 mod schema;
+mod staging;
 mod write;
 
 use std::path::PathBuf;
 
 pub use read::{parse_trial_csv, CsvError, RunFolder};
 pub use schema::{
-    trial_csv_path, Convergence, MethodTrials, Summary, Trial, TrialRecord, TrialSeries,
-    SCHEMA_VERSION, TRIAL_CSV_HEADER,
+    trial_csv_path, Convergence, MethodTrials, Parameter, StopReason, Summary, Trial, TrialRecord,
+    TrialSeries, SCHEMA_VERSION, TRIAL_CSV_HEADER,
 };
+pub use staging::{Staging, WRITE_GATE};
 pub use write::{summary_json, trial_csv, write_atomic, write_run};
 
 #[derive(Debug, thiserror::Error)]
@@ -43,4 +46,8 @@ pub enum RunFolderError {
     },
     #[error("{0}")]
     Inconsistent(String),
+    #[error("{} already exists: choose another --out, or pass --overwrite to replace it", .0.display())]
+    Exists(PathBuf),
+    #[error("another pilc run is writing {} (its lock is held)", .0.display())]
+    Locked(PathBuf),
 }

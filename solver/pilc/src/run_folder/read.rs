@@ -2,7 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
-use super::schema::{trial_csv_path, Summary, TrialSeries, SCHEMA_VERSION, TRIAL_CSV_HEADER};
+use std::collections::BTreeSet;
+
+use super::schema::{Summary, TrialSeries, SCHEMA_VERSION, TRIAL_CSV_HEADER};
 use super::RunFolderError;
 use crate::config::Method;
 
@@ -14,7 +16,8 @@ pub struct RunFolder {
 }
 
 impl RunFolder {
-    /// Reads `dir/summary.json`.
+    /// Reads `dir/summary.json` and checks that the folder holds exactly the trial CSVs it
+    /// lists (none missing, none extra).
     pub fn open(dir: &Path) -> Result<Self, RunFolderError> {
         let path = dir.join("summary.json");
         let text = std::fs::read_to_string(&path).map_err(|source| RunFolderError::Io {
@@ -50,10 +53,59 @@ impl RunFolder {
                 m.name()
             )));
         }
-        Ok(Self {
+        let folder = Self {
             dir: dir.to_path_buf(),
             summary,
-        })
+        };
+        folder.check_files()?;
+        Ok(folder)
+    }
+
+    /// The trial CSVs the summary lists, and those the folder holds, are the same.
+    fn check_files(&self) -> Result<(), RunFolderError> {
+        let listed: BTreeSet<PathBuf> = self
+            .summary
+            .methods
+            .iter()
+            .flat_map(|(m, t)| t.trials.iter().map(move |t| (*m, t.trial)))
+            .map(|(m, j)| self.summary.trial_csv_path(&self.dir, m, j))
+            .collect();
+        let mut present = BTreeSet::new();
+        for m in Method::ALL {
+            let sub = self.dir.join(m.name());
+            let Ok(entries) = std::fs::read_dir(&sub) else {
+                continue;
+            };
+            for entry in entries {
+                let entry = entry.map_err(|source| RunFolderError::Io {
+                    path: sub.clone(),
+                    source,
+                })?;
+                present.insert(entry.path());
+            }
+        }
+        let missing: Vec<&PathBuf> = listed.difference(&present).collect();
+        let extra: Vec<&PathBuf> = present.difference(&listed).collect();
+        if missing.is_empty() && extra.is_empty() {
+            return Ok(());
+        }
+        let names = |v: &[&PathBuf]| {
+            v.iter()
+                .map(|p| p.strip_prefix(&self.dir).unwrap_or(p).display().to_string())
+                .collect::<Vec<_>>()
+                .join(", ")
+        };
+        let mut msg = format!(
+            "{}: its files do not match summary.json",
+            self.dir.display()
+        );
+        if !missing.is_empty() {
+            msg += &format!("; missing: {}", names(&missing));
+        }
+        if !extra.is_empty() {
+            msg += &format!("; not in summary.json: {}", names(&extra));
+        }
+        Err(RunFolderError::Inconsistent(msg))
     }
 
     /// The signals of one trial, if its CSV was written.
@@ -62,7 +114,7 @@ impl RunFolder {
         method: Method,
         trial: usize,
     ) -> Result<Option<TrialSeries>, RunFolderError> {
-        let path = trial_csv_path(&self.dir, method, trial);
+        let path = self.summary.trial_csv_path(&self.dir, method, trial);
         if !path.is_file() {
             return Ok(None);
         }
@@ -147,20 +199,23 @@ mod tests {
     #[test]
     fn parses_with_and_without_compensation() {
         let s = parse_trial_csv(
-            b"t,r,x,e,f,i,T_f,compensation\n0,1,2,3,4,5,6,7\n0.001,1,2,3,4,5,6,8\n",
+            b"t_s,r_m,x_m,e_m,f_A,i_A,T_f_Nm,comp_A\n0,1,2,3,4,5,6,7\n0.001,1,2,3,4,5,6,8\n",
         )
         .unwrap();
         assert_eq!(s.t, vec![0.0, 0.001]);
         assert_eq!(s.t_f, vec![6.0, 6.0]);
         assert_eq!(s.compensation, Some(vec![7.0, 8.0]));
-        let s = parse_trial_csv(b"t,r,x,e,f,i,T_f,compensation\n0,1,2,3,4,5,6,\n").unwrap();
+        let s =
+            parse_trial_csv(b"t_s,r_m,x_m,e_m,f_A,i_A,T_f_Nm,comp_A\n0,1,2,3,4,5,6,\n").unwrap();
         assert_eq!(s.compensation, None);
     }
 
     #[test]
     fn bad_csv_names_the_line() {
-        let e = parse_trial_csv(b"t,r,x,e,f,i,T_f,compensation\n0,1,2,3,4,5,6,\n0,1,x,3,4,5,6,\n")
-            .unwrap_err();
+        let e = parse_trial_csv(
+            b"t_s,r_m,x_m,e_m,f_A,i_A,T_f_Nm,comp_A\n0,1,2,3,4,5,6,\n0,1,x,3,4,5,6,\n",
+        )
+        .unwrap_err();
         assert!(e.to_string().contains("line 3"), "{e}");
         let e = parse_trial_csv(b"t,r,x\n").unwrap_err();
         assert!(matches!(e, CsvError::Header), "{e}");

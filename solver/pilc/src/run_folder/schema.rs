@@ -4,20 +4,42 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Config, Method};
 use crate::lsq::Estimate;
+use crate::plant::PlantInfo;
 
 /// Version of the run-folder format (`summary.json` and the trial CSVs). Raise it when a field
 /// changes meaning or goes; a reader refuses other versions.
 pub const SCHEMA_VERSION: u32 = 1;
 
-/// Columns of a trial CSV, in order: t, r, x, e, f, i, T_f, compensation.
-pub const TRIAL_CSV_HEADER: [&str; 8] = ["t", "r", "x", "e", "f", "i", "T_f", "compensation"];
+/// Columns of a trial CSV, in order, each named with its unit: time [s], reference [m],
+/// position [m], error r - x [m], feedforward [A], current [A], plant friction [N m],
+/// friction compensation theta_3 b_rf [A] (empty where the method has none).
+pub const TRIAL_CSV_HEADER: [&str; 8] =
+    ["t_s", "r_m", "x_m", "e_m", "f_A", "i_A", "T_f_Nm", "comp_A"];
+
+/// A component of theta: its name and unit.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct Parameter {
+    pub name: String,
+    pub unit: String,
+}
+
+/// Why a run ended before its schedule did.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum StopReason {
+    /// SIGINT or SIGTERM: the finished trials are kept.
+    Interrupted,
+    /// A trial failed; `error` says how.
+    Error,
+}
 
 /// eq. (12) as the run's design computed it.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Convergence {
     /// max_w |Q(1 - S_n P_n L)|.
     pub max_gain: f64,
@@ -25,7 +47,7 @@ pub struct Convergence {
 }
 
 /// One trial of one method: a row of `summary.json`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct TrialRecord {
     pub trial: usize,
     pub method: Method,
@@ -87,26 +109,38 @@ pub struct Trial {
 }
 
 /// The trials of one method in `summary.json`.
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct MethodTrials {
     pub trials: Vec<TrialRecord>,
 }
 
-/// `summary.json`.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+/// `summary.json`: what ran (settings, plant, pilc), when, and each trial's numbers per method.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Summary {
     pub schema_version: u32,
+    /// The pilc that wrote it.
+    pub pilc_version: String,
     pub case: String,
-    /// What the plant is (one line).
-    pub plant: String,
+    /// What the plant is: its description and, for an FMU, its file, GUID and model identifier.
+    pub plant: PlantInfo,
+    /// When the run started (RFC 3339, UTC) and how long it took [s].
+    pub started: String,
+    pub duration_s: f64,
     pub convergence: Convergence,
+    /// Names and units of theta's components, in order (`theta_true`, `theta_applied`,
+    /// `theta_next`; Conv. P-ILC has the first two).
+    pub theta_parameters: Vec<Parameter>,
     /// [J/(R K_T), D/(R K_T), T_c/K_T] of the plant, when it reports its parameters.
     pub theta_true: Option<[f64; 3]>,
     /// The plant's parameters by name, as it reported them (empty when it has none).
     pub plant_parameters: BTreeMap<String, f64>,
-    /// False when the run stopped early; `error` says why.
+    /// False when the run stopped before the end of its schedule; `stopped` and `error` say why.
     pub completed: bool,
+    pub stopped: Option<StopReason>,
     pub error: Option<String>,
+    /// What the user should know about the whole run (per-trial warnings are in the trials).
+    #[serde(default)]
+    pub warnings: Vec<String>,
     /// Trials per method, in trial order.
     pub methods: BTreeMap<Method, MethodTrials>,
     pub settings: Config,
@@ -144,7 +178,18 @@ impl Summary {
     }
 }
 
-/// Where the CSV of `method`'s trial `trial` lives in run folder `dir`.
-pub fn trial_csv_path(dir: &Path, method: Method, trial: usize) -> PathBuf {
-    dir.join(method.name()).join(format!("trial{trial}.csv"))
+impl Summary {
+    /// Where the CSV of `method`'s trial `trial` of this run lives in run folder `dir`.
+    pub fn trial_csv_path(&self, dir: &Path, method: Method, trial: usize) -> PathBuf {
+        trial_csv_path(dir, method, trial, self.settings.total_trials())
+    }
+}
+
+/// Where the CSV of `method`'s trial `trial` of a run of `total` trials lives in run folder
+/// `dir`: `<method>/trial01.csv`, zero-padded to at least two digits (and to as many as
+/// `total` has), so that file names sort in trial order.
+pub fn trial_csv_path(dir: &Path, method: Method, trial: usize, total: usize) -> PathBuf {
+    let width = total.max(trial).to_string().len().max(2);
+    dir.join(method.name())
+        .join(format!("trial{trial:0width$}.csv"))
 }

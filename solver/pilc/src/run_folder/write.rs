@@ -4,11 +4,13 @@
 use std::io::Write as _;
 use std::path::Path;
 
-use super::schema::{trial_csv_path, Summary, TrialSeries, TRIAL_CSV_HEADER};
-use super::RunFolderError;
+use super::schema::{Summary, TrialSeries, TRIAL_CSV_HEADER};
+use super::{RunFolderError, WRITE_GATE};
 
-/// Writes `bytes` to `path` so that a reader sees either the old file or the whole new one.
+/// Writes `bytes` to `path` so that a reader sees either the old file or the whole new one,
+/// holding [`WRITE_GATE`] from the temporary file's creation to its rename.
 pub fn write_atomic(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let _gate = WRITE_GATE.lock().unwrap_or_else(|e| e.into_inner());
     let dir = path.parent().unwrap_or(Path::new("."));
     std::fs::create_dir_all(dir)?;
     let name = path.file_name().and_then(|n| n.to_str()).unwrap_or("out");
@@ -68,7 +70,7 @@ pub fn write_run<'a>(
     series: impl IntoIterator<Item = (&'a crate::config::Method, usize, &'a TrialSeries)>,
 ) -> Result<(), RunFolderError> {
     for (method, trial, s) in series {
-        let path = trial_csv_path(dir, *method, trial);
+        let path = summary.trial_csv_path(dir, *method, trial);
         write_atomic(&path, &trial_csv(s)).map_err(io_error(&path))?;
     }
     let path = dir.join("summary.json");

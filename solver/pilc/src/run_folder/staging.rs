@@ -1,0 +1,181 @@
+//! A run folder is always one whole run: it is written into a fresh hidden folder beside its
+//! destination and renamed into place when complete, under a lock that keeps a second run from
+//! writing the same destination. Dropping an uncommitted [`Staging`] removes what it wrote.
+
+use std::fs::{File, TryLockError};
+use std::path::{Path, PathBuf};
+
+use super::RunFolderError;
+
+/// Every file of a run folder is written while this is held (see [`super::write_atomic`]);
+/// whoever must stop the process with no file half-written (a second Ctrl-C) takes it and
+/// never gives it back.
+pub static WRITE_GATE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+
+/// A run folder being written.
+#[derive(Debug)]
+pub struct Staging {
+    dest: PathBuf,
+    tmp: PathBuf,
+    lock_path: PathBuf,
+    /// Held (`File::try_lock`) for the life of the staging.
+    _lock: File,
+    committed: bool,
+}
+
+fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> RunFolderError + '_ {
+    move |source| RunFolderError::Io {
+        path: path.to_path_buf(),
+        source,
+    }
+}
+
+/// `(parent, file name)` of `dest`, the parent made absolute.
+fn split(dest: &Path) -> Result<(PathBuf, String), RunFolderError> {
+    let abs = std::path::absolute(dest).map_err(io_err(dest))?;
+    let name = abs
+        .file_name()
+        .and_then(|n| n.to_str())
+        .filter(|n| !n.is_empty() && *n != "." && *n != "..")
+        .ok_or_else(|| {
+            RunFolderError::Inconsistent(format!(
+                "{} cannot be a run folder: name it, e.g. out/case1",
+                dest.display()
+            ))
+        })?
+        .to_string();
+    let parent = abs.parent().map(Path::to_path_buf).unwrap_or_default();
+    Ok((parent, name))
+}
+
+/// Takes the lock on `lock_path`, making sure it is the file now at that path (a lock taken
+/// on a file another run has just removed would lock nothing).
+fn lock(lock_path: &Path, dest: &Path) -> Result<File, RunFolderError> {
+    for _ in 0..10 {
+        let file = File::options()
+            .create(true)
+            .truncate(false)
+            .write(true)
+            .open(lock_path)
+            .map_err(io_err(lock_path))?;
+        match file.try_lock() {
+            Ok(()) => {}
+            Err(TryLockError::WouldBlock) => {
+                return Err(RunFolderError::Locked(dest.to_path_buf()));
+            }
+            Err(TryLockError::Error(e)) => return Err(io_err(lock_path)(e)),
+        }
+        if same_file(&file, lock_path) {
+            return Ok(file);
+        }
+    }
+    Err(RunFolderError::Locked(dest.to_path_buf()))
+}
+
+#[cfg(unix)]
+fn same_file(file: &File, path: &Path) -> bool {
+    use std::os::unix::fs::MetadataExt;
+    match (file.metadata(), std::fs::metadata(path)) {
+        (Ok(a), Ok(b)) => a.dev() == b.dev() && a.ino() == b.ino(),
+        _ => false,
+    }
+}
+
+#[cfg(not(unix))]
+fn same_file(_: &File, path: &Path) -> bool {
+    path.exists()
+}
+
+impl Staging {
+    /// Starts writing the run folder `dest`: checks that the run may write there (the parent
+    /// can be created and written, no other run holds it, and `dest` does not exist unless
+    /// `overwrite`), then creates the staging folder. Call it before the first trial.
+    pub fn begin(dest: &Path, overwrite: bool) -> Result<Self, RunFolderError> {
+        let (parent, name) = split(dest)?;
+        std::fs::create_dir_all(&parent).map_err(io_err(&parent))?;
+        let lock_path = parent.join(format!(".{name}.lock"));
+        let lock = lock(&lock_path, dest)?;
+        let dest = parent.join(&name);
+        if dest.exists() && !overwrite {
+            let _ = std::fs::remove_file(&lock_path);
+            return Err(RunFolderError::Exists(dest));
+        }
+        // Left by a run that was killed (SIGKILL): no live run holds the lock, so they are
+        // nobody's.
+        remove_leftovers(&parent, &name);
+        let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
+        std::fs::create_dir(&tmp).map_err(io_err(&tmp))?;
+        Ok(Self {
+            dest,
+            tmp,
+            lock_path,
+            _lock: lock,
+            committed: false,
+        })
+    }
+
+    /// The folder to write the run into.
+    pub fn dir(&self) -> &Path {
+        &self.tmp
+    }
+
+    /// Where the run will be.
+    pub fn dest(&self) -> &Path {
+        &self.dest
+    }
+
+    /// Puts the written run in place of `dest` (replacing a previous run whole) and releases
+    /// the lock. Returns `dest`.
+    pub fn commit(mut self) -> Result<PathBuf, RunFolderError> {
+        let _gate = WRITE_GATE.lock().unwrap_or_else(|e| e.into_inner());
+        if self.dest.exists() {
+            let old = self.dest.with_file_name(format!(
+                ".{}.old-{}",
+                self.dest
+                    .file_name()
+                    .and_then(|n| n.to_str())
+                    .unwrap_or("run"),
+                std::process::id()
+            ));
+            std::fs::rename(&self.dest, &old).map_err(io_err(&self.dest))?;
+            if let Err(e) = std::fs::rename(&self.tmp, &self.dest) {
+                let _ = std::fs::rename(&old, &self.dest);
+                return Err(io_err(&self.dest)(e));
+            }
+            let _ = std::fs::remove_dir_all(&old);
+        } else {
+            std::fs::rename(&self.tmp, &self.dest).map_err(io_err(&self.dest))?;
+        }
+        self.committed = true;
+        Ok(self.dest.clone())
+    }
+
+    /// What must go if the process stops now: the staging folder and the lock file.
+    pub fn cleanup_paths(&self) -> [PathBuf; 2] {
+        [self.tmp.clone(), self.lock_path.clone()]
+    }
+}
+
+impl Drop for Staging {
+    fn drop(&mut self) {
+        if !self.committed {
+            let _ = std::fs::remove_dir_all(&self.tmp);
+        }
+        let _ = std::fs::remove_file(&self.lock_path);
+    }
+}
+
+/// Removes `.<name>.tmp-*` and `.<name>.old-*` folders in `parent`.
+fn remove_leftovers(parent: &Path, name: &str) {
+    let Ok(entries) = std::fs::read_dir(parent) else {
+        return;
+    };
+    let prefixes = [format!(".{name}.tmp-"), format!(".{name}.old-")];
+    for entry in entries.flatten() {
+        let file = entry.file_name();
+        let file = file.to_string_lossy();
+        if prefixes.iter().any(|p| file.starts_with(p.as_str())) {
+            let _ = std::fs::remove_dir_all(entry.path());
+        }
+    }
+}
