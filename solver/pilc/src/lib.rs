@@ -17,6 +17,7 @@
 
 pub mod basis;
 pub mod checks;
+pub mod claims;
 pub mod closed_loop;
 pub mod config;
 pub mod design;
@@ -28,4 +29,5 @@ pub mod plant;
 pub mod reference;
 pub mod run_folder;
 pub mod schedule;
+pub mod sweep;
 pub mod truth;

@@ -69,6 +69,26 @@ impl PlantOverrides {
             .collect()
     }
 
+    /// Where a plant parameter `name` goes in a config's TOML: `plant.<name>` for the stage's
+    /// own keys, `plant.fmu_parameters.<name>` for any other FMU variable.
+    pub fn parameter_path(name: &str) -> Vec<String> {
+        const OWN: [&str; 8] = [
+            "J",
+            "D",
+            "K_T",
+            "R",
+            "T_c",
+            "x_region",
+            "x_mu",
+            "friction_model",
+        ];
+        if OWN.contains(&name) {
+            vec!["plant".into(), name.into()]
+        } else {
+            vec!["plant".into(), "fmu_parameters".into(), name.into()]
+        }
+    }
+
     /// The model crate's parameters: defaults with these overrides applied.
     pub fn apply_to(&self, mut p: Params) -> Params {
         let set = |dst: &mut f64, v: Option<f64>| {
