@@ -13,7 +13,7 @@ pub struct Params {
     pub k_t: f64,
     /// Lead R [m/rad].
     pub r: f64,
-    /// Coulomb friction T_c [N m].
+    /// Coulomb friction T_c [N m]; 0 makes the axis frictionless (T_f = 0 for every law).
     pub t_c: f64,
     /// Width of region 1 of the Dahl model [m].
     pub x_region: f64,
@@ -53,6 +53,13 @@ pub struct State {
 pub struct Plant {
     params: Params,
     state: State,
+    /// The law of `state.branch`, kept with the state (a pure function of the parameters and the
+    /// branch, so keeping it changes no result; it saves a `ln` and three divisions a step).
+    law: BranchLaw,
+    /// The sub-step split of the last step size: (h, number of sub-steps, sub-step).
+    split: (f64, f64, f64),
+    /// 1 / J.
+    inv_j: f64,
 }
 
 /// Default largest internal step [s]: 5 RK4 sub-steps per 1 ms communication step. Halving it
@@ -81,13 +88,13 @@ impl Default for Params {
 }
 
 impl Params {
-    /// Checks every value is finite and physical (J, K_T, R, T_c, x_region, x_mu, max_substep > 0; D >= 0).
+    /// Checks every value is finite and physical (J, K_T, R, x_region, x_mu, max_substep > 0;
+    /// D, T_c >= 0).
     pub fn validate(&self) -> Result<(), ParamError> {
         let positive = [
             ("J", self.j),
             ("K_T", self.k_t),
             ("R", self.r),
-            ("T_c", self.t_c),
             ("x_region", self.x_region),
             ("x_mu", self.x_mu),
             ("max_substep", self.max_substep),
@@ -99,11 +106,15 @@ impl Params {
                 )));
             }
         }
-        if !(self.d.is_finite() && self.d >= 0.0) {
-            return Err(ParamError(format!(
-                "D must be finite and >= 0, got {}",
-                self.d
-            )));
+        for (name, v) in [("D", self.d), ("T_c", self.t_c)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(ParamError(format!(
+                    "{name} must be finite and >= 0, got {v}"
+                )));
+            }
+        }
+        if self.t_c == 0.0 {
+            return Ok(()); // frictionless: the stiffnesses are 0 and never used
         }
         for (name, v) in [
             ("dahl_sigma", self.dahl_sigma()),
@@ -123,14 +134,24 @@ impl Params {
     pub fn approx_stiffness(&self) -> f64 {
         2.0 * self.t_c * self.r / self.x_mu
     }
+    /// The law the plant integrates: `friction`, or `None` when `T_c = 0` (every law then gives
+    /// T_f = 0, and the Dahl and approx constants would divide by zero).
+    pub fn effective_friction(&self) -> FrictionModel {
+        if self.t_c == 0.0 {
+            FrictionModel::None
+        } else {
+            self.friction
+        }
+    }
     /// The friction law on branch `b`.
     fn law(&self, b: Branch) -> BranchLaw {
-        let coef = match self.friction {
+        let model = self.effective_friction();
+        let coef = match model {
             FrictionModel::Dahl => self.dahl_sigma() / self.t_c,
             FrictionModel::Approx => self.approx_stiffness(),
             FrictionModel::None => 0.0,
         };
-        BranchLaw::new(self.friction, self.t_c, coef, b)
+        BranchLaw::new(model, self.t_c, coef, b)
     }
 }
 
@@ -267,7 +288,13 @@ impl Plant {
     /// A plant at a given state.
     pub fn with_state(params: Params, state: State) -> Result<Self, ParamError> {
         params.validate()?;
-        Ok(Plant { params, state })
+        Ok(Plant {
+            params,
+            state,
+            law: params.law(state.branch),
+            split: (f64::NAN, 0.0, 0.0),
+            inv_j: 1.0 / params.j,
+        })
     }
     pub fn params(&self) -> &Params {
         &self.params
@@ -277,10 +304,11 @@ impl Plant {
     }
     pub fn set_state(&mut self, state: State) {
         self.state = state;
+        self.law = self.params.law(state.branch);
     }
     /// Back to [`State::initial`].
     pub fn reset(&mut self) {
-        self.state = State::initial();
+        self.set_state(State::initial());
     }
     /// Advances from `t` to exactly `t + h` with current `i` [A] and external torque `t_ext`
     /// [N m] held constant. Errors on non-finite or non-positive `h` or non-finite inputs, and
@@ -296,24 +324,29 @@ impl Plant {
                 "inputs must be finite, got i = {i}, T_ext = {t_ext}"
             )));
         }
-        // Equal sub-steps of at most max_substep; the 1e-9 slack keeps rounding of the ratio from adding one.
-        let n = (h / self.params.max_substep - 1e-9).ceil().max(1.0);
-        if n > MAX_SUBSTEPS {
-            return Err(StepError(format!(
-                "step {h} s needs {n} sub-steps (max {MAX_SUBSTEPS})"
-            )));
-        }
+        let (n, hs) = if h == self.split.0 {
+            (self.split.1, self.split.2)
+        } else {
+            // Equal sub-steps of at most max_substep; the 1e-9 slack keeps rounding of the ratio from adding one.
+            let n = (h / self.params.max_substep - 1e-9).ceil().max(1.0);
+            if n > MAX_SUBSTEPS {
+                return Err(StepError(format!(
+                    "step {h} s needs {n} sub-steps (max {MAX_SUBSTEPS})"
+                )));
+            }
+            self.split = (h, n, h / n);
+            (n, h / n)
+        };
         let p = &self.params;
         let mut rhs = Rhs {
             u: p.k_t * i - t_ext,
             d: p.d,
-            inv_j: 1.0 / p.j,
-            law: p.law(self.state.branch),
+            inv_j: self.inv_j,
+            law: self.law,
         };
-        let hs = h / n;
         let (mut th, mut w) = (self.state.th, self.state.w);
         for _ in 0..n as u64 {
-            self.substep(&mut rhs, &mut th, &mut w, hs);
+            (th, w) = self.substep(&mut rhs, th, w, hs);
         }
         let t = self.state.t + h;
         if !(th.is_finite() && w.is_finite() && t.is_finite()) {
@@ -327,53 +360,60 @@ impl Plant {
             w,
             branch: rhs.law.b,
         };
+        self.law = rhs.law;
         Ok(())
     }
 
     /// Integrates one sub-step of size `hs`, locating reversals (and the approx saturation kink).
-    fn substep(&self, rhs: &mut Rhs, th: &mut f64, w: &mut f64, hs: f64) {
-        let model = self.params.friction;
+    fn substep(&self, rhs: &mut Rhs, mut th: f64, mut w: f64, hs: f64) -> (f64, f64) {
+        let model = self.params.effective_friction();
         let mut rem = hs;
         let mut events = 0;
         loop {
             let a0;
             if model == FrictionModel::None {
-                a0 = rhs.acc(*th, *w);
+                a0 = rhs.acc(th, w);
             } else {
                 let b = rhs.law.b;
-                let tf = rhs.law.torque(*th);
-                if *w == 0.0 {
+                let tf = rhs.law.torque(th);
+                if w == 0.0 {
                     // At rest: the net torque decides whether and where motion starts.
                     let s = sign(rhs.u - tf);
                     if s == 0.0 {
-                        return; // equilibrium: nothing moves for the rest of the sub-step
+                        return (th, w); // equilibrium: nothing moves for the rest of the sub-step
                     }
                     if s != b.dir {
                         rhs.law = self.params.law(Branch {
-                            th_rev: *th,
+                            th_rev: th,
                             t_f_rev: tf,
                             dir: s,
                         });
                     }
-                } else if *w * b.dir <= 0.0 {
+                } else if w * b.dir <= 0.0 {
                     // Moving without a matching branch (restored state or event cap hit).
                     rhs.law = self.params.law(Branch {
-                        th_rev: *th,
+                        th_rev: th,
                         t_f_rev: tf,
-                        dir: sign(*w),
+                        dir: sign(w),
                     });
                 }
                 // T_f is continuous across a branch start, so `tf` holds on the new branch too.
-                a0 = (rhs.u - rhs.d * *w - tf) * rhs.inv_j;
+                a0 = (rhs.u - rhs.d * w - tf) * rhs.inv_j;
             }
-            let (th0, w0) = (*th, *w);
+            let (th0, w0) = (th, w);
             let (mut th1, mut w1) = rhs.rk4(th0, w0, a0, rem);
             if model == FrictionModel::None || events >= MAX_EVENTS_PER_SUBSTEP {
-                (*th, *w) = (th1, w1);
-                return;
+                return (th1, w1);
             }
             let law = rhs.law;
             let s = law.b.dir;
+            let kink = |th1: f64| {
+                model == FrictionModel::Approx && !law.saturated(th0) && law.saturated(th1)
+            };
+            if !(s * w1 < 0.0) && !kink(th1) {
+                // No event in the rest of the sub-step (the common case, kept free of selects).
+                return (th1, w1);
+            }
             let mut tau = rem;
             let mut reversal = false;
             if s * w1 < 0.0 {
@@ -388,7 +428,7 @@ impl Plant {
                 (tau, (th1, w1)) = locate(g, g0, rem, gb, (th1, w1));
                 reversal = true;
             }
-            if model == FrictionModel::Approx && !law.saturated(th0) && law.saturated(th1) {
+            if kink(th1) {
                 let g = |t: f64| {
                     let x = rhs.rk4(th0, w0, a0, t);
                     (s * (law.th_sat - x.0), x)
@@ -397,9 +437,9 @@ impl Plant {
                 (tau, (th1, w1)) = locate(g, g0, tau, gb, (th1, w1));
                 reversal = false;
             }
-            (*th, *w) = (th1, if reversal { 0.0 } else { w1 });
+            (th, w) = (th1, if reversal { 0.0 } else { w1 });
             if tau >= rem {
-                return;
+                return (th, w);
             }
             rem -= tau;
             events += 1;
@@ -416,6 +456,6 @@ impl Plant {
     }
     /// Friction torque T_f [N m] at the current state.
     pub fn friction_torque(&self) -> f64 {
-        self.params.law(self.state.branch).torque(self.state.th)
+        self.law.torque(self.state.th)
     }
 }

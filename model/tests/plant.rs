@@ -281,14 +281,16 @@ fn params_defaults_and_validation() {
     assert!(p.validate().is_ok());
     assert!((p.dahl_sigma() - 3.2 * 40f64.ln() / (10e-6 / 1.91e-3)).abs() < 1e-9);
     assert!((p.approx_stiffness() - 2.0 * 3.2 * 1.91e-3 / 5e-6).abs() < 1e-9);
-    let bad: [fn(&mut Params); 11] = [
+    let bad: [fn(&mut Params); 13] = [
         |p| p.j = 0.0,
         |p| p.j = f64::NAN,
         |p| p.d = -0.1,
         |p| p.d = f64::INFINITY,
         |p| p.k_t = -1.0,
         |p| p.r = 0.0,
-        |p| p.t_c = 0.0,
+        |p| p.t_c = -1e-300,
+        |p| p.t_c = f64::NAN,
+        |p| p.t_c = f64::INFINITY,
         |p| p.x_region = -1e-6,
         |p| p.x_mu = f64::NAN,
         |p| p.max_substep = 0.0,
@@ -300,11 +302,59 @@ fn params_defaults_and_validation() {
         assert!(q.validate().is_err(), "accepted {q:?}");
         assert!(Plant::new(q).is_err());
     }
-    let q = Params {
-        d: 0.0,
-        ..Params::default()
-    };
-    assert!(q.validate().is_ok());
+    for q in [
+        Params {
+            d: 0.0,
+            ..Params::default()
+        },
+        Params {
+            t_c: 0.0,
+            ..Params::default()
+        },
+    ] {
+        assert!(q.validate().is_ok(), "rejected {q:?}");
+    }
+}
+
+/// `T_c = 0` is a frictionless axis whatever the law: T_f = 0 at every step, and 1 A from rest
+/// follows the closed form of `J th'' + D th' = K_T i` to 1e-12 m (the tolerance and its reason
+/// as in `no_friction_matches_closed_form`).
+#[test]
+fn zero_coulomb_friction_is_frictionless_for_every_law() {
+    for friction in FrictionModel::ALL {
+        let p = Params {
+            t_c: 0.0,
+            ..params(friction, DEFAULT_MAX_SUBSTEP)
+        };
+        let mut plant = Plant::new(p).unwrap();
+        let tau = p.j / p.d;
+        let mut worst: f64 = 0.0;
+        for k in 1..=N {
+            plant.advance(1.0, 0.0, TS).unwrap();
+            let t = k as f64 * TS;
+            let th = p.k_t / p.d * (t - tau * (1.0 - (-t / tau).exp()));
+            worst = worst.max((plant.x() - p.r * th).abs());
+            assert_eq!(
+                plant.friction_torque(),
+                0.0,
+                "{}: T_f at step {k}",
+                friction.name()
+            );
+        }
+        assert!(
+            worst < 1e-12,
+            "{}: max |x - closed form| = {worst:e} m",
+            friction.name()
+        );
+        assert!(plant.x() > 0.03, "{}: the stage moved", friction.name());
+
+        // With reversals too: the same trajectory as the frictionless law, bit for bit.
+        let none = Params {
+            friction: FrictionModel::None,
+            ..p
+        };
+        assert_eq!(sine_run(p), sine_run(none), "{}", friction.name());
+    }
 }
 
 #[test]

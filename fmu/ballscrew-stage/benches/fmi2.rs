@@ -71,6 +71,12 @@ fn bench(crit: &mut Criterion) {
     });
     unsafe { fmi2FreeInstance(c) };
 
+    // The anchor: the same steps on the plant alone (the physics' share of the above).
+    let mut plant = ballscrew_model::Plant::new(ballscrew_model::Params::default()).unwrap();
+    crit.bench_function("Plant::advance 1 ms, i = 5 A (no FMI)", |b| {
+        b.iter(|| plant.advance(5.0, 0.0, black_box(h)))
+    });
+
     // A trial-like input: 2 Hz sine of 8 A (reversals, Dahl transients), set before each step.
     let c = instance();
     let currents: Vec<f64> = (0..3000)
