@@ -149,3 +149,31 @@ def test_on_grid_step_fmi_sim_is_one_step_late(cross_check_kit, fmi_sim_bin, tmp
 
     one_later = move_steps(on, lambda t: grid_point(np.rint(t / h) + 1, opt))
     assert_tight(res, on_grid(run_fmpy(files["fmu"], one_later, opt), h), "fmi-sim vs fmpy +h")
+
+
+def test_fmi_sim_sets_the_integer_switch(fmi_sim_bin, fmu_path, tmp_path):
+    """fmi-sim sets friction_model (an Integer) with --init-values: friction off and 1 A from
+    rest give the frictionless closed form x = R K_T/D (t - tau (1 - exp(-t/tau))), tau = J/D,
+    to 1e-12 m (RK4's error here is ~1e-14 m; with friction left on x stays below 1e-5 m)."""
+    J, D, K_T, R = 0.015, 0.1, 0.715, 1.91e-3
+    in_csv = tmp_path / "one_ampere.csv"
+    in_csv.write_text('"time","i","T_ext"\n0.0,1.0,0.0\n3.0,1.0,0.0\n')
+    results = {}
+    for setting in ["friction_model=0", "friction_model=1"]:
+        out = tmp_path / f"{setting.replace('=', '_')}.csv"
+        cmd = [
+            str(fmi_sim_bin), "--model", str(fmu_path), "-i", str(in_csv), "-o", str(out),
+            "co-simulation", "-s", "0.0", "-f", "3.0", "--output-interval", "0.001",
+            "--init-values", setting,
+        ]
+        proc = subprocess.run(cmd, capture_output=True, text=True, timeout=300)
+        assert proc.returncode == 0, f"{cmd} failed:\n{proc.stderr[-2000:]}"
+        results[setting] = read_csv(str(out))
+    res = results["friction_model=0"]
+    t = res["time"]
+    assert len(t) == 3001 and abs(t[-1] - 3.0) < 1e-9, f"{len(t)} rows to t = {t[-1]}"
+    tau = J / D
+    err = np.abs(res["x"] - R * K_T / D * (t - tau * (1.0 - np.exp(-t / tau))))
+    assert err.max() < 1e-12, f"max |x - closed form| = {err.max():.3e} m"
+    assert np.all(res["T_f"] == 0.0)
+    assert np.abs(results["friction_model=1"]["x"]).max() < 1e-5, "dahl holds the stage"

@@ -91,14 +91,26 @@ def test_min_max_where_set(model_description):
     assert checked > 0, "no variable has a min or max"
 
 
-def test_friction_model_enumeration(model_description):
-    fm = variables(model_description)["friction_model"]
-    assert fm.type == "Enumeration"
-    t = fm.declaredType
-    assert t is not None and t.type == "Enumeration", "friction_model needs an enumeration type"
+def test_friction_model_is_an_integer_with_an_enumeration_alias(model_description):
+    """friction_model: an Integer (every master can set it; libcosim ignores FMI 2.0
+    Enumerations) whose values are listed in its description, and friction_model_enum, its
+    Enumeration alias on the same value reference that names the values."""
+    vs = variables(model_description)
+    fm = vs["friction_model"]
+    assert fm.type == "Integer"
+    assert (int(fm.min), int(fm.max), int(fm.start)) == (0, 2, 1), "0..2, default dahl"
+    assert "(0 = none, 1 = dahl, 2 = approx)" in fm.description, fm.description
+    alias = vs["friction_model_enum"]
+    assert alias.type == "Enumeration"
+    assert alias.valueReference == fm.valueReference, "an alias shares the value reference"
+    assert alias.causality == "calculatedParameter" and alias.start is None
+    t = alias.declaredType
+    assert t is not None and t.type == "Enumeration", "the alias needs an enumeration type"
     items = {item.name: int(item.value) for item in t.items}
     assert items == {"none": 0, "dahl": 1, "approx": 2}
-    assert int(fm.start) == 1, "default friction_model is dahl"
+    # No other variable shares the value reference.
+    shared = [v.name for v in model_description.modelVariables if v.valueReference == fm.valueReference]
+    assert sorted(shared) == ["friction_model", "friction_model_enum"]
 
 
 def test_capabilities_and_default_experiment(model_description):

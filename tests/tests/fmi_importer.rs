@@ -85,7 +85,12 @@ fn model_description_as_specified() {
     let fm = var("friction_model");
     assert_eq!(fm.causality, Causality::Parameter);
     assert_eq!(fm.variability, Some(Variability::Fixed));
-    assert!(matches!(fm.elem, ScalarVariableElement::Enumeration));
+    assert!(matches!(fm.elem, ScalarVariableElement::Integer(_)));
+    // Its Enumeration alias: the same value reference, read-only.
+    let alias = var("friction_model_enum");
+    assert_eq!(alias.value_reference, fm.value_reference);
+    assert_eq!(alias.causality, Causality::CalculatedParameter);
+    assert!(matches!(alias.elem, ScalarVariableElement::Enumeration));
 
     // Start values of the parameters are the protocol's defaults.
     let p = Params::default();

@@ -180,7 +180,14 @@ pub static VARIABLES: [Variable<Stage>; 14] = [
         Some("mm/rad"),
         "Screw lead per radian (> 0)"
     ),
-    param!("T_c", 9, t_c, "N.m", None, "Coulomb friction torque (> 0)"),
+    param!(
+        "T_c",
+        9,
+        t_c,
+        "N.m",
+        None,
+        "Coulomb friction torque (>= 0; 0: no friction whatever the law)"
+    ),
     param!(
         "x_region",
         10,
@@ -208,11 +215,11 @@ pub static VARIABLES: [Variable<Stage>; 14] = [
     Variable {
         name: "friction_model",
         vr: 13,
-        description: "Rolling-friction law: none, dahl or approx",
+        description: "Rolling-friction law",
         causality: Parameter,
         variability: Fixed,
         initial: Some(Initial::Exact),
-        kind: Kind::Enumeration {
+        kind: Kind::Switch {
             declared_type: "FrictionModel",
             get: |s| s.params.friction as i32,
             set: Some(|s, v| {

@@ -172,7 +172,9 @@ fn non_finite_inputs_and_bad_parameters() {
         (VR_J, 0.0, "J must be finite and > 0"),
         (VR_K_T, -1.0, "outside"),
         (VR_R, 0.0, "R must be"),
-        (VR_T_C, 0.0, "T_c must be"),
+        (VR_T_C, -1e-300, "outside"),
+        (VR_T_C, f64::NAN, "not finite"),
+        (VR_T_C, f64::INFINITY, "not finite"),
         (VR_X_REGION, 0.0, "x_region must be"),
         (VR_X_MU, 0.0, "x_mu must be"),
         (VR_MAX_SUBSTEP, 0.0, "max_substep must be"),
@@ -185,7 +187,7 @@ fn non_finite_inputs_and_bad_parameters() {
     }
     let bad = 7;
     let s = unsafe { fmi2SetInteger(fmu.c, &VR_FRICTION, 1, &bad) };
-    fmu.expect_error(s, "not a friction model");
+    fmu.expect_error(s, "value 7 is not one of 0 = none, 1 = dahl, 2 = approx");
     assert_eq!(fmi2Reset(fmu.c), fmi2OK);
     // A multi-value set that fails part-way sets nothing.
     let vrs = [VR_D, VR_J];
@@ -203,11 +205,11 @@ fn non_finite_inputs_and_bad_parameters() {
 #[test]
 fn rollback_of_partial_set() {
     let fmu = Fmu::new("rollback");
-    let vrs = [VR_D, VR_T_C];
+    let vrs = [VR_D, VR_J];
     let vals = [0.7, 0.0];
-    // both pass the table checks (min 0), the model rejects T_c = 0 after D was set
+    // both pass the table checks (min 0), the model rejects J = 0 after D was set
     let s = unsafe { fmi2SetReal(fmu.c, vrs.as_ptr(), 2, vals.as_ptr()) };
-    fmu.expect_error(s, "T_c must be");
+    fmu.expect_error(s, "J must be");
     // getters work in the error state: D must still be its start value
     assert_eq!(fmu.real(VR_D), ballscrew_model::Params::default().d);
 }
@@ -326,4 +328,37 @@ fn messages_with_percent_are_escaped() {
     let cats = [bad.as_ptr()];
     let s = unsafe { fmi2SetDebugLogging(fmu.c, fmi2True, 1, cats.as_ptr()) };
     fmu.expect_error(s, "log%s%n");
+}
+
+/// `T_c = 0` is accepted with every friction law and makes the axis frictionless: T_f reads 0
+/// and 1 A from rest follows the closed form of `J th'' + D th' = K_T i` to 1e-12 m (RK4's error
+/// at the default sub-step is ~2e-13 relative, see the model's no-friction test).
+#[test]
+fn zero_coulomb_friction_is_accepted_for_every_law() {
+    let p = ballscrew_model::Params::default();
+    for law in 0..3 {
+        let fmu = Fmu::new("frictionless");
+        assert_eq!(fmu.set_real(VR_T_C, 0.0), fmi2OK);
+        assert_eq!(
+            unsafe { fmi2SetInteger(fmu.c, &VR_FRICTION, 1, &law) },
+            fmi2OK
+        );
+        fmu.init();
+        assert_eq!(fmu.real(VR_T_C), 0.0);
+        assert_eq!(fmu.set_real(VR_I, 1.0), fmi2OK);
+        let tau = p.j / p.d;
+        let mut worst: f64 = 0.0;
+        for k in 0..3000 {
+            assert_eq!(fmu.step(k as f64 * 1e-3, 1e-3), fmi2OK);
+            let t = (k + 1) as f64 * 1e-3;
+            let x = p.r * p.k_t / p.d * (t - tau * (1.0 - (-t / tau).exp()));
+            let [xf, _, tf] = fmu.outputs();
+            assert_eq!(tf, 0.0, "law {law}: T_f at step {k}");
+            worst = worst.max((xf - x).abs());
+        }
+        assert!(
+            worst < 1e-12,
+            "law {law}: max |x - closed form| = {worst:e} m"
+        );
+    }
 }

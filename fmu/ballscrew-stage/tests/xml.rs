@@ -111,19 +111,29 @@ fn model_description_matches_table_and_model() {
         .collect();
     assert!(display.contains(&"mm") && display.contains(&"um"));
 
-    // Variables: same order, names, value references, causality, start as a fresh model.
+    // Variables: the table's rows in order (names, value references, causality, start as a
+    // fresh model), the switch friction_model as an Integer followed by its Enumeration alias.
     let svs = find(&els, "fmiModelDescription/ModelVariables/ScalarVariable");
-    assert_eq!(svs.len(), VARIABLES.len());
+    assert_eq!(
+        svs.len(),
+        VARIABLES.len() + 1,
+        "the table's rows and one alias"
+    );
     let reals = find(
         &els,
         "fmiModelDescription/ModelVariables/ScalarVariable/Real",
+    );
+    let integers = find(
+        &els,
+        "fmiModelDescription/ModelVariables/ScalarVariable/Integer",
     );
     let enums = find(
         &els,
         "fmiModelDescription/ModelVariables/ScalarVariable/Enumeration",
     );
-    assert_eq!(reals.len() + enums.len(), VARIABLES.len());
-    let (mut r, mut e) = (reals.iter(), enums.iter());
+    assert_eq!((integers.len(), enums.len()), (1, 1));
+    assert_eq!(reals.len() + 1, VARIABLES.len());
+    let mut r = reals.iter();
     let fresh = Stage::new();
     for (sv, var) in svs.iter().zip(VARIABLES.iter()) {
         assert_eq!(sv.attrs["name"], var.name);
@@ -150,13 +160,31 @@ fn model_description_matches_table_and_model() {
                     None => assert_eq!(var.causality, Causality::Output),
                 }
             }
-            Kind::Enumeration { .. } => {
-                let t = &e.next().unwrap().attrs;
-                assert_eq!(t["declaredType"], "FrictionModel");
-                assert_eq!(t["start"], "1");
+            Kind::Switch { .. } => {
+                assert_eq!(var.name, "friction_model");
+                let t = &integers[0].attrs;
+                assert_eq!((t["min"].as_str(), t["max"].as_str()), ("0", "2"));
+                assert_eq!(t["start"], "1", "dahl");
+                assert!(!t.contains_key("declaredType"));
+                assert!(
+                    sv.attrs["description"].contains("(0 = none, 1 = dahl, 2 = approx)"),
+                    "{}",
+                    sv.attrs["description"]
+                );
             }
         }
     }
+    let alias = &svs[VARIABLES.len()].attrs;
+    assert_eq!(alias["name"], "friction_model_enum");
+    assert_eq!(alias["valueReference"], "13", "an alias of friction_model");
+    assert_eq!(alias["causality"], "calculatedParameter");
+    assert_eq!(alias["variability"], "fixed");
+    assert_eq!(alias["initial"], "calculated");
+    assert_eq!(enums[0].attrs["declaredType"], "FrictionModel");
+    assert!(
+        !enums[0].attrs.contains_key("start"),
+        "a calculated alias has no start"
+    );
     // The protocol defaults, by name.
     let start = |name: &str| {
         let k = svs.iter().position(|s| s.attrs["name"] == name).unwrap();
@@ -220,14 +248,20 @@ fn model_description_matches_table_and_model() {
         .map(|(k, _)| k + 1)
         .collect();
     assert_eq!(out_idx.len(), 3);
-    for list in [&outputs, &initial] {
-        let idx: Vec<usize> = list
-            .iter()
+    let idx = |list: &[&El]| -> Vec<usize> {
+        list.iter()
             .map(|u| u.attrs["index"].parse().unwrap())
-            .collect();
-        assert_eq!(idx, out_idx);
-        assert!(list.iter().all(|u| u.attrs["dependencies"].is_empty()));
-    }
+            .collect()
+    };
+    assert_eq!(idx(&outputs), out_idx);
+    assert!(outputs.iter().all(|u| u.attrs["dependencies"].is_empty()));
+    // The initial unknowns: the outputs, and the alias (index 15), calculated from
+    // friction_model (index 14).
+    assert_eq!(idx(&initial), [&out_idx[..], &[15]].concat());
+    assert!(initial[..3]
+        .iter()
+        .all(|u| u.attrs["dependencies"].is_empty()));
+    assert_eq!(initial[3].attrs["dependencies"], "14");
     assert!(find(&els, "fmiModelDescription/ModelStructure/Derivatives").is_empty());
     assert!(
         !xml.contains("<Derivatives/>")

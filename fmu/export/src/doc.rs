@@ -1,8 +1,8 @@
 //! `documentation/index.html` of an FMU: the model's own text (equations, modes) between a
 //! generated header and the variable table, both taken from the [`Model`]'s table.
 
-use crate::fmi2::vars::{Kind, Variable};
-use crate::fmi2::xml::real;
+use crate::fmi2::vars::{enum_alias_name, Kind, Variable};
+use crate::fmi2::xml::{real, switch_description};
 use crate::fmi2::Model;
 
 /// Escapes text for HTML.
@@ -14,6 +14,7 @@ pub fn esc(s: &str) -> String {
 }
 
 fn row<M: Model>(v: &Variable<M>, fresh: &M) -> String {
+    let mut description = esc(v.description);
     let (ty, unit, start, min, max) = match &v.kind {
         Kind::Real {
             unit,
@@ -28,15 +29,25 @@ fn row<M: Model>(v: &Variable<M>, fresh: &M) -> String {
             min.map(real),
             max.map(real),
         ),
-        Kind::Enumeration {
+        Kind::Switch {
             declared_type, get, ..
-        } => (
-            *declared_type,
-            "",
-            v.has_start().then(|| get(fresh).to_string()),
-            None,
-            None,
-        ),
+        } => {
+            let (lo, hi) = M::INFO.enum_type(declared_type).range();
+            description = format!(
+                "{}; FMI 2.0: Integer, and <code>{}</code> its Enumeration alias \
+                 ({}, read-only); FMI 3.0: Enumeration",
+                esc(&switch_description(v, declared_type)),
+                esc(&enum_alias_name(v.name)),
+                esc(declared_type)
+            );
+            (
+                "Integer",
+                "",
+                v.has_start().then(|| get(fresh).to_string()),
+                Some(lo.to_string()),
+                Some(hi.to_string()),
+            )
+        }
     };
     let initial = v.initial.map(|i| i.as_str()).unwrap_or("");
     let cells = [
@@ -50,7 +61,7 @@ fn row<M: Model>(v: &Variable<M>, fresh: &M) -> String {
         esc(unit),
         min.unwrap_or_default(),
         max.unwrap_or_default(),
-        esc(v.description),
+        description,
     ];
     let cells: String = cells.iter().map(|c| format!("<td>{c}</td>")).collect();
     format!("<tr>{cells}</tr>\n")

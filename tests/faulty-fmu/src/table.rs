@@ -23,7 +23,7 @@ fn real_get<const K: usize>(m: &FaultyStage) -> f64 {
     match &STAGE[K].kind {
         Kind::Real { .. } if STAGE[K].causality == Output && m.nan_out() => f64::NAN,
         Kind::Real { get, .. } => get(&m.stage),
-        Kind::Enumeration { .. } => f64::NAN, // never: `lift` picks the accessor by kind
+        Kind::Switch { .. } => f64::NAN, // never: `lift` picks the accessor by kind
     }
 }
 
@@ -36,14 +36,14 @@ fn real_set<const K: usize>(m: &mut FaultyStage, v: f64) -> Result<(), String> {
 
 fn enum_get<const K: usize>(m: &FaultyStage) -> i32 {
     match &STAGE[K].kind {
-        Kind::Enumeration { get, .. } => get(&m.stage),
+        Kind::Switch { get, .. } => get(&m.stage),
         Kind::Real { .. } => 0, // never: `lift` picks the accessor by kind
     }
 }
 
 fn enum_set<const K: usize>(m: &mut FaultyStage, v: i32) -> Result<(), String> {
     match &STAGE[K].kind {
-        Kind::Enumeration { set: Some(set), .. } => set(&mut m.stage, v),
+        Kind::Switch { set: Some(set), .. } => set(&mut m.stage, v),
         _ => Err(format!("{} cannot be set", STAGE[K].name)),
     }
 }
@@ -71,9 +71,9 @@ const fn lift<const K: usize>() -> Variable<FaultyStage> {
                 None
             },
         },
-        Kind::Enumeration {
+        Kind::Switch {
             declared_type, set, ..
-        } => Kind::Enumeration {
+        } => Kind::Switch {
             declared_type,
             get: enum_get::<K>,
             set: if set.is_some() {
@@ -134,11 +134,11 @@ pub static VARIABLES: [Variable<FaultyStage>; N + 3] = [
     Variable {
         name: "fault_kind",
         vr: N as u32 + 1,
-        description: "What goes wrong: none, error, discard or nan",
+        description: "What goes wrong from fault_time on",
         causality: Parameter,
         variability: Fixed,
         initial: Some(Initial::Exact),
-        kind: Kind::Enumeration {
+        kind: Kind::Switch {
             declared_type: "FaultKind",
             get: |m| m.fault_kind as i32,
             set: Some(|m, v| {
@@ -229,7 +229,7 @@ mod tests {
                     assert_eq!(ga(&m).to_bits(), gb(&s).to_bits(), "{}", a.name);
                     assert_eq!(sa.is_some(), sb.is_some(), "{}", a.name);
                 }
-                (Kind::Enumeration { get: ga, .. }, Kind::Enumeration { get: gb, .. }) => {
+                (Kind::Switch { get: ga, .. }, Kind::Switch { get: gb, .. }) => {
                     assert_eq!(ga(&m), gb(&s), "{}", a.name);
                 }
                 _ => panic!("{}: kind differs", a.name),

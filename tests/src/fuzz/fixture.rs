@@ -69,6 +69,15 @@ impl Fixture {
                 },
             })
             .collect::<Vec<_>>();
+        // An alias (a later variable on the value reference of an earlier one of the same C
+        // type, such as a switch's read-only Enumeration alias) is the same value: the oracle
+        // tracks each value once, under the first name.
+        let vars: Vec<Var> = vars
+            .iter()
+            .enumerate()
+            .filter(|(k, v)| !vars[..*k].iter().any(|u| u.vr == v.vr && u.ty == v.ty))
+            .map(|(_, v)| v.clone())
+            .collect();
         assert!(
             vars.iter().all(|v| matches!(v.ty, Ty::Real | Ty::Integer) && v.role != Role::Other),
             "the fuzz oracle knows Real/Integer inputs, outputs and fixed parameters only: {vars:?}"

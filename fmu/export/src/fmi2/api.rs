@@ -415,7 +415,7 @@ pub unsafe fn get_integer<M: Model>(
         for (&r, out) in vrs.iter().zip(values.iter_mut()) {
             let var = lookup::<M>(r)?;
             match &var.kind {
-                Kind::Enumeration { get, .. } => *out = get(&inst.model),
+                Kind::Switch { get, .. } => *out = get(&inst.model),
                 _ => return Err(wrong_type(var, "Integer or Enumeration")),
             }
         }
@@ -532,8 +532,18 @@ pub unsafe fn set_integer<M: Model>(
     call::<M>(c, "fmi2SetInteger", SETTERS, |inst| {
         let vrs = unsafe { slice(vr, nvr, "vr") }?;
         let values = unsafe { slice(value, nvr, "value") }?;
-        set_all(inst, vrs, values, |var, _v: i32| match &var.kind {
-            Kind::Enumeration { set, .. } => {
+        set_all(inst, vrs, values, |var, v: i32| match &var.kind {
+            Kind::Switch {
+                declared_type, set, ..
+            } => {
+                let items = M::INFO.enum_type(declared_type);
+                if !items.items.iter().any(|item| item.value == v) {
+                    return Err(Fail::Error(format!(
+                        "{}: value {v} is not one of {}",
+                        var.name,
+                        items.listing()
+                    )));
+                }
                 set.ok_or_else(|| Fail::Error(format!("{} cannot be set", var.name)))
             }
             _ => Err(wrong_type(var, "Integer or Enumeration")),

@@ -72,12 +72,23 @@ pub enum Kind<M> {
         get: fn(&M) -> f64,
         set: Option<Setter<M, f64>>,
     },
-    /// Accessed through fmi2Get/SetInteger, typed by a `SimpleType` of [`ModelInfo::enums`].
-    Enumeration {
+    /// A switch: an integer whose values are the items of the enumeration type `declared_type`
+    /// of [`ModelInfo::enums`]; set only to one of them. FMI 2.0 declares it twice on one value
+    /// reference (the standard makes Integer/Enumeration one base data type, so the two are
+    /// aliases): an `Integer` under the row's name, with min/max the item range and the items in
+    /// its description, which every master can set (libcosim ignores FMI 2.0 Enumerations), and
+    /// an `Enumeration` named [`enum_alias_name`], a calculatedParameter without start value,
+    /// that gives the items their names. FMI 3.0 declares one `Enumeration` under the row's name.
+    Switch {
         declared_type: &'static str,
         get: fn(&M) -> i32,
         set: Option<Setter<M, i32>>,
     },
+}
+
+/// The name of the FMI 2.0 Enumeration alias of switch `name` (see [`Kind::Switch`]).
+pub fn enum_alias_name(name: &str) -> String {
+    format!("{name}_enum")
 }
 
 /// One row of the variable table. The start value written to modelDescription.xml is read with
@@ -106,7 +117,7 @@ impl<M> Variable<M> {
     pub fn type_name(&self) -> &'static str {
         match self.kind {
             Kind::Real { .. } => "Real",
-            Kind::Enumeration { .. } => "Enumeration",
+            Kind::Switch { .. } => "Integer",
         }
     }
 }
@@ -165,6 +176,23 @@ pub struct EnumType {
     pub items: &'static [EnumItem],
 }
 
+impl EnumType {
+    /// The smallest and the largest item value.
+    pub fn range(&self) -> (i32, i32) {
+        let values = self.items.iter().map(|i| i.value);
+        (values.clone().min().unwrap_or(0), values.max().unwrap_or(0))
+    }
+    /// `0 = none, 1 = dahl, 2 = approx`: the items for a description.
+    pub fn listing(&self) -> String {
+        let items: Vec<String> = self
+            .items
+            .iter()
+            .map(|i| format!("{} = {}", i.value, i.name))
+            .collect();
+        items.join(", ")
+    }
+}
+
 pub struct DefaultExperiment {
     pub start_time: f64,
     pub stop_time: f64,
@@ -181,4 +209,15 @@ pub struct ModelInfo {
     pub units: &'static [UnitDef],
     pub enums: &'static [EnumType],
     pub experiment: DefaultExperiment,
+}
+
+impl ModelInfo {
+    /// The enumeration type `name` of [`ModelInfo::enums`]. Panics if there is none: a switch
+    /// must name a declared type (the model crate's tests write its XML, which checks this).
+    pub fn enum_type(&self, name: &str) -> &EnumType {
+        self.enums
+            .iter()
+            .find(|t| t.name == name)
+            .unwrap_or_else(|| panic!("no enumeration type {name} in ModelInfo::enums"))
+    }
 }

@@ -2,7 +2,7 @@
 
 use super::instance::CATEGORIES;
 use super::model::Model;
-use super::vars::{Causality, Initial, Kind, Variable};
+use super::vars::{enum_alias_name, Causality, Initial, Kind, Variable};
 use quick_xml::Writer;
 use std::io;
 
@@ -94,16 +94,66 @@ fn write_types<M: Model>(w: &mut W) -> io::Result<()> {
     Ok(())
 }
 
-fn write_variable<M: Model>(w: &mut W, v: &Variable<M>, fresh: &M) -> io::Result<()> {
+/// One `<ScalarVariable>`: a row of the table, or the Enumeration alias of a switch row.
+pub struct Scalar<M: 'static> {
+    pub var: &'static Variable<M>,
+    /// The alias of a [`Kind::Switch`] (see there).
+    pub alias: bool,
+}
+
+/// Every `<ScalarVariable>` in the order written (each switch followed by its alias).
+pub fn scalars<M: Model>() -> Vec<Scalar<M>> {
+    let mut out = Vec::new();
+    for var in M::variables() {
+        out.push(Scalar { var, alias: false });
+        if matches!(var.kind, Kind::Switch { .. }) {
+            out.push(Scalar { var, alias: true });
+        }
+    }
+    out
+}
+
+/// The description of a switch: the row's, then its items.
+pub fn switch_description<M: Model>(var: &Variable<M>, declared_type: &str) -> String {
+    let items = M::INFO.enum_type(declared_type).listing();
+    format!("{} ({items})", var.description)
+}
+
+fn write_variable<M: Model>(w: &mut W, sc: &Scalar<M>, fresh: &M) -> io::Result<()> {
+    let v = sc.var;
     let vr = v.vr.to_string();
+    let (name, description, causality, initial) = match &v.kind {
+        Kind::Switch { declared_type, .. } if sc.alias => (
+            enum_alias_name(v.name),
+            format!(
+                "{} by the item names of {declared_type}: an alias of {} (same value \
+                 reference), which is the variable to set",
+                v.name, v.name
+            ),
+            Causality::CalculatedParameter.as_str(),
+            Some(Initial::Calculated),
+        ),
+        Kind::Switch { declared_type, .. } => (
+            v.name.to_string(),
+            switch_description(v, declared_type),
+            v.causality.as_str(),
+            v.initial,
+        ),
+        Kind::Real { .. } => (
+            v.name.to_string(),
+            v.description.to_string(),
+            v.causality.as_str(),
+            v.initial,
+        ),
+    };
     let mut el = w
         .create_element("ScalarVariable")
-        .with_attribute(("name", v.name))
+        .with_attribute(("name", name.as_str()))
         .with_attribute(("valueReference", vr.as_str()))
-        .with_attribute(("description", v.description))
-        .with_attribute(("causality", v.causality.as_str()))
+        .with_attribute(("description", description.as_str()))
+        .with_attribute(("causality", causality))
         .with_attribute(("variability", v.variability.as_str()));
-    if let Some(initial) = v.initial {
+    if let Some(initial) = initial {
         el = el.with_attribute(("initial", initial.as_str()));
     }
     el.write_inner_content(|w| {
@@ -132,12 +182,19 @@ fn write_variable<M: Model>(w: &mut W, v: &Variable<M>, fresh: &M) -> io::Result
                 }
                 el.write_empty()?;
             }
-            Kind::Enumeration {
+            Kind::Switch { declared_type, .. } if sc.alias => {
+                w.create_element("Enumeration")
+                    .with_attribute(("declaredType", *declared_type))
+                    .write_empty()?;
+            }
+            Kind::Switch {
                 declared_type, get, ..
             } => {
+                let (lo, hi) = M::INFO.enum_type(declared_type).range();
                 let mut el = w
-                    .create_element("Enumeration")
-                    .with_attribute(("declaredType", *declared_type));
+                    .create_element("Integer")
+                    .with_attribute(("min", lo.to_string().as_str()))
+                    .with_attribute(("max", hi.to_string().as_str()));
                 if v.has_start() {
                     el = el.with_attribute(("start", get(fresh).to_string().as_str()));
                 }
@@ -150,19 +207,28 @@ fn write_variable<M: Model>(w: &mut W, v: &Variable<M>, fresh: &M) -> io::Result
 }
 
 /// `<Unknown>` rows (1-based index in ModelVariables, dependencies as indices).
-fn unknowns<M: Model>(filter: impl Fn(&Variable<M>) -> bool) -> Vec<(String, String)> {
-    let vars = M::variables();
+fn unknowns<M: Model>(
+    scalars: &[Scalar<M>],
+    filter: impl Fn(&Scalar<M>) -> bool,
+) -> Vec<(String, String)> {
     let index = |vr: u32| {
-        vars.iter()
-            .position(|v| v.vr == vr)
+        scalars
+            .iter()
+            .position(|s| s.var.vr == vr && !s.alias)
             .map(|k| (k + 1).to_string())
             .expect("dependency on a value reference that is not in the table")
     };
-    vars.iter()
+    scalars
+        .iter()
         .enumerate()
-        .filter(|(_, v)| filter(v))
-        .map(|(k, v)| {
-            let deps: Vec<String> = v.depends_on.iter().map(|&r| index(r)).collect();
+        .filter(|(_, s)| filter(s))
+        .map(|(k, s)| {
+            // An alias depends on the variable it is an alias of.
+            let deps: Vec<String> = if s.alias {
+                vec![index(s.var.vr)]
+            } else {
+                s.var.depends_on.iter().map(|&r| index(r)).collect()
+            };
             ((k + 1).to_string(), deps.join(" "))
         })
         .collect()
@@ -231,17 +297,21 @@ fn write_all<M: Model>(w: &mut W) -> io::Result<()> {
                 .with_attribute(("stopTime", real(e.stop_time).as_str()))
                 .with_attribute(("stepSize", real(e.step_size).as_str()))
                 .write_empty()?;
+            let scalars = scalars::<M>();
             w.create_element("ModelVariables")
                 .write_inner_content(|w| {
-                    for v in M::variables() {
-                        write_variable(w, v, &fresh)?;
+                    for sc in &scalars {
+                        write_variable(w, sc, &fresh)?;
                     }
                     Ok(())
                 })?;
-            let outputs = unknowns::<M>(|v| v.causality == Causality::Output);
-            let initial = unknowns::<M>(|v| {
-                v.causality == Causality::Output
-                    && matches!(v.initial, Some(Initial::Approx | Initial::Calculated))
+            let outputs = unknowns(&scalars, |s| {
+                !s.alias && s.var.causality == Causality::Output
+            });
+            let initial = unknowns(&scalars, |s| {
+                s.alias
+                    || (s.var.causality == Causality::Output
+                        && matches!(s.var.initial, Some(Initial::Approx | Initial::Calculated)))
             });
             w.create_element("ModelStructure")
                 .write_inner_content(|w| {
