@@ -57,7 +57,7 @@ pub fn run(args: &[String]) -> Result<Vec<PathBuf>> {
         return Err(format!("cross-check takes no arguments, got {args:?}"));
     }
     check_input(INPUT)?;
-    let fmu = package(&crate::stage_spec())?;
+    let fmu = package(&crate::stage_spec())?.fmi2;
     let dir = target_dir()?
         .join("cross-check/fmus/2.0/cs")
         .join(platform_folder()?)

@@ -1,5 +1,7 @@
 //! Project tasks:
-//! - `cargo xtask fmu`: builds ballscrew-stage in release and packages `<target>/fmu/BallScrewStage.fmu`.
+//! - `cargo xtask fmu`: builds ballscrew-stage in release (for glibc 2.17 with cargo-zigbuild on
+//!   x86_64 Linux) and packages `<target>/fmu/BallScrewStage.fmu` (FMI 2.0) and
+//!   `<target>/fmu/fmi3/BallScrewStage.fmu` (FMI 3.0) around the one library.
 //! - `cargo xtask fixtures`: packages the test-only FMUs into `<target>/fmu/fixtures/`.
 //! - `cargo xtask cross-check`: writes the FMI Cross-Check kit under `<target>/cross-check/`.
 
@@ -16,7 +18,8 @@ use package::FmuSpec;
 type Result<T> = std::result::Result<T, String>;
 
 const USAGE: &str = "usage: cargo xtask <task>
-  fmu          build ballscrew-stage (release) and write <target>/fmu/BallScrewStage.fmu
+  fmu          build ballscrew-stage (release, glibc 2.17 with cargo-zigbuild: bash scripts/zigbuild.sh)
+               and write <target>/fmu/BallScrewStage.fmu (FMI 2.0) and <target>/fmu/fmi3/BallScrewStage.fmu
   fixtures     package the test-only FMUs into <target>/fmu/fixtures/
   cross-check  write the FMI Cross-Check kit under <target>/cross-check/";
 
@@ -53,12 +56,13 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     match (task.as_str(), rest.is_empty()) {
-        ("fmu", true) => print_paths(package::package(&stage_spec()).map(|p| vec![p])),
+        ("fmu", true) => print_paths(package::package(&stage_spec()).map(|p| p.paths())),
         ("fixtures", true) => print_paths(
             fixtures::specs()
                 .iter()
-                .map(package::package)
-                .collect::<Result<Vec<_>>>(),
+                .map(|spec| package::package(spec).map(|p| p.paths()))
+                .collect::<Result<Vec<_>>>()
+                .map(|paths| paths.concat()),
         ),
         ("cross-check", _) => print_paths(cross_check::run(rest)),
         _ => {

@@ -30,11 +30,26 @@ pub struct FmuSpec {
 struct ModelFiles {
     guid: String,
     model_description: Vec<u8>,
+    /// For a model that also exports FMI 3.0.
+    fmi3_model_description: Option<Vec<u8>>,
     documentation: Option<Vec<u8>>,
 }
 
-fn model_files(spec: &FmuSpec, target: &Path) -> Result<ModelFiles> {
-    let bin = target.join("release").join(spec.files_bin);
+/// The FMUs made from one library.
+pub struct Packaged {
+    pub fmi2: PathBuf,
+    /// `<folder>/fmi3/<id>.fmu`, for a model that also exports FMI 3.0.
+    pub fmi3: Option<PathBuf>,
+}
+
+impl Packaged {
+    pub fn paths(self) -> Vec<PathBuf> {
+        std::iter::once(self.fmi2).chain(self.fmi3).collect()
+    }
+}
+
+fn model_files(spec: &FmuSpec, target: &Path, out: &Path) -> Result<ModelFiles> {
+    let bin = out.join(spec.files_bin);
     let dir = target.join("fmu").join(format!(
         ".files-{}-{}",
         spec.model_identifier,
@@ -51,6 +66,7 @@ fn model_files(spec: &FmuSpec, target: &Path) -> Result<ModelFiles> {
             Ok::<_, std::io::Error>(ModelFiles {
                 guid: String::from_utf8_lossy(&read("guid.txt")?).into_owned(),
                 model_description: read("modelDescription.xml")?,
+                fmi3_model_description: read(fmu_export::files::FMI3_MODEL_DESCRIPTION).ok(),
                 documentation: read("documentation/index.html").ok(),
             })
         })()
@@ -97,6 +113,18 @@ pub fn target_dir() -> Result<PathBuf> {
     Ok(workspace_root().join("target"))
 }
 
+/// The FMI 3.0 platform tuple of this machine (`x86_64-linux`, ...).
+pub fn fmi3_platform_folder() -> Result<&'static str> {
+    match (env::consts::OS, env::consts::ARCH) {
+        ("linux", "x86_64") => Ok("x86_64-linux"),
+        ("linux", "aarch64") => Ok("aarch64-linux"),
+        ("macos", "x86_64") => Ok("x86_64-darwin"),
+        ("macos", "aarch64") => Ok("aarch64-darwin"),
+        ("windows", "x86_64") => Ok("x86_64-windows"),
+        (os, arch) => Err(format!("no FMI 3.0 platform tuple for {os}/{arch}")),
+    }
+}
+
 /// The FMI 2.0 platform folder of this machine (`linux64`, ...).
 pub fn platform_folder() -> Result<&'static str> {
     match (env::consts::OS, env::consts::ARCH) {
@@ -122,45 +150,147 @@ fn contains(haystack: &[u8], needle: &[u8]) -> bool {
     haystack.windows(needle.len()).any(|w| w == needle)
 }
 
-/// Builds and packages `spec`; returns the path of the .fmu.
-pub fn package(spec: &FmuSpec) -> Result<PathBuf> {
-    let target = target_dir()?;
-    let status = Command::new(cargo())
-        .args(["build", "--release", "-p", spec.package])
-        .env("CARGO_TARGET_DIR", &target)
+/// The Rust target the FMU's library is built for: the host's, but on x86_64 Linux with glibc
+/// 2.17 (the manylinux2014 baseline) as the newest glibc it may need, so the library loads on
+/// any Linux from RHEL/CentOS 7 on. cargo-zigbuild links it with zig against glibc 2.17's
+/// symbol versions; the Rust std is the host's.
+pub const LINUX64_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
+
+/// The install script of cargo-zigbuild and zig.
+const ZIGBUILD_SCRIPT: &str = "bash scripts/zigbuild.sh";
+
+/// A program: the path in `var` if set, else `<target>/tools/<rel>` if it exists, else `name`
+/// on PATH. None if none of them is there.
+fn find_tool(var: &str, tools_rel: &Path, name: &str) -> Option<PathBuf> {
+    if let Some(p) = env::var_os(var).filter(|p| !p.is_empty()) {
+        return Some(PathBuf::from(p));
+    }
+    if tools_rel.is_file() {
+        return Some(tools_rel.to_path_buf());
+    }
+    env::var_os("PATH").and_then(|paths| {
+        env::split_paths(&paths)
+            .map(|dir| dir.join(name))
+            .find(|p| p.is_file())
+    })
+}
+
+/// `cargo zigbuild` for [`LINUX64_TARGET`], with the zig that scripts/zigbuild.sh installed.
+fn zigbuild_command(target: &Path) -> Result<Command> {
+    let tools = target.join("tools");
+    let missing = |what: &str, var: &str, path: &Path| {
+        format!(
+            "{what} not found (not in {var}, not at {}, not on PATH): install it with \
+             `{ZIGBUILD_SCRIPT}` (cargo-zigbuild from crates.io, zig from PyPI, into {})",
+            path.display(),
+            tools.display()
+        )
+    };
+    let zigbuild_at = tools.join("bin").join("cargo-zigbuild");
+    let zigbuild = find_tool("CARGO_ZIGBUILD", &zigbuild_at, "cargo-zigbuild")
+        .ok_or_else(|| missing("cargo-zigbuild", "CARGO_ZIGBUILD", &zigbuild_at))?;
+    let zig_at = tools.join("ziglang").join("ziglang").join("zig");
+    let zig = find_tool("ZIG", &zig_at, "zig").ok_or_else(|| missing("zig", "ZIG", &zig_at))?;
+    let mut cmd = Command::new(zigbuild);
+    // cargo-zigbuild tries `python3 -m ziglang` before CARGO_ZIGBUILD_ZIG_PATH: point both at
+    // the same zig (the wheel's folder on PYTHONPATH when it is the installed one).
+    cmd.arg("zigbuild").env("CARGO_ZIGBUILD_ZIG_PATH", &zig);
+    if zig == zig_at {
+        cmd.env("PYTHONPATH", tools.join("ziglang"));
+    }
+    Ok(cmd)
+}
+
+/// Builds `spec`'s crate in release (the library and its files binary): with cargo-zigbuild for
+/// [`LINUX64_TARGET`] on x86_64 Linux, natively elsewhere. Returns the folder of the outputs.
+fn build(spec: &FmuSpec, target: &Path) -> Result<PathBuf> {
+    let linux64 = platform_folder()? == "linux64";
+    let (mut cmd, out) = if linux64 {
+        let triple = LINUX64_TARGET.split('.').next().expect("a triple");
+        let mut cmd = zigbuild_command(target)?;
+        cmd.args(["--target", LINUX64_TARGET]);
+        (cmd, target.join(triple).join("release"))
+    } else {
+        let mut cmd = Command::new(cargo());
+        cmd.arg("build");
+        (cmd, target.join("release"))
+    };
+    let status = cmd
+        .args(["--release", "-p", spec.package])
+        .env("CARGO_TARGET_DIR", target)
         .current_dir(workspace_root())
         .status()
-        .map_err(|e| format!("cannot run cargo: {e}"))?;
+        .map_err(|e| format!("cannot run {:?}: {e}", cmd.get_program()))?;
     if !status.success() {
+        let how = if linux64 {
+            format!("cargo zigbuild --target {LINUX64_TARGET}")
+        } else {
+            "cargo build".into()
+        };
         return Err(format!(
-            "cargo build --release -p {} failed ({status})",
+            "{how} --release -p {} failed ({status})",
             spec.package
         ));
     }
-    let folder = platform_folder()?;
+    Ok(out)
+}
+
+/// The names of `functions` that `lib` does not hold.
+fn missing_symbols(lib: &[u8], functions: &[&'static str]) -> Vec<&'static str> {
+    functions
+        .iter()
+        .copied()
+        .filter(|f| !contains(lib, format!("{f}\0").as_bytes()))
+        .collect()
+}
+
+/// Writes `path` atomically (a temporary file, verified, then renamed).
+fn write_fmu(path: &Path, entries: &[(&str, &[u8], u32)]) -> Result<()> {
+    let dir = path.parent().expect("a folder");
+    std::fs::create_dir_all(dir).map_err(|e| format!("create {}: {e}", dir.display()))?;
+    let name = path.file_name().expect("a file name").to_string_lossy();
+    let tmp_path = dir.join(format!(".{name}.{}.tmp", std::process::id()));
+    let written = write_zip(&tmp_path, entries).and_then(|()| verify_zip(&tmp_path, entries));
+    if let Err(e) = written {
+        let _ = std::fs::remove_file(&tmp_path);
+        return Err(e);
+    }
+    std::fs::rename(&tmp_path, path).map_err(|e| format!("rename to {}: {e}", path.display()))
+}
+
+/// Builds and packages `spec`: `<target>/<folder>/<id>.fmu` (FMI 2.0) and, when the model also
+/// exports FMI 3.0, `<target>/<folder>/fmi3/<id>.fmu`, both around the same library.
+pub fn package(spec: &FmuSpec) -> Result<Packaged> {
+    let target = target_dir()?;
+    let out = build(spec, &target)?;
     let (built, packaged) = library_names(spec);
-    let lib_path = target.join("release").join(&built);
+    let lib_path = out.join(&built);
     let lib = std::fs::read(&lib_path).map_err(|e| format!("read {}: {e}", lib_path.display()))?;
-    let files = model_files(spec, &target)?;
+    let files = model_files(spec, &target, &out)?;
     let guid = files.guid.as_str();
 
     // The library must be built from the same sources as the files binary.
+    let fmi3_token = files
+        .fmi3_model_description
+        .as_ref()
+        .map(|md| contains(md, format!("instantiationToken=\"{guid}\"").as_bytes()));
     if !contains(&lib, guid.as_bytes())
         || !contains(
             &files.model_description,
             format!("guid=\"{guid}\"").as_bytes(),
         )
+        || fmi3_token == Some(false)
     {
         return Err(format!(
             "{} and its modelDescription.xml do not both hold the GUID {guid} (stale build?)",
             lib_path.display(),
         ));
     }
-    let missing: Vec<&str> = fmu_export::fmi2::FUNCTIONS
-        .iter()
-        .copied()
-        .filter(|f| !contains(&lib, format!("{f}\0").as_bytes()))
-        .collect();
+    let mut wanted: Vec<&'static str> = fmu_export::fmi2::FUNCTIONS.to_vec();
+    if files.fmi3_model_description.is_some() {
+        wanted.extend(fmu_export::fmi3::FUNCTIONS);
+    }
+    let missing = missing_symbols(&lib, &wanted);
     if !missing.is_empty() {
         return Err(format!(
             "{} lacks the symbols {missing:?}",
@@ -168,29 +298,48 @@ pub fn package(spec: &FmuSpec) -> Result<PathBuf> {
         ));
     }
 
-    let binary = format!("binaries/{folder}/{packaged}");
-    let mut entries: Vec<(&str, &[u8], u32)> = vec![
-        ("modelDescription.xml", &files.model_description, 0o644),
-        (&binary, &lib, 0o755),
-    ];
-    if let Some(html) = &files.documentation {
-        entries.push(("documentation/index.html", html, 0o644));
-    }
-
-    let out_dir = target.join(spec.out_folder);
-    std::fs::create_dir_all(&out_dir).map_err(|e| format!("create {}: {e}", out_dir.display()))?;
     let id = spec.model_identifier;
-    let final_path = out_dir.join(format!("{id}.fmu"));
-    let tmp_path = out_dir.join(format!(".{id}.fmu.{}.tmp", std::process::id()));
-    let written = write_zip(&tmp_path, &entries).and_then(|()| verify_zip(&tmp_path, &entries));
-    if let Err(e) = written {
-        let _ = std::fs::remove_file(&tmp_path);
-        return Err(e);
-    }
-    std::fs::rename(&tmp_path, &final_path)
-        .map_err(|e| format!("rename to {}: {e}", final_path.display()))?;
+    let out_dir = target.join(spec.out_folder);
+    let with_library = |md: &'static str, platform: &str, xml: &[u8]| {
+        let binary = format!("binaries/{platform}/{packaged}");
+        let mut entries: Vec<(String, Vec<u8>, u32)> = vec![
+            (md.to_string(), xml.to_vec(), 0o644),
+            (binary, lib.clone(), 0o755),
+        ];
+        if let Some(html) = &files.documentation {
+            entries.push(("documentation/index.html".into(), html.clone(), 0o644));
+        }
+        entries
+    };
+    let write = |path: &Path, entries: Vec<(String, Vec<u8>, u32)>| {
+        let refs: Vec<(&str, &[u8], u32)> = entries
+            .iter()
+            .map(|(n, d, m)| (n.as_str(), d.as_slice(), *m))
+            .collect();
+        write_fmu(path, &refs)
+    };
+    let fmi2 = out_dir.join(format!("{id}.fmu"));
+    write(
+        &fmi2,
+        with_library(
+            "modelDescription.xml",
+            platform_folder()?,
+            &files.model_description,
+        ),
+    )?;
+    let fmi3 = match &files.fmi3_model_description {
+        Some(xml) => {
+            let path = out_dir.join("fmi3").join(format!("{id}.fmu"));
+            write(
+                &path,
+                with_library("modelDescription.xml", fmi3_platform_folder()?, xml),
+            )?;
+            Some(path)
+        }
+        None => None,
+    };
     eprintln!("{id}: GUID {guid}, {} bytes of library", lib.len());
-    Ok(final_path)
+    Ok(Packaged { fmi2, fmi3 })
 }
 
 fn write_zip(path: &Path, entries: &[(&str, &[u8], u32)]) -> Result<()> {

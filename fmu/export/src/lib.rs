@@ -10,3 +10,5 @@ pub mod build;
 pub mod doc;
 pub mod files;
 pub mod fmi2;
+pub mod fmi3;
+pub mod snapshot;

@@ -53,7 +53,7 @@ pub const CATEGORIES: [(&str, &str); 6] = [
     ),
     ("logAll", "Every message"),
 ];
-const CATEGORY_NAMES: [&CStr; CATEGORIES.len()] = [
+pub(crate) const CATEGORY_NAMES: [&CStr; CATEGORIES.len()] = [
     c"logEvents",
     c"logStatusWarning",
     c"logStatusDiscard",
@@ -72,7 +72,7 @@ pub enum Category {
 }
 
 /// Index of `logAll` in [`CATEGORIES`].
-const LOG_ALL: usize = CATEGORIES.len() - 1;
+pub(crate) const LOG_ALL: usize = CATEGORIES.len() - 1;
 
 pub type Logger = unsafe extern "C" fn(
     fmi2ComponentEnvironment,

@@ -16,9 +16,9 @@ pub fn real(v: f64) -> String {
     }
 }
 
-type W = Writer<Vec<u8>>;
+pub(crate) type W = Writer<Vec<u8>>;
 
-fn write_units<M: Model>(w: &mut W) -> io::Result<()> {
+pub(crate) fn write_units<M: Model>(w: &mut W) -> io::Result<()> {
     if M::INFO.units.is_empty() {
         return Ok(());
     }

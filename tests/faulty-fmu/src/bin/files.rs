@@ -2,5 +2,5 @@
 //! `cargo xtask fixtures`.
 
 fn main() -> std::process::ExitCode {
-    fmu_export::files::main::<faulty_fmu::FaultyStage>(None)
+    fmu_export::files::main::<faulty_fmu::FaultyStage>(None, false)
 }
