@@ -2,6 +2,7 @@
 
 The artefacts under test come from the environment (scripts/test.sh sets them):
   BALLSCREW_FMU          the packaged FMU      (default: <repo>/target/fmu/BallScrewStage.fmu)
+  BALLSCREW_FMU3         its FMI 3.0 twin      (default: <repo>/target/fmu/fmi3/BallScrewStage.fmu)
   BALLSCREW_TRAJECTORY   the trajectory example (default: <repo>/target/debug/examples/trajectory)
   BALLSCREW_CROSS_CHECK  the cross-check kit folder (default: <target>/cross-check/fmus/2.0/cs/
                          linux64/ballscrew-stage/<workspace version>/BallScrewStage)
@@ -41,6 +42,15 @@ def fmu_path() -> pathlib.Path:
     return _artefact(
         "BALLSCREW_FMU",
         _target_dir() / "fmu" / "BallScrewStage.fmu",
+        "package it with `cargo xtask fmu` (or run bash scripts/test.sh)",
+    )
+
+
+@pytest.fixture(scope="session")
+def fmu3_path() -> pathlib.Path:
+    return _artefact(
+        "BALLSCREW_FMU3",
+        _target_dir() / "fmu" / "fmi3" / "BallScrewStage.fmu",
         "package it with `cargo xtask fmu` (or run bash scripts/test.sh)",
     )
 

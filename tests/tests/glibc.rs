@@ -33,8 +33,8 @@ fn libraries(fmu: &Path) -> Vec<(String, Vec<u8>)> {
     let mut zip = zip::ZipArchive::new(file).expect("a zip archive");
     let names: Vec<String> = zip
         .file_names()
+        .map(|n| n.expect("an entry name").into_owned())
         .filter(|n| n.starts_with("binaries/") && n.ends_with(".so"))
-        .map(String::from)
         .collect();
     names
         .into_iter()
