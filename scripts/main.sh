@@ -6,6 +6,7 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 bash scripts/deps.sh
+bash scripts/zigbuild.sh >/dev/null
 cargo xtask fmu
 TARGET_DIR="$(cargo metadata --no-deps --format-version 1 \
     | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')"

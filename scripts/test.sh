@@ -1,16 +1,18 @@
 #!/usr/bin/env bash
 # The project's test command:  bash scripts/test.sh
-#   0. system packages (scripts/deps.sh)
-#   1. package the FMU (cargo xtask fmu) and the test-only fixture FMUs (cargo xtask fixtures)
+#   0. system packages (scripts/deps.sh), cargo-zigbuild and zig (scripts/zigbuild.sh)
+#   1. package the FMU, FMI 2.0 and FMI 3.0, its library built for glibc 2.17
+#      (cargo xtask fmu), and the test-only fixture FMUs (cargo xtask fixtures)
 #   2. build the `trajectory` example (the plant on its own, for the fmpy comparison), write the
 #      FMI Cross-Check kit (cargo xtask cross-check) and install fmi-sim (scripts/fmi-sim.sh)
 #   3. cargo test --workspace (Rust unit tests, the cross-tool tests in tests/tests/, the fuzz
 #      harness of the C ABI with its fixed seed and case budget)
-#   4. the Python cross-tool tests (fmpy, fmi-sim) in tests/python/, in .venv (scripts/venv.sh)
+#   4. the Python cross-tool tests (fmpy 2.0/3.0, fmi-sim, libcosim) in tests/python/, in .venv
+#      (scripts/venv.sh)
 #   5. valgrind memcheck of VALGRIND_CYCLES FMU life cycles (default 2000; the full check is
 #      `bash scripts/valgrind.sh 10000`)
 #   Stages 3, 4 and 5 all run; the script exits non-zero if any failed.
-# Honours CARGO_TARGET_DIR. BALLSCREW_FMU, BALLSCREW_FAULTY_FMU, BALLSCREW_TRAJECTORY,
+# Honours CARGO_TARGET_DIR. BALLSCREW_FMU, BALLSCREW_FMU3, BALLSCREW_FAULTY_FMU, BALLSCREW_TRAJECTORY,
 # BALLSCREW_CROSS_CHECK and BALLSCREW_FMI_SIM override the artefacts tested.
 set -euo pipefail
 
@@ -28,8 +30,9 @@ if [[ -z "$TARGET_DIR" ]]; then
     TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
 fi
 
-banner "0/5 system packages (scripts/deps.sh)"
+banner "0/5 system packages (scripts/deps.sh), cargo-zigbuild and zig (scripts/zigbuild.sh)"
 bash scripts/deps.sh
+bash scripts/zigbuild.sh
 
 banner "1/5 package the FMU and the fixtures: cargo xtask fmu, cargo xtask fixtures"
 cargo xtask fmu
@@ -38,7 +41,8 @@ if [[ ! -f "$BALLSCREW_FMU" ]]; then
     echo "test.sh: cargo xtask fmu did not produce $BALLSCREW_FMU" >&2
     exit 1
 fi
-echo "FMU: $BALLSCREW_FMU"
+export BALLSCREW_FMU3="${BALLSCREW_FMU3:-$TARGET_DIR/fmu/fmi3/BallScrewStage.fmu}"
+echo "FMU: $BALLSCREW_FMU (FMI 3.0: $BALLSCREW_FMU3)"
 cargo xtask fixtures
 export BALLSCREW_FAULTY_FMU="${BALLSCREW_FAULTY_FMU:-$TARGET_DIR/fmu/fixtures/FaultyStage.fmu}"
 echo "fixture: $BALLSCREW_FAULTY_FMU"
@@ -60,7 +64,7 @@ failed=()
 banner "3/5 cargo test --workspace"
 cargo test --workspace --no-fail-fast || failed+=("cargo test --workspace")
 
-banner "4/5 Python cross-tool tests (fmpy, fmi-sim)"
+banner "4/5 Python cross-tool tests (fmpy 2.0/3.0, fmi-sim, libcosim)"
 bash scripts/venv.sh
 .venv/bin/python -m pytest tests/python -q -p no:cacheprovider || failed+=("pytest tests/python")
 

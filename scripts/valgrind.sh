@@ -26,6 +26,7 @@ TARGET_DIR="$(cargo metadata --no-deps --format-version 1 \
 TARGET_DIR="${TARGET_DIR:-${CARGO_TARGET_DIR:-$ROOT/target}}"
 
 if [[ -z "${BALLSCREW_FMU:-}" ]]; then
+    bash scripts/zigbuild.sh >/dev/null
     cargo xtask fmu
     export BALLSCREW_FMU="$TARGET_DIR/fmu/BallScrewStage.fmu"
 fi

@@ -5,6 +5,47 @@ use fmu_export::doc::esc;
 
 use crate::stage::FRICTION_TYPE;
 
+/// Every master this FMU was run against, with the test that runs it (paths in the repository):
+/// (master, FMI version, what the test shows, test). The README lists the same (a test checks).
+pub const MASTERS: [(&str, &str, &str, &str); 6] = [
+    (
+        "fmpy 0.3.32",
+        "2.0",
+        "validate_fmu; simulate_fmu against the plant, the FMI Cross-Check kit, FMU states",
+        "tests/python/test_simulate.py",
+    ),
+    (
+        "fmpy 0.3.32",
+        "3.0",
+        "validate_fmu; FMI 3.0 simulation equals the FMI 2.0 one; bad input gets fmi3Error",
+        "tests/python/test_fmi3.py",
+    ),
+    (
+        "fmi-sim 0.7 (rust-fmi)",
+        "2.0",
+        "the Cross-Check kit; friction_model set with --init-values",
+        "tests/python/test_fmi_sim.py",
+    ),
+    (
+        "the fmi crate 0.8 (rust-fmi)",
+        "2.0",
+        "every output bit for bit the plant's; parameters, reset, FMU states",
+        "tests/tests/fmi_importer.rs",
+    ),
+    (
+        "libcosim (libcosimpy 0.0.6)",
+        "2.0",
+        "friction_model set as an Integer; friction off and 1 A give the closed form to 1e-12 m",
+        "tests/python/test_libcosim.py",
+    ),
+    (
+        "its own C ABI (libloading), fuzzed",
+        "2.0",
+        "state machine, NULL, NaN, wrong GUID, threads; 3000 random call sequences",
+        "tests/tests/c_abi.rs",
+    ),
+];
+
 /// The complete HTML page.
 pub fn index_html() -> String {
     let items: String = FRICTION_TYPE[0]
@@ -16,6 +57,16 @@ pub fn index_html() -> String {
                 i.name,
                 i.value,
                 esc(i.description)
+            )
+        })
+        .collect();
+    let masters: String = MASTERS
+        .iter()
+        .map(|(master, fmi, what, test)| {
+            format!(
+                "<tr><td>{}</td><td>{fmi}</td><td>{}</td><td><code>{test}</code></td></tr>\n",
+                esc(master),
+                esc(what)
             )
         })
         .collect();
@@ -40,7 +91,13 @@ its value at rest: T_f = clamp(T_f_rev + 2 T_c R / x_mu (th - th_rev), -T_c, T_c
 monotone branch.</p>
 <p><b>none</b>: T_f = 0.</p>
 <p>Parameters marked (&gt; 0) must be strictly positive: a value &lt;= 0 is rejected with
-fmi2Error.</p>"#
+fmi2Error. <code>T_c</code> may be 0: the axis is then frictionless whatever the law.</p>
+<h2>Masters it was run against</h2>
+<table>
+<tr><th>master</th><th>FMI</th><th>what the test shows</th><th>test</th></tr>
+{masters}</table>
+<p>The library is built for glibc 2.17 (x86_64 Linux from RHEL/CentOS 7 on):
+<code>tests/tests/glibc.rs</code> reads the newest GLIBC_ version it needs.</p>"#
     );
-    fmu_export::doc::index_html::<crate::Stage>(&model)
+    fmu_export::doc::index_html::<crate::Stage>(&model, true)
 }

@@ -311,3 +311,19 @@ fn documentation_lists_every_variable_and_model() {
     assert!(html.contains("J dw/dt = K_T i - D w - T_f - T_ext"));
     assert!(html.contains(GUID));
 }
+
+/// The page and the README name every master the FMU was run against, with its test, and the
+/// test exists.
+#[test]
+fn documentation_and_readme_list_the_masters_and_their_tests() {
+    let html = ballscrew_stage::doc::index_html();
+    let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
+    let readme = std::fs::read_to_string(format!("{root}/README.md")).unwrap();
+    for (master, fmi, _, test) in ballscrew_stage::doc::MASTERS {
+        assert!(std::path::Path::new(&format!("{root}/{test}")).is_file(), "{test}");
+        assert!(html.contains(&format!("<code>{test}</code>")), "page: {test}");
+        assert!(html.contains(&fmu_export::doc::esc(master)), "page: {master}");
+        assert!(readme.contains(test), "README does not name {test} ({master}, FMI {fmi})");
+    }
+    assert!(html.contains("FMI 2.0 and FMI 3.0 Co-Simulation"));
+}

@@ -68,8 +68,15 @@ fn row<M: Model>(v: &Variable<M>, fresh: &M) -> String {
 }
 
 /// The whole page: `model_html` (trusted HTML written by the model crate) after the header,
-/// then the variable table and the capabilities of the glue.
-pub fn index_html<M: Model>(model_html: &str) -> String {
+/// then the variable table and the capabilities of the glue. `fmi3`: the library also exports
+/// FMI 3.0 ([`crate::export_fmi3!`]), and the page serves both FMUs.
+pub fn index_html<M: Model>(model_html: &str, fmi3: bool) -> String {
+    let versions = if fmi3 {
+        "FMI 2.0 and FMI 3.0 Co-Simulation (one library in both FMUs), GUID and \
+         instantiationToken"
+    } else {
+        "FMI 2.0 Co-Simulation, GUID"
+    };
     let fresh = M::new();
     let rows: String = M::variables().iter().map(|v| row(v, &fresh)).collect();
     let e = &M::INFO.experiment;
@@ -82,7 +89,7 @@ table{{border-collapse:collapse}}td,th{{border:1px solid #999;padding:2px 6px}}<
 <body>
 <h1>{id}</h1>
 <p>{desc}</p>
-<p>FMI 2.0 Co-Simulation, GUID <code>{guid}</code>. Default experiment: {t0} s to {t1} s,
+<p>{versions} <code>{guid}</code>. Default experiment: {t0} s to {t1} s,
 step {h} s.</p>
 {model_html}
 <h2>Variables</h2>
@@ -90,12 +97,15 @@ step {h} s.</p>
 <tr><th>name</th><th>vr</th><th>causality</th><th>variability</th><th>initial</th><th>type</th>
 <th>start</th><th>unit</th><th>min</th><th>max</th><th>description</th></tr>
 {rows}</table>
-<p>Fixed parameters can be set only before fmi2ExitInitializationMode; a value the model
-rejects gets fmi2Error with a log message naming the variable.</p>
+<p>Fixed parameters can be set only before initialization ends; a value the model rejects
+gets fmi2Error (fmi3Error) with a log message naming the variable. In FMI 3.0 a Real is a
+Float64, a switch an Enumeration (fmi3Get/SetInt64), and <code>time</code> is the independent
+variable.</p>
 <h2>Capabilities</h2>
-<p>Variable communication step size; FMU state get/set/serialize (versioned format);
-fmi2Reset returns to start values. Not supported: model exchange, input derivatives,
-fmi2CancelStep (fmi2DoStep is synchronous).</p>
+<p>Variable communication step size; FMU state get/set/serialize (versioned format); reset
+returns to start values. Not supported: model exchange, input and output derivatives,
+fmi2CancelStep (fmi2DoStep is synchronous); in FMI 3.0 also event mode, clocks,
+intermediate update, early return and scheduled execution.</p>
 </body>
 </html>
 "#,
