@@ -410,13 +410,14 @@ impl Plant {
             let kink = |th1: f64| {
                 model == FrictionModel::Approx && !law.saturated(th0) && law.saturated(th1)
             };
-            if !(s * w1 < 0.0) && !kink(th1) {
+            let reverses = s * w1 < 0.0;
+            if !reverses && !kink(th1) {
                 // No event in the rest of the sub-step (the common case, kept free of selects).
                 return (th1, w1);
             }
             let mut tau = rem;
             let mut reversal = false;
-            if s * w1 < 0.0 {
+            if reverses {
                 // g = s w(tau) (or s w(tau)/tau when starting at rest, whose limit at 0 is s a0 > 0).
                 let at_rest = w0 == 0.0;
                 let g = |t: f64| {

@@ -68,11 +68,18 @@ impl Fmu {
     fn new(name: &str) -> Fmu {
         let log = Box::<Log>::default();
         let c = instantiate(name, GUID, &log);
-        assert!(!c.is_null(), "instantiation failed: {:?}", log.0.lock().unwrap());
+        assert!(
+            !c.is_null(),
+            "instantiation failed: {:?}",
+            log.0.lock().unwrap()
+        );
         Fmu { c, log }
     }
     fn init(&self) {
-        assert_eq!(fmi3EnterInitializationMode(self.c, 0, 0.0, 0.0, 0, 0.0), fmi3OK);
+        assert_eq!(
+            fmi3EnterInitializationMode(self.c, 0, 0.0, 0.0, 0, 0.0),
+            fmi3OK
+        );
         assert_eq!(fmi3ExitInitializationMode(self.c), fmi3OK);
     }
     fn set(&self, vr: u32, v: f64) -> fmi3Status {
@@ -106,7 +113,10 @@ impl Fmu {
     /// Asserts fmi3Error and a logged error containing `needle`, then clears the log.
     fn expect_error(&self, status: fmi3Status, needle: &str) {
         let mut log = self.log.0.lock().unwrap();
-        assert_eq!(status, fmi3Error, "expected fmi3Error ({needle}), log: {log:?}");
+        assert_eq!(
+            status, fmi3Error,
+            "expected fmi3Error ({needle}), log: {log:?}"
+        );
         assert!(
             log.iter().any(|(s, cat, m)| *s == fmi3Error
                 && cat == "logStatusError"
@@ -139,10 +149,16 @@ fn trajectory_equals_the_plant_and_fmi2() {
     for law in FrictionModel::ALL {
         let fmu = Fmu::new("test3");
         let index = law as i64;
-        assert_eq!(unsafe { fmi3SetInt64(fmu.c, &VR_FRICTION, 1, &index, 1) }, fmi3OK);
+        assert_eq!(
+            unsafe { fmi3SetInt64(fmu.c, &VR_FRICTION, 1, &index, 1) },
+            fmi3OK
+        );
         fmu.init();
         let mut back = -1i64;
-        assert_eq!(unsafe { fmi3GetInt64(fmu.c, &VR_FRICTION, 1, &mut back, 1) }, fmi3OK);
+        assert_eq!(
+            unsafe { fmi3GetInt64(fmu.c, &VR_FRICTION, 1, &mut back, 1) },
+            fmi3OK
+        );
         assert_eq!(back, index);
 
         let c2 = {
@@ -166,7 +182,9 @@ fn trajectory_equals_the_plant_and_fmi2() {
             let cb = fmu_export::fmi2::types::fmi2CallbackFunctions {
                 // SAFETY: the FMU passes no variadic arguments; with none, a function with the
                 // same fixed parameters is called correctly through the variadic pointer.
-                logger: Some(unsafe { std::mem::transmute::<Fixed, fmu_export::fmi2::instance::Logger>(quiet) }),
+                logger: Some(unsafe {
+                    std::mem::transmute::<Fixed, fmu_export::fmi2::instance::Logger>(quiet)
+                }),
                 allocateMemory: None,
                 freeMemory: None,
                 stepFinished: None,
@@ -197,11 +215,24 @@ fn trajectory_equals_the_plant_and_fmi2() {
             plant.advance(current(k), 0.0, H).unwrap();
             let vrs = [VR_X, VR_V, VR_T_F];
             let (mut out3, mut out2) = ([0.0; 3], [0.0; 3]);
-            assert_eq!(unsafe { fmi3GetFloat64(fmu.c, vrs.as_ptr(), 3, out3.as_mut_ptr(), 3) }, fmi3OK);
+            assert_eq!(
+                unsafe { fmi3GetFloat64(fmu.c, vrs.as_ptr(), 3, out3.as_mut_ptr(), 3) },
+                fmi3OK
+            );
             unsafe { fmi2GetReal(c2, vrs.as_ptr(), 3, out2.as_mut_ptr()) };
             let want = [plant.x(), plant.v(), plant.friction_torque()];
-            assert_eq!(out3.map(f64::to_bits), want.map(f64::to_bits), "{}: step {k}", law.name());
-            assert_eq!(out2.map(f64::to_bits), want.map(f64::to_bits), "{}: step {k}", law.name());
+            assert_eq!(
+                out3.map(f64::to_bits),
+                want.map(f64::to_bits),
+                "{}: step {k}",
+                law.name()
+            );
+            assert_eq!(
+                out2.map(f64::to_bits),
+                want.map(f64::to_bits),
+                "{}: step {k}",
+                law.name()
+            );
             assert_eq!(fmu.get(time_vr::<stage::Stage>()), t + H, "time");
             if out3[1] * last_v < 0.0 {
                 reversals += 1;
@@ -256,9 +287,18 @@ fn wrong_token_empty_name_and_unsupported_kinds_do_not_instantiate() {
         .map(|(_, _, m)| m.as_str())
         .collect();
     assert_eq!(errors.len(), 4, "{errors:?}");
-    assert!(errors[0].contains("wrong instantiation token"), "{errors:?}");
-    assert!(errors[1].contains("must not be NULL or empty"), "{errors:?}");
-    assert!(errors[2].contains("must not be NULL or empty"), "{errors:?}");
+    assert!(
+        errors[0].contains("wrong instantiation token"),
+        "{errors:?}"
+    );
+    assert!(
+        errors[1].contains("must not be NULL or empty"),
+        "{errors:?}"
+    );
+    assert!(
+        errors[2].contains("must not be NULL or empty"),
+        "{errors:?}"
+    );
     assert!(errors[3].contains("co-simulation only"), "{errors:?}");
 }
 
@@ -270,7 +310,10 @@ fn state_machine() {
     fmu.expect_error(s, "illegal call sequence");
     // In the error state getters still work, and reset recovers.
     let mut x = f64::NAN;
-    assert_eq!(unsafe { fmi3GetFloat64(fmu.c, &VR_X, 1, &mut x, 1) }, fmi3OK);
+    assert_eq!(
+        unsafe { fmi3GetFloat64(fmu.c, &VR_X, 1, &mut x, 1) },
+        fmi3OK
+    );
     fmu.reinit();
     assert_eq!(fmu.step(0.0, H), fmi3OK);
     // Exit twice, enter after initialization, event mode, step mode.
@@ -375,9 +418,15 @@ fn fmu_states_round_trip_and_reject_garbage() {
     let mut state: fmi3FMUState = null_mut();
     assert_eq!(unsafe { fmi3GetFMUState(fmu.c, &mut state) }, fmi3OK);
     let mut size = 0usize;
-    assert_eq!(unsafe { fmi3SerializedFMUStateSize(fmu.c, state, &mut size) }, fmi3OK);
+    assert_eq!(
+        unsafe { fmi3SerializedFMUStateSize(fmu.c, state, &mut size) },
+        fmi3OK
+    );
     let mut bytes = vec![0u8; size];
-    assert_eq!(unsafe { fmi3SerializeFMUState(fmu.c, state, bytes.as_mut_ptr(), size) }, fmi3OK);
+    assert_eq!(
+        unsafe { fmi3SerializeFMUState(fmu.c, state, bytes.as_mut_ptr(), size) },
+        fmi3OK
+    );
     let run = |from: usize| -> Vec<u64> {
         (from..from + 300)
             .map(|k| {
@@ -391,7 +440,10 @@ fn fmu_states_round_trip_and_reject_garbage() {
     assert_eq!(unsafe { fmi3SetFMUState(fmu.c, state) }, fmi3OK);
     assert_eq!(run(500), first, "restored state continues bit for bit");
     let mut restored: fmi3FMUState = null_mut();
-    assert_eq!(unsafe { fmi3DeserializeFMUState(fmu.c, bytes.as_ptr(), size, &mut restored) }, fmi3OK);
+    assert_eq!(
+        unsafe { fmi3DeserializeFMUState(fmu.c, bytes.as_ptr(), size, &mut restored) },
+        fmi3OK
+    );
     assert_eq!(unsafe { fmi3SetFMUState(fmu.c, restored) }, fmi3OK);
     assert_eq!(run(500), first, "deserialized state continues bit for bit");
     // Garbage: a flipped magic byte, a short buffer, a foreign pointer.
@@ -400,7 +452,11 @@ fn fmu_states_round_trip_and_reject_garbage() {
     let mut junk_state: fmi3FMUState = null_mut();
     let s = unsafe { fmi3DeserializeFMUState(fmu.c, bad.as_ptr(), size, &mut junk_state) };
     fmu.expect_error(s, "wrong magic");
-    assert_eq!(unsafe { fmi3SetFMUState(fmu.c, state) }, fmi3OK, "a good state restores");
+    assert_eq!(
+        unsafe { fmi3SetFMUState(fmu.c, state) },
+        fmi3OK,
+        "a good state restores"
+    );
     let s = unsafe { fmi3SerializeFMUState(fmu.c, state, bytes.as_mut_ptr(), size - 1) };
     fmu.expect_error(s, "the state needs");
     let mut junk = [0u64; 8];
@@ -417,14 +473,21 @@ fn logging_is_off_unless_asked_and_events_when_on() {
     let fmu = Fmu::new("test3"); // loggingOn = false
     fmu.init();
     assert_eq!(fmu.step(0.0, H), fmi3OK);
-    assert!(fmu.log.0.lock().unwrap().is_empty(), "nothing logged with logging off");
+    assert!(
+        fmu.log.0.lock().unwrap().is_empty(),
+        "nothing logged with logging off"
+    );
     let cat = CString::new("logEvents").unwrap();
     let cats = [cat.as_ptr()];
-    assert_eq!(unsafe { fmi3SetDebugLogging(fmu.c, fmi3True, 1, cats.as_ptr()) }, fmi3OK);
+    assert_eq!(
+        unsafe { fmi3SetDebugLogging(fmu.c, fmi3True, 1, cats.as_ptr()) },
+        fmi3OK
+    );
     assert_eq!(fmu.step(H, H), fmi3OK);
     let log = fmu.log.0.lock().unwrap();
     assert!(
-        log.iter().any(|(s, c, m)| *s == fmi3OK && c == "logEvents" && m.contains("fmi3DoStep")),
+        log.iter()
+            .any(|(s, c, m)| *s == fmi3OK && c == "logEvents" && m.contains("fmi3DoStep")),
         "{log:?}"
     );
     drop(log);
@@ -432,5 +495,9 @@ fn logging_is_off_unless_asked_and_events_when_on() {
     let cats = [bogus.as_ptr()];
     let s = unsafe { fmi3SetDebugLogging(fmu.c, fmi3True, 1, cats.as_ptr()) };
     fmu.expect_error(s, "unknown log category");
-    assert_eq!(fmu.step(2.0 * H, H), fmi3OK, "a rejected query leaves the instance usable");
+    assert_eq!(
+        fmu.step(2.0 * H, H),
+        fmi3OK,
+        "a rejected query leaves the instance usable"
+    );
 }

@@ -320,10 +320,22 @@ fn documentation_and_readme_list_the_masters_and_their_tests() {
     let root = concat!(env!("CARGO_MANIFEST_DIR"), "/../..");
     let readme = std::fs::read_to_string(format!("{root}/README.md")).unwrap();
     for (master, fmi, _, test) in ballscrew_stage::doc::MASTERS {
-        assert!(std::path::Path::new(&format!("{root}/{test}")).is_file(), "{test}");
-        assert!(html.contains(&format!("<code>{test}</code>")), "page: {test}");
-        assert!(html.contains(&fmu_export::doc::esc(master)), "page: {master}");
-        assert!(readme.contains(test), "README does not name {test} ({master}, FMI {fmi})");
+        assert!(
+            std::path::Path::new(&format!("{root}/{test}")).is_file(),
+            "{test}"
+        );
+        assert!(
+            html.contains(&format!("<code>{test}</code>")),
+            "page: {test}"
+        );
+        assert!(
+            html.contains(&fmu_export::doc::esc(master)),
+            "page: {master}"
+        );
+        assert!(
+            readme.contains(test),
+            "README does not name {test} ({master}, FMI {fmi})"
+        );
     }
     assert!(html.contains("FMI 2.0 and FMI 3.0 Co-Simulation"));
 }

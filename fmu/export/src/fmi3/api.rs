@@ -187,8 +187,7 @@ pub fn type_name<M>(var: &Variable<M>) -> &'static str {
     }
 }
 
-fn wrong_type<M>(name: &str, vr: u32, is: &str, wanted: &str) -> Fail {
-    let _ = std::marker::PhantomData::<M>;
+fn wrong_type(name: &str, vr: u32, is: &str, wanted: &str) -> Fail {
     Fail::Error(format!(
         "variable {name} (value reference {vr}) is of type {is}, not {wanted}"
     ))
@@ -305,9 +304,11 @@ pub unsafe fn instantiate_other<M: Model>(
     let _ = catch_unwind(AssertUnwindSafe(|| {
         if let Some(logger) = logger {
             // SAFETY: NUL-terminated string from the master.
-            let name = (!name.is_null())
-                .then(|| unsafe { CStr::from_ptr(name) }.to_owned())
-                .unwrap_or_default();
+            let name = if name.is_null() {
+                Default::default()
+            } else {
+                unsafe { CStr::from_ptr(name) }.to_owned()
+            };
             let inst = Instance::<M>::new(name, env, Some(logger), true);
             inst.log_error(&format!("{func}: this FMU supports co-simulation only"));
         }
@@ -434,7 +435,7 @@ pub unsafe fn get_float64<M: Model>(
                 Target::Time => inst.time,
                 Target::Var(var) => match &var.kind {
                     Kind::Real { get, .. } => get(&inst.model),
-                    _ => return Err(wrong_type::<M>(var.name, r, type_name(var), "Float64")),
+                    _ => return Err(wrong_type(var.name, r, type_name(var), "Float64")),
                 },
             };
         }
@@ -457,11 +458,11 @@ pub unsafe fn get_int64<M: Model>(
         let out = unsafe { slice_mut(values, nvr, "values") }?;
         for (&r, out) in vrs.iter().zip(out.iter_mut()) {
             *out = match lookup::<M>(r)? {
-                Target::Time => return Err(wrong_type::<M>("time", r, "Float64", "Int64")),
+                Target::Time => return Err(wrong_type("time", r, "Float64", "Int64")),
                 Target::Var(var) => match &var.kind {
                     Kind::Switch { get, .. } => i64::from(get(&inst.model)),
                     _ => {
-                        return Err(wrong_type::<M>(
+                        return Err(wrong_type(
                             var.name,
                             r,
                             type_name(var),
@@ -481,6 +482,10 @@ pub unsafe fn get_int64<M: Model>(
 /// # Safety
 /// `vr` points to `nvr` value references (or is NULL with `nvr = 0`); `values` is non-NULL
 /// where `nvr > 0` (it is only checked, never read or written).
+#[allow(
+    clippy::too_many_arguments,
+    reason = "the FMI 3.0 arguments and what to say"
+)]
 pub unsafe fn none_of_type<M: Model, T>(
     c: fmi3Instance,
     func: &str,
@@ -502,8 +507,8 @@ pub unsafe fn none_of_type<M: Model, T>(
         }
         if let Some(&r) = vrs.first() {
             return Err(match lookup::<M>(r)? {
-                Target::Time => wrong_type::<M>("time", r, "Float64", ty),
-                Target::Var(var) => wrong_type::<M>(var.name, r, type_name(var), ty),
+                Target::Time => wrong_type("time", r, "Float64", ty),
+                Target::Var(var) => wrong_type(var.name, r, type_name(var), ty),
             });
         }
         Ok(fmi3OK)
@@ -562,7 +567,7 @@ pub unsafe fn set_float64<M: Model>(
         let values = unsafe { slice(values, nvr, "values") }?;
         let check = |var: &'static Variable<M>, v: f64| {
             let Kind::Real { min, max, set, .. } = &var.kind else {
-                return Err(wrong_type::<M>(var.name, var.vr, type_name(var), "Float64"));
+                return Err(wrong_type(var.name, var.vr, type_name(var), "Float64"));
             };
             let name = var.name;
             if !v.is_finite() {
@@ -613,7 +618,7 @@ pub unsafe fn set_int64<M: Model>(
                 set.map(|_| ())
                     .ok_or_else(|| Fail::Error(cannot_set(var.name)))
             }
-            _ => Err(wrong_type::<M>(
+            _ => Err(wrong_type(
                 var.name,
                 var.vr,
                 type_name(var),
