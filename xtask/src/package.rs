@@ -159,20 +159,25 @@ pub const LINUX64_TARGET: &str = "x86_64-unknown-linux-gnu.2.17";
 /// The install script of cargo-zigbuild and zig.
 const ZIGBUILD_SCRIPT: &str = "bash scripts/zigbuild.sh";
 
-/// A program: the path in `var` if set, else `<target>/tools/<rel>` if it exists, else `name`
-/// on PATH. None if none of them is there.
-fn find_tool(var: &str, tools_rel: &Path, name: &str) -> Option<PathBuf> {
+/// A program: the path in `var` if set (an error if it is no file), else `installed` if it
+/// exists, else `name` on PATH. Ok(None) if none of them is there.
+fn find_tool(var: &str, installed: &Path, name: &str) -> Result<Option<PathBuf>> {
     if let Some(p) = env::var_os(var).filter(|p| !p.is_empty()) {
-        return Some(PathBuf::from(p));
+        let p = PathBuf::from(p);
+        return if p.is_file() {
+            Ok(Some(p))
+        } else {
+            Err(format!("{var}={} is not a file", p.display()))
+        };
     }
-    if tools_rel.is_file() {
-        return Some(tools_rel.to_path_buf());
+    if installed.is_file() {
+        return Ok(Some(installed.to_path_buf()));
     }
-    env::var_os("PATH").and_then(|paths| {
+    Ok(env::var_os("PATH").and_then(|paths| {
         env::split_paths(&paths)
             .map(|dir| dir.join(name))
             .find(|p| p.is_file())
-    })
+    }))
 }
 
 /// `cargo zigbuild` for [`LINUX64_TARGET`], with the zig that scripts/zigbuild.sh installed.
@@ -187,10 +192,10 @@ fn zigbuild_command(target: &Path) -> Result<Command> {
         )
     };
     let zigbuild_at = tools.join("bin").join("cargo-zigbuild");
-    let zigbuild = find_tool("CARGO_ZIGBUILD", &zigbuild_at, "cargo-zigbuild")
+    let zigbuild = find_tool("CARGO_ZIGBUILD", &zigbuild_at, "cargo-zigbuild")?
         .ok_or_else(|| missing("cargo-zigbuild", "CARGO_ZIGBUILD", &zigbuild_at))?;
     let zig_at = tools.join("ziglang").join("ziglang").join("zig");
-    let zig = find_tool("ZIG", &zig_at, "zig").ok_or_else(|| missing("zig", "ZIG", &zig_at))?;
+    let zig = find_tool("ZIG", &zig_at, "zig")?.ok_or_else(|| missing("zig", "ZIG", &zig_at))?;
     let mut cmd = Command::new(zigbuild);
     // cargo-zigbuild tries `python3 -m ziglang` before CARGO_ZIGBUILD_ZIG_PATH: point both at
     // the same zig (the wheel's folder on PYTHONPATH when it is the installed one).
@@ -378,4 +383,28 @@ fn verify_zip(path: &Path, entries: &[(&str, &[u8], u32)]) -> Result<()> {
         }
     }
     Ok(())
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    /// A missing tool is reported, never guessed: an env var naming no file is an error, and
+    /// with nothing installed and nothing on PATH the answer is None (the caller then says how
+    /// to install it).
+    #[test]
+    fn find_tool_reports_what_is_missing() {
+        let nowhere = Path::new("/nonexistent/tools/bin/cargo-zigbuild");
+        let none = find_tool("XTASK_TEST_UNSET_VARIABLE", nowhere, "no-such-program-7f3a");
+        assert_eq!(none, Ok(None));
+        std::env::set_var("XTASK_TEST_TOOL", "/nonexistent/zig");
+        let err = find_tool("XTASK_TEST_TOOL", nowhere, "sh").unwrap_err();
+        assert!(
+            err.contains("XTASK_TEST_TOOL=/nonexistent/zig is not a file"),
+            "{err}"
+        );
+        std::env::remove_var("XTASK_TEST_TOOL");
+        let sh = find_tool("XTASK_TEST_UNSET_VARIABLE", nowhere, "sh").unwrap();
+        assert!(sh.is_some_and(|p| p.is_file()), "sh on PATH");
+    }
 }

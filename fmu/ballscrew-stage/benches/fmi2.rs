@@ -1,11 +1,13 @@
 //! Cost of the exported FMI functions, called directly through the rlib (the same code as the
-//! C ABI of the .so): a 1 ms fmi2DoStep with the default parameters (Dahl friction), and one
-//! fmi2SetReal + one fmi2GetReal.
+//! C ABI of the .so): a 1 ms fmi2DoStep with the default parameters (Dahl friction), logging
+//! off and, for comparison, on with every category; the same step as fmi3DoStep; the plant's
+//! `advance` for the same step as the anchor; and one fmi2SetReal + one fmi2GetReal.
 
 use ballscrew_stage::*;
 use criterion::{criterion_group, criterion_main, Criterion};
 use fmu_export::fmi2::types::fmi2Status::fmi2OK;
 use fmu_export::fmi2::types::*;
+use fmu_export::fmi3::types::{fmi3Instance, fmi3Status};
 use std::ffi::{c_char, c_void, CString};
 use std::hint::black_box;
 
@@ -24,6 +26,10 @@ unsafe extern "C" fn quiet(
 }
 
 fn instance() -> fmi2Component {
+    instance_logging(false)
+}
+
+fn instance_logging(logging_on: bool) -> fmi2Component {
     let cb = fmi2CallbackFunctions {
         // SAFETY: the FMU passes no variadic arguments; with none, a function with the same
         // fixed parameters is called correctly through the variadic pointer (x86-64, AArch64).
@@ -43,13 +49,41 @@ fn instance() -> fmi2Component {
             std::ptr::null(),
             &cb,
             0,
-            0,
+            fmi2Boolean::from(logging_on),
         )
     };
     assert!(!c.is_null());
     assert_eq!(fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0), fmi2OK);
     assert_eq!(fmi2EnterInitializationMode(c), fmi2OK);
     assert_eq!(fmi2ExitInitializationMode(c), fmi2OK);
+    c
+}
+
+fn fmi3_instance() -> fmi3Instance {
+    let name = CString::new("bench3").unwrap();
+    let token = CString::new(GUID).unwrap();
+    let c = unsafe {
+        fmi3InstantiateCoSimulation(
+            name.as_ptr(),
+            token.as_ptr(),
+            std::ptr::null(),
+            0,
+            0,
+            0,
+            0,
+            std::ptr::null(),
+            0,
+            std::ptr::null_mut(),
+            None,
+            None,
+        )
+    };
+    assert!(!c.is_null());
+    assert_eq!(
+        fmi3EnterInitializationMode(c, 0, 0.0, 0.0, 0, 0.0),
+        fmi3Status::fmi3OK
+    );
+    assert_eq!(fmi3ExitInitializationMode(c), fmi3Status::fmi3OK);
     c
 }
 
@@ -70,6 +104,48 @@ fn bench(crit: &mut Criterion) {
         })
     });
     unsafe { fmi2FreeInstance(c) };
+
+    // The same with logging on and every category (as a master that turns all on): each step
+    // then formats and passes an event message.
+    let c = instance_logging(true);
+    unsafe { fmi2SetReal(c, &VR_I, 1, &5.0) };
+    let mut k = 0u64;
+    crit.bench_function(
+        "fmi2DoStep 1 ms, i = 5 A, logging on (all categories)",
+        |b| {
+            b.iter(|| {
+                let s = fmi2DoStep(c, k as f64 * h, black_box(h), fmi2True);
+                k += 1;
+                s
+            })
+        },
+    );
+    unsafe { fmi2FreeInstance(c) };
+
+    // The same step through the FMI 3.0 functions of the library.
+    let c = fmi3_instance();
+    unsafe { fmi3SetFloat64(c, &VR_I, 1, &5.0, 1) };
+    let mut k = 0u64;
+    let (mut event, mut terminate, mut early, mut last) = (0u8, 0u8, 0u8, 0.0);
+    crit.bench_function("fmi3DoStep 1 ms, i = 5 A", |b| {
+        b.iter(|| {
+            let s = unsafe {
+                fmi3DoStep(
+                    c,
+                    k as f64 * h,
+                    black_box(h),
+                    1,
+                    &mut event,
+                    &mut terminate,
+                    &mut early,
+                    &mut last,
+                )
+            };
+            k += 1;
+            s
+        })
+    });
+    unsafe { fmi3FreeInstance(c) };
 
     // The anchor: the same steps on the plant alone (the physics' share of the above).
     let mut plant = ballscrew_model::Plant::new(ballscrew_model::Params::default()).unwrap();
