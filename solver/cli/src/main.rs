@@ -6,6 +6,7 @@ mod bench;
 mod interrupt;
 mod out;
 mod run;
+mod sweep;
 mod table;
 
 use std::path::PathBuf;
@@ -30,6 +31,9 @@ enum Command {
     /// Run a case: every trial of its schedule for every method, print the per-trial table and
     /// write summary.json, one CSV per trial and method, report.html and its figures into --out.
     Run(run::RunArgs),
+    /// A robustness study: many runs of one base with varied settings, on every core (and in
+    /// shards across machines); `pilc sweep merge` joins the shards.
+    Sweep(sweep::SweepArgs),
     /// Rebuild report.html and the figures (SVG, PNG) of an existing run folder from its
     /// summary.json and trial CSV files, without running any trial.
     Report {
@@ -83,6 +87,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run(args) => run::cmd_run(args),
+        Command::Sweep(args) => sweep::cmd_sweep(args),
         Command::Report { dir } => write_report(dir),
         Command::Design { config } => cmd_design(config.as_deref()),
         Command::Bench { fmu } => bench::cmd_bench(fmu.as_deref()),

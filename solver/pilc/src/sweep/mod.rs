@@ -213,7 +213,7 @@ impl Sweep {
     }
 
     /// The rows of one run; a run that cannot start is a row with its error.
-    pub fn run_point(&self, p: &RunPoint, runner: &Runner) -> Vec<Row> {
+    pub fn run_point(&self, p: &RunPoint, runner: &Runner<'_>) -> Vec<Row> {
         let result = self
             .config_of(p)
             .map_err(|e| crate::error::chain(&e))
@@ -232,7 +232,7 @@ impl Sweep {
         dir: &Path,
         shard: Option<Shard>,
         resume: bool,
-        runner: &Runner,
+        runner: &Runner<'_>,
         stop: &AtomicBool,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<SweepRecord, SweepError> {
@@ -319,7 +319,7 @@ impl Sweep {
 }
 
 /// Runs one config to its summary, or says why it could not.
-pub type Runner = dyn Fn(&Config) -> Result<Summary, String> + Sync;
+pub type Runner<'a> = dyn Fn(&Config) -> Result<Summary, String> + Sync + 'a;
 
 fn run_file(dir: &Path, index: usize) -> PathBuf {
     dir.join("runs").join(format!("run-{index:06}.csv"))

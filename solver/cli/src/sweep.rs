@@ -1,0 +1,172 @@
+//! `pilc sweep SPEC.toml --out DIR [--shard K/N] [--resume]` and
+//! `pilc sweep merge --out DIR SHARD_DIR...`: robustness studies on every core, split into shards
+//! for a batch system (see examples/sweep.slurm).
+
+use std::path::{Path, PathBuf};
+
+use clap::{Args, Subcommand};
+use indicatif::{ProgressBar, ProgressStyle};
+
+use pilc::config::Config;
+use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
+use pilc::schedule::run_schedule;
+use pilc::sweep::{self, Shard, Sweep, SweepSpec};
+
+use crate::out::Out;
+use crate::run::{packaged_fmu, PlantKind};
+use crate::{interrupt, Failure};
+
+#[derive(Args)]
+#[command(args_conflicts_with_subcommands = true, subcommand_negates_reqs = true)]
+pub struct SweepArgs {
+    #[command(subcommand)]
+    command: Option<SweepCommand>,
+    /// The sweep's spec (see examples/robustness.toml).
+    #[arg(required = true)]
+    spec: Option<PathBuf>,
+    /// The sweep folder: sweep.json, runs/, results.csv, index.html.
+    #[arg(long, required = true)]
+    out: Option<PathBuf>,
+    /// Run only the K-th of N shards (0-based): the runs whose index is K modulo N.
+    #[arg(long)]
+    shard: Option<Shard>,
+    /// Go on with an interrupted sweep in --out (same spec and shard), skipping finished runs.
+    #[arg(long)]
+    resume: bool,
+    /// Plant FMU (default: the one packaged beside this pilc, else the embedded model).
+    #[arg(long)]
+    fmu: Option<PathBuf>,
+    #[arg(long, value_enum)]
+    plant: Option<PlantKind>,
+    /// Worker threads (default: every core).
+    #[arg(long)]
+    threads: Option<usize>,
+    /// No progress bar.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+#[derive(Subcommand)]
+enum SweepCommand {
+    /// Join the folders of the shards of one sweep into --out (the table one process gives).
+    Merge {
+        #[arg(long)]
+        out: PathBuf,
+        /// The shard folders (every shard of the sweep, once).
+        #[arg(required = true)]
+        shards: Vec<PathBuf>,
+    },
+}
+
+/// The plant one run uses: the FMU, or the embedded model.
+fn fmu_of(args: &SweepArgs) -> Result<Option<PathBuf>, Failure> {
+    Ok(match (args.plant, &args.fmu) {
+        (Some(PlantKind::Embedded), Some(_)) => {
+            return Err("--plant embedded and --fmu contradict each other".into())
+        }
+        (Some(PlantKind::Embedded), None) => None,
+        (_, Some(p)) => Some(p.clone()),
+        (kind, None) => match packaged_fmu().filter(|p| p.is_file()) {
+            Some(p) => Some(p),
+            None if kind == Some(PlantKind::Fmu) => {
+                return Err("--plant fmu: no --fmu given and none packaged beside pilc".into())
+            }
+            None => None,
+        },
+    })
+}
+
+fn run_one(fmu: Option<&Path>, config: &Config) -> Result<pilc::run_folder::Summary, String> {
+    let chain = |e: &dyn std::error::Error| pilc::error::chain(e);
+    let mut plant: Box<dyn Plant> = match fmu {
+        Some(p) => {
+            Box::new(FmuPlant::load(p, &config.plant, config.trial_length).map_err(|e| chain(&e))?)
+        }
+        None => Box::new(EmbeddedPlant::new(&config.plant).map_err(|e| chain(&e))?),
+    };
+    run_schedule(config, plant.as_mut(), |_| {})
+        .map(|r| r.summary)
+        .map_err(|e| chain(&e))
+}
+
+pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
+    let out = Out::default();
+    if let Some(SweepCommand::Merge { out: dir, shards }) = &args.command {
+        let rec = sweep::merge(dir, shards)?;
+        out.line(&format!(
+            "merged {} shards: {} runs into {}",
+            shards.len(),
+            rec.runs,
+            dir.join("results.csv").display()
+        ));
+        return Ok(());
+    }
+    let (Some(spec_path), Some(dir)) = (&args.spec, &args.out) else {
+        unreachable!("clap requires SPEC and --out without a subcommand")
+    };
+    let spec = SweepSpec::from_file(spec_path)?;
+    let sweep = Sweep::new(&spec)?;
+    let fmu = fmu_of(args)?;
+    let runs = sweep.shard_runs(args.shard).len();
+    out.line(&format!(
+        "sweep {}: {} runs{} of {} ({} per run: {}), plant {}",
+        spec_path.display(),
+        runs,
+        args.shard
+            .map_or(String::new(), |s| format!(" (shard {s})")),
+        sweep.runs.len(),
+        sweep.varied.len(),
+        sweep.varied.join(", "),
+        fmu.as_ref()
+            .map_or("embedded model".to_string(), |p| format!(
+                "FMU {}",
+                p.display()
+            ))
+    ));
+    let bar = (!args.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
+        let b = ProgressBar::new(runs as u64);
+        b.set_style(
+            ProgressStyle::with_template("{bar:30} run {pos}/{len} {elapsed} (eta {eta})")
+                .expect("valid template"),
+        );
+        b
+    });
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(args.threads.unwrap_or(0))
+        .build()?;
+    let runner = |c: &Config| run_one(fmu.as_deref(), c);
+    let progress = |done: usize, _total: usize| {
+        if let Some(b) = &bar {
+            b.set_position(done as u64);
+        }
+    };
+    let record = pool.install(|| {
+        sweep.execute(
+            dir,
+            args.shard,
+            args.resume,
+            &runner,
+            &interrupt::STOP,
+            &progress,
+        )
+    })?;
+    if let Some(b) = bar {
+        b.finish_and_clear();
+    }
+    out.line(&format!(
+        "wrote {} ({} of {} runs)",
+        dir.join("results.csv").display(),
+        record.finished,
+        runs
+    ));
+    if !record.complete {
+        return Err(crate::run::Interrupted(format!(
+            "sweep interrupted after {} of {runs} runs; `pilc sweep {} --out {} --resume` goes on",
+            record.finished,
+            spec_path.display(),
+            dir.display()
+        ))
+        .into());
+    }
+    Ok(())
+}
