@@ -11,7 +11,8 @@ use std::path::Path;
 use pilc::basis::{self, Basis};
 use pilc::config::Config;
 use pilc::design::Design;
-use pilc::lsq::{self, LsOptions};
+use pilc::learner::{learning_step, sp_least_squares};
+use pilc::lsq::LsOptions;
 use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
 use pilc::reference::{CosTerm, RefSignal, Reference};
 use pilc::schedule::run_schedule;
@@ -72,12 +73,9 @@ fn problem(n: usize, ts: f64) -> Problem {
 
 /// One learning update of both kinds with the O(N) filters: S-ILC step and P-ILC least squares.
 fn update_filters(d: &Design, p: &Problem, psi: &[Vec<f64>]) -> f64 {
-    let le = d.apply_l(&p.e);
-    let sum: Vec<f64> = p.f.iter().zip(&le).map(|(a, b)| a + b).collect();
-    let f_tilde = d.apply_q(&sum);
-    let cols: Vec<Vec<f64>> = psi.iter().map(|c| d.apply_sp(c)).collect();
-    let b = d.apply_sp(&f_tilde);
-    let est = lsq::least_squares(&cols, &b, &LsOptions::default()).expect("bench LS");
+    let f_tilde = learning_step(d, &p.f, &p.e);
+    let cols: Vec<&[f64]> = psi.iter().map(Vec::as_slice).collect();
+    let est = sp_least_squares(d, &cols, &f_tilde, &LsOptions::default()).expect("bench LS");
     est.theta[0]
 }
 

@@ -13,8 +13,9 @@ use std::collections::BTreeMap;
 use crate::basis::{self, Basis};
 use crate::closed_loop::{run_closed_loop, TrialError};
 use crate::config::{Config, ConfigError, Method};
+use crate::design::filters::LaneFilter;
 use crate::design::{Design, DesignError};
-use crate::lsq::{self, Bounds, Estimate, EstimateError, LsOptions};
+use crate::lsq::{self, Bounds, Estimate, EstimateError, LsOptions, RowSource};
 use crate::plant::{Plant, PlantError};
 use crate::reference::{RefError, RefSignal};
 use crate::run_folder::{Trial, TrialRecord};
@@ -210,10 +211,7 @@ impl Learner {
                 },
             )?;
 
-        // f~ = Q(f_j + L e_j)
-        let le = self.design.apply_l(&series.e);
-        let sum: Vec<f64> = series.f.iter().zip(&le).map(|(a, b)| a + b).collect();
-        let f_tilde = self.design.apply_q(&sum);
+        let f_tilde = learning_step(&self.design, &series.f, &series.e);
 
         let mut record = TrialRecord {
             trial: j,
@@ -272,17 +270,14 @@ impl Learner {
         sig: &RefSignal,
     ) -> Result<Estimate, EstimateError> {
         let settings = &self.config.estimator;
-        let cols: Vec<Vec<f64>> = psi
-            .iter()
-            .map(|c| {
-                if settings.filtered {
-                    self.design.apply_sp(&self.design.apply_q(c))
-                } else {
-                    self.design.apply_sp(c)
-                }
-            })
-            .collect();
-        let b = self.design.apply_sp(f_tilde);
+        let filtered: Vec<Vec<f64>> = match settings.filtered {
+            true => psi.iter().map(|c| self.design.apply_q(c)).collect(),
+            false => Vec::new(),
+        };
+        let cols: Vec<&[f64]> = match settings.filtered {
+            true => filtered.iter().map(Vec::as_slice).collect(),
+            false => psi.iter().map(Vec::as_slice).collect(),
+        };
         let names = basis.parameter_names().iter().map(|s| s.to_string());
         let opts = LsOptions {
             names: Some(names.collect()),
@@ -291,7 +286,7 @@ impl Learner {
                 .then(|| crate::estimator::motion_rows(&sig.r_dot)),
             bounds: self.bounds.get(&basis).cloned(),
         };
-        lsq::least_squares(&cols, &b, &opts)
+        sp_least_squares(&self.design, &cols, f_tilde, &opts)
     }
 }
 
@@ -315,4 +310,56 @@ fn trust_warnings(basis: Basis, est: &Estimate) -> Vec<String> {
         }
     }
     w
+}
+
+/// The learning filter step, eq. (8): f~ = Q(f + L e) (S-ILC's next feedforward, and what P-ILC
+/// projects).
+pub fn learning_step(design: &Design, f: &[f64], e: &[f64]) -> Vec<f64> {
+    design.apply_q_of_f_plus_l(f, e)
+}
+
+/// eq. (23b): theta = argmin || S_n P_n f~ - S_n P_n X theta || over the columns X (Psi, or
+/// Q Psi with the filtered estimator). S_n P_n runs over the columns and f~ side by side, a
+/// block at a time, straight into the blocked QR: no filtered signal is ever stored whole.
+pub fn sp_least_squares(
+    design: &Design,
+    cols: &[&[f64]],
+    f_tilde: &[f64],
+    opts: &LsOptions,
+) -> Result<Estimate, EstimateError> {
+    let n = f_tilde.len();
+    if let Some((i, c)) = cols.iter().enumerate().find(|(_, c)| c.len() != n) {
+        return Err(EstimateError::Dimension(format!(
+            "column {i} has {} rows, f~ has {n}",
+            c.len()
+        )));
+    }
+    let mut inputs = cols.to_vec();
+    inputs.push(f_tilde);
+    let mut rows = SpRows {
+        filter: LaneFilter::new(&design.sp, inputs.len()),
+        inputs,
+    };
+    lsq::least_squares_rows(&mut rows, opts)
+}
+
+/// The rows of [S_n P_n X | S_n P_n f~], filtered as the least squares asks for them.
+struct SpRows<'a> {
+    /// X's columns, then f~.
+    inputs: Vec<&'a [f64]>,
+    filter: LaneFilter,
+}
+
+impl RowSource for SpRows<'_> {
+    fn columns(&self) -> usize {
+        self.inputs.len() - 1
+    }
+
+    fn rows(&self) -> usize {
+        self.inputs[0].len()
+    }
+
+    fn fill(&mut self, start: usize, len: usize, out: &mut [f64], stride: usize) {
+        self.filter.run_block(&self.inputs, start, len, out, stride);
+    }
 }

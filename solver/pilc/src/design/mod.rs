@@ -496,6 +496,14 @@ impl Design {
         filters::symmetric_fir_into(&self.q_taps[self.settings.n_q..], u, out);
     }
 
+    /// `Q(f + L e)` (the learning step of eq. 8) in one pass over the trial, bitwise equal to
+    /// `apply_q(f + apply_l(e))`.
+    pub fn apply_q_of_f_plus_l(&self, f: &[f64], e: &[f64]) -> Vec<f64> {
+        let z = &self.zpetc;
+        let q_half = &self.q_taps[self.settings.n_q..];
+        filters::q_of_f_plus_l(z.advance, &z.fir, &z.sections, q_half, f, e)
+    }
+
     /// Two-sided impulse response of L at samples `-advance .. len - advance`, from its pieces
     /// (IIR sections then FIR). Returns `(first_sample, h)`.
     pub fn impulse_response_l(&self, len: usize) -> (isize, Vec<f64>) {

@@ -366,3 +366,79 @@ fn timing_1e6() {
         println!("{name}: {best:.2} ms (best of 20)");
     }
 }
+
+fn same_bits(a: &[f64], b: &[f64]) -> bool {
+    a.len() == b.len() && a.iter().zip(b).all(|(x, y)| x.to_bits() == y.to_bits())
+}
+
+/// The one-pass learning step is bitwise the two-pass one, for trials shorter than Q, around
+/// the block length and long ones (the per-sample formulas must not depend on the blocks).
+#[test]
+fn one_pass_learning_step_is_bitwise_the_two_pass_one() {
+    let d = defaults();
+    for n in [
+        1, 2, 16, 33, 34, 40, 1023, 1024, 1040, 1041, 2100, 3001, 5000,
+    ] {
+        let e = noise(n, 1);
+        let f = noise(n, 2);
+        let le = d.apply_l(&e);
+        let sum: Vec<f64> = f.iter().zip(&le).map(|(a, b)| a + b).collect();
+        let want = d.apply_q(&sum);
+        assert!(same_bits(&d.apply_q_of_f_plus_l(&f, &e), &want), "n = {n}");
+    }
+}
+
+/// L streamed in blocks of any size is bitwise L in one call.
+#[test]
+fn streamed_l_is_bitwise_one_call() {
+    let d = defaults();
+    let z = &d.zpetc;
+    let e = noise(3001, 3);
+    let want = d.apply_l(&e);
+    for block in [1, 5, 64, 1000, 3001] {
+        let mut s = filters::AdvancedIirFir::new(z.advance, &z.fir, &z.sections, &e);
+        let mut got = vec![0.0; e.len()];
+        for chunk in got.chunks_mut(block) {
+            s.next_block(chunk);
+        }
+        assert!(same_bits(&got, &want), "block {block}");
+    }
+}
+
+/// Several signals through a LaneFilter, block by block, are bitwise each one through
+/// ControllerState: S_n P_n (order 4), C (order 2) and an order-8 filter (the generic path).
+#[test]
+fn lane_filter_is_bitwise_one_signal_at_a_time() {
+    let d = defaults();
+    let order8 = DiscreteTf::new(d.sp.num.pow(2), d.sp.den.pow(2), d.settings.ts);
+    for tf in [&d.sp, &d.controller.discrete, &order8] {
+        for lanes in [1, 3, 4, 5, 9] {
+            let n = 777;
+            let inputs: Vec<Vec<f64>> = (0..lanes).map(|l| noise(n, 10 + l as u64)).collect();
+            let refs: Vec<&[f64]> = inputs.iter().map(Vec::as_slice).collect();
+            for block in [1, 100, 256] {
+                let mut lf = filters::LaneFilter::new(tf, lanes);
+                let mut got = vec![vec![0.0; n]; lanes];
+                let mut buf = vec![0.0; lanes.div_ceil(4) * 4 * block];
+                let mut start = 0;
+                while start < n {
+                    let len = block.min(n - start);
+                    lf.run_block(&refs, start, len, &mut buf, block);
+                    for (l, g) in got.iter_mut().enumerate() {
+                        g[start..start + len].copy_from_slice(&buf[l * block..l * block + len]);
+                    }
+                    start += len;
+                }
+                for (l, g) in got.iter().enumerate() {
+                    let mut want = vec![0.0; n];
+                    ControllerState::new(tf).run_into(&inputs[l], &mut want);
+                    assert!(
+                        same_bits(g, &want),
+                        "order {} lanes {lanes} block {block} lane {l}",
+                        tf.den.degree()
+                    );
+                }
+            }
+        }
+    }
+}

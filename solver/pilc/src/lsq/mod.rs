@@ -1,8 +1,9 @@
 //! The least squares of eq. (23b), theta = argmin ||b - A theta||_2 with A = S_n P_n Psi and
 //! b = S_n P_n f~, optionally with box bounds on theta, and its diagnostics.
 //!
-//! The columns are scaled to unit 2-norm (and b to unit norm) and the scaled A is reduced by one
-//! Householder QR to the p x p problem ||R y - c||: O(N p^2) time, O(N p) memory. The unbounded
+//! [A | b] is reduced by a Householder QR taken a block of rows at a time (TSQR, `tsqr`) to the
+//! (p+1) x (p+1) triangle R; dividing R's columns by their norms gives the problem with unit-norm
+//! columns (and b), ||R y - c||: O(N p^2) time, O(p^2) memory besides the input. The unbounded
 //! solution solves R y = c (never the normal equations); the bounded one is a p-variable QP
 //! (Clarabel, see `bounded`). Condition number and rank come from the singular values of R,
 //! which are those of the scaled A.
@@ -10,6 +11,7 @@
 mod bounded;
 #[cfg(test)]
 mod tests;
+mod tsqr;
 
 use nalgebra::{DMatrix, DVector, SVD};
 use serde::{Deserialize, Serialize};
@@ -117,6 +119,42 @@ fn name(names: &Option<Vec<String>>, i: usize) -> String {
     }
 }
 
+/// The rows of [A | b], produced a block at a time (for example filtered on the fly), so that
+/// the least squares never holds A whole: see [`least_squares_rows`].
+pub trait RowSource {
+    /// Number of columns of A.
+    fn columns(&self) -> usize;
+    /// Number of rows.
+    fn rows(&self) -> usize;
+    /// Writes rows `start..start + len` of [A | b] column-major into `out`: column j (j =
+    /// `columns()` is b) at `out[j * stride..j * stride + len]`. Called for consecutive blocks
+    /// from row 0 to the last.
+    fn fill(&mut self, start: usize, len: usize, out: &mut [f64], stride: usize);
+}
+
+/// [A | b] given as whole columns.
+struct SliceRows<'a> {
+    cols: &'a [Vec<f64>],
+    b: &'a [f64],
+}
+
+impl RowSource for SliceRows<'_> {
+    fn columns(&self) -> usize {
+        self.cols.len()
+    }
+
+    fn rows(&self) -> usize {
+        self.b.len()
+    }
+
+    fn fill(&mut self, start: usize, len: usize, out: &mut [f64], stride: usize) {
+        let all = self.cols.iter().map(Vec::as_slice).chain([self.b]);
+        for (j, c) in all.enumerate() {
+            out[j * stride..j * stride + len].copy_from_slice(&c[start..start + len]);
+        }
+    }
+}
+
 /// Solves eq. (23b): theta = argmin ||b - A theta||_2, A given by its columns, with the
 /// options' row mask and box bounds.
 pub fn least_squares(
@@ -124,10 +162,6 @@ pub fn least_squares(
     b: &[f64],
     opts: &LsOptions,
 ) -> Result<Estimate, EstimateError> {
-    let p = cols.len();
-    if p == 0 {
-        return Err(EstimateError::Dimension("no columns".into()));
-    }
     let n = b.len();
     if let Some((i, c)) = cols.iter().enumerate().find(|(_, c)| c.len() != n) {
         return Err(EstimateError::Dimension(format!(
@@ -136,17 +170,30 @@ pub fn least_squares(
             c.len()
         )));
     }
-    let rows: Vec<usize> = match &opts.rows {
-        None => (0..n).collect(),
-        Some(mask) if mask.len() == n => (0..n).filter(|&k| mask[k]).collect(),
-        Some(mask) => {
+    least_squares_rows(&mut SliceRows { cols, b }, opts)
+}
+
+/// [`least_squares`] of the rows of `source`, reduced block by block (TSQR, see `tsqr`): the
+/// rows are read once and never stored.
+pub fn least_squares_rows(
+    source: &mut dyn RowSource,
+    opts: &LsOptions,
+) -> Result<Estimate, EstimateError> {
+    let p = source.columns();
+    if p == 0 {
+        return Err(EstimateError::Dimension("no columns".into()));
+    }
+    let n = source.rows();
+    let mask = match &opts.rows {
+        Some(mask) if mask.len() != n => {
             return Err(EstimateError::Dimension(format!(
                 "row mask has {} entries, b has {n}",
                 mask.len()
             )))
         }
+        mask => mask.as_deref(),
     };
-    let m = rows.len();
+    let m = mask.map_or(n, |mask| mask.iter().filter(|&&u| u).count());
     if m < p {
         return Err(EstimateError::RankDeficient {
             columns: (0..p).collect(),
@@ -155,28 +202,40 @@ pub fn least_squares(
         });
     }
 
-    // Column-scaled A and scaled b over the rows used.
-    let mut a = DMatrix::<f64>::zeros(m, p);
-    let mut bv = DVector::<f64>::zeros(m);
-    for (j, &k) in rows.iter().enumerate() {
-        if !b[k].is_finite() {
-            return Err(EstimateError::NonFinite {
-                what: "b".into(),
-                row: k,
-            });
+    // R of the unscaled [A | b] over the rows used. Householder QR is invariant to column
+    // scaling up to rounding, so the scaled problem's R is this one with its columns divided
+    // by their norms (a column's norm in R is its norm in A).
+    let k = p + 1;
+    let mut qr = tsqr::Tsqr::new(k);
+    let mut block = vec![0.0; k * tsqr::BLOCK];
+    let mut start = 0;
+    while start < n {
+        let len = tsqr::BLOCK.min(n - start);
+        source.fill(start, len, &mut block, tsqr::BLOCK);
+        let used = match mask {
+            None => len,
+            Some(mask) => compact_rows(&mut block, tsqr::BLOCK, len, &mask[start..start + len]),
+        };
+        if let Some((row, j)) = first_non_finite(&block, tsqr::BLOCK, used, k) {
+            let row = match mask {
+                None => start + row,
+                Some(mask) => (start..start + len)
+                    .filter(|&r| mask[r])
+                    .nth(row)
+                    .unwrap_or(row),
+            };
+            let what = if j == p {
+                "b".to_string()
+            } else {
+                name(&opts.names, j)
+            };
+            return Err(EstimateError::NonFinite { what, row });
         }
-        bv[j] = b[k];
-        for (i, c) in cols.iter().enumerate() {
-            if !c[k].is_finite() {
-                return Err(EstimateError::NonFinite {
-                    what: name(&opts.names, i),
-                    row: k,
-                });
-            }
-            a[(j, i)] = c[k];
-        }
+        qr.push(&mut block, tsqr::BLOCK, used);
+        start += len;
     }
-    let col_norm: Vec<f64> = (0..p).map(|i| a.column(i).norm()).collect();
+    let col_norm_of = |j: usize| (0..=j).map(|i| qr.r(i, j).powi(2)).sum::<f64>().sqrt();
+    let col_norm: Vec<f64> = (0..p).map(col_norm_of).collect();
     let zero: Vec<usize> = (0..p).filter(|&i| col_norm[i] == 0.0).collect();
     if !zero.is_empty() {
         let list: Vec<String> = zero.iter().map(|&i| name(&opts.names, i)).collect();
@@ -186,22 +245,16 @@ pub fn least_squares(
             msg: format!("{} is zero on the rows used", list.join(", ")),
         });
     }
-    for (i, nrm) in col_norm.iter().enumerate() {
-        a.column_mut(i).unscale_mut(*nrm);
-    }
-    let b_norm = bv.norm();
+    let b_norm = col_norm_of(p);
     let b_norm = if b_norm > 0.0 { b_norm } else { 1.0 };
-    bv.unscale_mut(b_norm);
-
-    let qr = a.qr();
-    qr.q_tr_mul(&mut bv);
     let red = Reduced {
-        r: qr.r(),
-        c: bv.rows(0, p).into_owned(),
+        r: DMatrix::from_fn(p, p, |i, j| qr.r(i, j) / col_norm[j]),
+        c: DVector::from_fn(p, |i, _| qr.r(i, p) / b_norm),
         col_norm,
         b_norm,
     };
-    drop(qr);
+    // The scaled residual ||b - A theta|| / b_norm that no theta removes.
+    let rho = qr.r(p, p) / b_norm;
 
     // Diagnostics of the scaled A: singular values, condition number, cosines.
     let svd = SVD::new(red.r.clone(), false, true);
@@ -251,14 +304,12 @@ pub fn least_squares(
         .iter()
         .map(|w| if total > 0.0 { w / total } else { 0.0 })
         .collect();
-    let residual_norm = rows
-        .iter()
-        .map(|&k| {
-            let fit: f64 = cols.iter().zip(&theta).map(|(c, t)| c[k] * t).sum();
-            (b[k] - fit).powi(2)
-        })
-        .sum::<f64>()
-        .sqrt();
+    // ||b - A theta||^2 = ||R_s y - c||^2 + rho^2 in scaled units (Q is orthogonal).
+    let y: Vec<f64> = (0..p).map(|i| red.to_scaled(i, theta[i])).collect();
+    let fit_sq: f64 = (0..p)
+        .map(|i| ((i..p).map(|j| red.r[(i, j)] * y[j]).sum::<f64>() - red.c[i]).powi(2))
+        .sum();
+    let residual_norm = red.b_norm * (fit_sq + rho * rho).sqrt();
 
     Ok(Estimate {
         theta,
@@ -279,4 +330,49 @@ fn solve_free(red: &Reduced) -> Result<Vec<f64>, EstimateError> {
         .solve_upper_triangular(&red.c)
         .map(|y| y.iter().copied().collect())
         .ok_or_else(|| EstimateError::Solver("singular R".into()))
+}
+
+/// Moves the rows of the block marked in `mask` to its front (order kept); returns how many.
+fn compact_rows(block: &mut [f64], stride: usize, len: usize, mask: &[bool]) -> usize {
+    let k = block.len() / stride;
+    let mut used = 0;
+    for (r, _) in mask.iter().enumerate().take(len).filter(|(_, &u)| u) {
+        if used != r {
+            for j in 0..k {
+                block[j * stride + used] = block[j * stride + r];
+            }
+        }
+        used += 1;
+    }
+    used
+}
+
+/// The first (row, column) of the block's `m` rows holding a NaN or an infinity, b (column
+/// k - 1) before the columns of A in each row, as the rows were checked before.
+fn first_non_finite(block: &[f64], stride: usize, m: usize, k: usize) -> Option<(usize, usize)> {
+    let clean = (0..k).all(|j| all_finite(&block[j * stride..j * stride + m]));
+    if clean {
+        return None;
+    }
+    (0..m).find_map(|r| {
+        std::iter::once(k - 1)
+            .chain(0..k - 1)
+            .find(|&j| !block[j * stride + r].is_finite())
+            .map(|j| (r, j))
+    })
+}
+
+/// Whether every value is finite: x * 0 is 0 for finite x and NaN otherwise, summed in
+/// independent lanes (vectorises; a running sum would be one long dependency chain).
+fn all_finite(v: &[f64]) -> bool {
+    const LANES: usize = 8;
+    let mut acc = [0.0f64; LANES];
+    let mut chunks = v.chunks_exact(LANES);
+    for c in &mut chunks {
+        for l in 0..LANES {
+            acc[l] += c[l] * 0.0;
+        }
+    }
+    let tail: f64 = chunks.remainder().iter().map(|x| x * 0.0).sum();
+    acc.iter().sum::<f64>() + tail == 0.0
 }
