@@ -1,24 +1,33 @@
-//! `pilc bench`: the learning update's cost against trial length, beside the same update done with
-//! dense lifted matrices, and a whole Case 1 run. Figures are medians of repeated runs measured
-//! side by side in one process.
+//! `pilc bench`: every speed figure of the README beside its anchor, the same work done another
+//! way in the same run, and the ratio; medians of repeated runs, measured side by side in one
+//! process. Prints a Markdown table (the README's Speed section is a copy of it).
+//!
+//! Anchors: the learning update done by numpy and scipy (`scripts/bench_numpy.py`, built into
+//! this binary and run with the project's `.venv` python: the same filters and the same least
+//! squares on the same inputs, checked by comparing theta); the trial loop and whole runs on
+//! the embedded model (the same physics without FMI); serial runs (`--jobs 1`).
 
+use std::path::{Path, PathBuf};
+use std::process::Command;
 use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
-
-use std::path::Path;
 
 use pilc::basis::{self, Basis};
 use pilc::config::Config;
 use pilc::design::Design;
 use pilc::learner::{learning_step, sp_least_squares};
 use pilc::lsq::LsOptions;
-use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
+use pilc::plant::{EmbeddedPlant, EmbeddedSource, FmuFile, FmuLog, FmuSource, Plant, PlantSource};
 use pilc::reference::{CosTerm, RefSignal, Reference};
-use pilc::schedule::run_schedule;
+use pilc::run_folder::SignalFormat;
+use pilc::schedule::{run_parallel, run_schedule};
 
-use crate::run::packaged_fmu;
+use crate::run::{cores, packaged_fmu};
 use crate::Failure;
+
+/// The numpy anchor, run with the project's python.
+const NUMPY_SCRIPT: &str = include_str!("../../../scripts/bench_numpy.py");
 
 fn median(mut v: Vec<f64>) -> f64 {
     v.sort_by(|a, b| a.total_cmp(b));
@@ -36,12 +45,30 @@ fn time_median(reps: usize, mut f: impl FnMut()) -> f64 {
     median(t)
 }
 
-/// Peak resident memory of this process [bytes] (VmHWM), where the OS reports it.
+/// Peak resident memory of this process [bytes] since the last [`reset_peak_rss`] (VmHWM).
 fn peak_rss() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
     let line = s.lines().find(|l| l.starts_with("VmHWM:"))?;
     let kb: u64 = line.split_whitespace().nth(1)?.parse().ok()?;
     Some(kb * 1024)
+}
+
+/// Restarts the peak-memory count from the current resident size (Linux: clear_refs 5).
+fn reset_peak_rss() -> bool {
+    std::fs::write("/proc/self/clear_refs", "5").is_ok()
+}
+
+fn ms(s: f64) -> String {
+    format!("{:.3} ms", s * 1e3)
+}
+
+fn mb(b: u64) -> String {
+    format!("{:.0} MB", b as f64 / 1e6)
+}
+
+/// A table row: what, pilc, anchor, ratio, target.
+fn row(out: &mut String, cells: [&str; 5]) {
+    out.push_str(&format!("| {} |\n", cells.join(" | ")));
 }
 
 /// A test signal of N+1 samples: a reference with several reversals over the whole trial, and a
@@ -71,12 +98,13 @@ fn problem(n: usize, ts: f64) -> Problem {
     Problem { r_sig, e, f }
 }
 
-/// One learning update of both kinds with the O(N) filters: S-ILC step and P-ILC least squares.
-fn update_filters(d: &Design, p: &Problem, psi: &[Vec<f64>]) -> f64 {
+/// One learning update as the learner does it: the S-ILC step f~ = Q(f + L e) and P-ILC's least
+/// squares of S_n P_n f~ on S_n P_n Psi. Returns theta.
+fn update(d: &Design, p: &Problem, psi: &[Vec<f64>]) -> Vec<f64> {
     let f_tilde = learning_step(d, &p.f, &p.e);
     let cols: Vec<&[f64]> = psi.iter().map(Vec::as_slice).collect();
     let est = sp_least_squares(d, &cols, &f_tilde, &LsOptions::default()).expect("bench LS");
-    est.theta[0]
+    est.theta
 }
 
 /// The lifted matrix of a linear operator on N+1 samples, column by column.
@@ -92,148 +120,538 @@ fn lifted(n1: usize, op: impl Fn(&[f64]) -> Vec<f64>) -> DMatrix<f64> {
     m
 }
 
-struct Lifted {
-    l: DMatrix<f64>,
-    q: DMatrix<f64>,
-    sp: DMatrix<f64>,
+/// The same update with dense lifted matrices, as eqs. (8) and (23b) are written.
+fn update_lifted(d: &Design, p: &Problem, psi: &[Vec<f64>]) -> (f64, f64) {
+    let n1 = p.e.len();
+    let t0 = Instant::now();
+    let l = lifted(n1, |u| d.apply_l(u));
+    let q = lifted(n1, |u| d.apply_q(u));
+    let sp = lifted(n1, |u| d.apply_sp(u));
+    let build = t0.elapsed().as_secs_f64();
+    let psi_m = DMatrix::from_fn(n1, psi.len(), |i, j| psi[j][i]);
+    let t = time_median(5, || {
+        let e = DVector::from_column_slice(&p.e);
+        let f = DVector::from_column_slice(&p.f);
+        let f_tilde = &q * (f + &l * e);
+        let a = &sp * &psi_m;
+        let b = &sp * f_tilde;
+        std::hint::black_box(a.svd(true, true).solve(&b, 1e-14).expect("lifted LS"));
+    });
+    (build, t)
 }
 
-/// The same update as `update_filters` with dense lifted matrices, as in eq. (8) and (23b).
-fn update_lifted(m: &Lifted, p: &Problem, psi: &DMatrix<f64>) -> f64 {
-    let e = DVector::from_column_slice(&p.e);
-    let f = DVector::from_column_slice(&p.f);
-    let f_tilde = &m.q * (f + &m.l * e);
-    let a = &m.sp * psi;
-    let b = &m.sp * f_tilde;
-    let theta = a.svd(true, true).solve(&b, 1e-14).expect("lifted LS");
-    theta[0]
+/// The python of the project's venv: PILC_PYTHON, else `.venv/bin/python` in the current
+/// folder or one above it.
+fn python() -> Option<PathBuf> {
+    if let Some(p) = std::env::var_os("PILC_PYTHON") {
+        return Some(PathBuf::from(p));
+    }
+    let cwd = std::env::current_dir().ok()?;
+    cwd.ancestors()
+        .map(|d| d.join(".venv/bin/python"))
+        .find(|p| p.is_file())
 }
 
-/// `pilc bench [--fmu PATH]`: Case 1 timed through the FMU (the packaged one by default) when
-/// it exists, and through the embedded model.
-pub fn cmd_bench(fmu: Option<&Path>) -> Result<(), Failure> {
-    let config = Config::case(1).expect("case 1");
-    let fmu_path = fmu.map(Path::to_path_buf).unwrap_or_else(packaged_fmu);
-    let mut embedded = EmbeddedPlant::new(&config.plant)?;
-    let mut plants: Vec<(&str, &mut dyn Plant)> = vec![("embedded", &mut embedded)];
-    let mut fmu_plant;
-    if fmu_path.is_file() {
-        fmu_plant = FmuPlant::load(&fmu_path, &config.plant, config.trial_length)?;
-        plants.insert(0, ("FMU", &mut fmu_plant));
-    } else {
-        eprintln!(
-            "note: {} not found; Case 1 timed on the embedded model only",
-            fmu_path.display()
+fn write_f64(path: &Path, v: &[f64]) -> std::io::Result<()> {
+    let bytes: Vec<u8> = v.iter().flat_map(|x| x.to_le_bytes()).collect();
+    std::fs::write(path, bytes)
+}
+
+/// Design filters as bench_numpy.py reads them: S_n P_n and L in powers of z^-1, Q's taps.
+fn design_json(d: &Design, cases: &[(usize, usize, usize)]) -> String {
+    let coeffs = |tf: &pilc::design::DiscreteTf| {
+        let q = tf.den.degree();
+        let d0 = tf.den.lead();
+        let b: Vec<f64> = (0..=q)
+            .map(|i| tf.num.coeffs().get(q - i).copied().unwrap_or(0.0) / d0)
+            .collect();
+        let a: Vec<f64> = (0..=q).map(|i| tf.den.coeffs()[q - i] / d0).collect();
+        (b, a)
+    };
+    let (sp_b, sp_a) = coeffs(&d.sp);
+    // 1 / prod (1 + a1 z^-1 + a2 z^-2), as one polynomial in z^-1.
+    let mut l_den = vec![1.0];
+    for s in &d.zpetc.sections {
+        let mut next = vec![0.0; l_den.len() + 2];
+        for (i, c) in l_den.iter().enumerate() {
+            next[i] += c;
+            next[i + 1] += c * s[0];
+            next[i + 2] += c * s[1];
+        }
+        l_den = next;
+    }
+    let cases: Vec<serde_json::Value> = cases
+        .iter()
+        .map(|&(n, reps, p)| serde_json::json!({"n": n, "reps": reps, "p": p}))
+        .collect();
+    serde_json::json!({
+        "sp_b": sp_b, "sp_a": sp_a,
+        "l_advance": d.zpetc.advance, "l_fir": d.zpetc.fir, "l_den": l_den,
+        "q_taps": d.q_taps,
+        "cases": cases,
+    })
+    .to_string()
+}
+
+/// Runs bench_numpy.py on the inputs of `problems`: per N, (median [s], theta).
+fn numpy_times(
+    d: &Design,
+    problems: &[(usize, usize, &Problem, &[Vec<f64>])],
+) -> Result<Vec<(f64, Vec<f64>)>, String> {
+    let py =
+        python().ok_or("no .venv/bin/python (bash scripts/venv.sh makes it) and no PILC_PYTHON")?;
+    let dir = std::env::temp_dir().join(format!("pilc-bench-numpy-{}", std::process::id()));
+    let io = |e: std::io::Error| e.to_string();
+    std::fs::create_dir_all(&dir).map_err(io)?;
+    let result = (|| {
+        let mut cases = Vec::new();
+        for &(n, reps, p, psi) in problems {
+            write_f64(&dir.join(format!("n{n}_e.f64")), &p.e).map_err(io)?;
+            write_f64(&dir.join(format!("n{n}_f.f64")), &p.f).map_err(io)?;
+            for (i, c) in psi.iter().enumerate() {
+                write_f64(&dir.join(format!("n{n}_psi{i}.f64")), c).map_err(io)?;
+            }
+            cases.push((n, reps, psi.len()));
+        }
+        std::fs::write(dir.join("design.json"), design_json(d, &cases)).map_err(io)?;
+        let script = dir.join("bench_numpy.py");
+        std::fs::write(&script, NUMPY_SCRIPT).map_err(io)?;
+        // Older OpenBLAS builds need these on some processors and are slowed by them: a
+        // current numpy runs without (they are left alone everywhere else).
+        let out = Command::new(&py)
+            .arg(&script)
+            .arg(&dir)
+            .env_remove("OPENBLAS_CORETYPE")
+            .env_remove("OPENBLAS_L2_SIZE")
+            .output()
+            .map_err(|e| format!("{}: {e}", py.display()))?;
+        if !out.status.success() {
+            return Err(format!(
+                "bench_numpy.py failed: {}",
+                String::from_utf8_lossy(&out.stderr).trim()
+            ));
+        }
+        let text = String::from_utf8_lossy(&out.stdout).to_string();
+        text.lines()
+            .map(|l| {
+                let v: serde_json::Value = serde_json::from_str(l).map_err(|e| e.to_string())?;
+                let theta = v["theta"]
+                    .as_array()
+                    .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())
+                    .unwrap_or_default();
+                Ok((v["median_s"].as_f64().unwrap_or(f64::NAN), theta))
+            })
+            .collect()
+    })();
+    let _ = std::fs::remove_dir_all(&dir);
+    result
+}
+
+fn max_rel(a: &[f64], b: &[f64]) -> f64 {
+    if a.len() != b.len() {
+        return f64::INFINITY;
+    }
+    a.iter()
+        .zip(b)
+        .map(|(x, y)| ((x - y) / y).abs())
+        .fold(0.0, f64::max)
+}
+
+/// The learning update section.
+fn learning_update(out: &mut String, config: &Config) -> Result<(), Failure> {
+    let d = Design::new(&config.nominal, &config.design)?;
+    let ts = config.design.ts;
+    let sizes = [
+        (3_000usize, 201usize, 5e-5),
+        (10_000, 101, f64::NAN),
+        (100_000, 21, f64::NAN),
+        (1_000_000, 7, 20e-3),
+    ];
+    let problems: Vec<(Problem, Vec<Vec<f64>>)> = sizes
+        .iter()
+        .map(|&(n, _, _)| {
+            let p = problem(n, ts);
+            let psi = basis::regressor(Basis::Proposed, &p.r_sig, config.x_mu);
+            (p, psi)
+        })
+        .collect();
+    let mut pilc_t = Vec::new();
+    let mut memory = None;
+    for (&(n, reps, _), (p, psi)) in sizes.iter().zip(&problems) {
+        std::hint::black_box(update(&d, p, psi));
+        if n == 1_000_000 && reset_peak_rss() {
+            let before = peak_rss();
+            std::hint::black_box(update(&d, p, psi));
+            memory = before.zip(peak_rss());
+        }
+        pilc_t.push(time_median(reps, || {
+            std::hint::black_box(update(&d, p, psi));
+        }));
+    }
+    let inputs: Vec<(usize, usize, &Problem, &[Vec<f64>])> = sizes
+        .iter()
+        .zip(&problems)
+        .map(|(&(n, reps, _), (p, psi))| (n, reps, p, psi.as_slice()))
+        .collect();
+    let numpy = numpy_times(&d, &inputs);
+    for (k, &(n, _, target)) in sizes.iter().enumerate() {
+        let what = format!("learning update (S-ILC step + P-ILC LS), N = {n:.0e}");
+        let target = if target.is_nan() {
+            ">= 3x".to_string()
+        } else {
+            format!("<= {}, >= 3x", ms(target))
+        };
+        match &numpy {
+            Ok(np) => {
+                let (t_np, theta_np) = &np[k];
+                let theta = update(&d, &problems[k].0, &problems[k].1);
+                let agree = max_rel(&theta, theta_np);
+                row(
+                    out,
+                    [
+                        &what,
+                        &ms(pilc_t[k]),
+                        &format!("numpy + scipy {} (theta agrees to {agree:.0e})", ms(*t_np)),
+                        &format!("{:.1}x faster", t_np / pilc_t[k]),
+                        &target,
+                    ],
+                );
+            }
+            Err(e) => row(
+                out,
+                [
+                    &what,
+                    &ms(pilc_t[k]),
+                    &format!("numpy not run: {e}"),
+                    "",
+                    &target,
+                ],
+            ),
+        }
+    }
+    if let Some((before, peak)) = memory {
+        let inputs = (problems[3].0.e.len() * 8 * 8) as u64;
+        row(
+            out,
+            [
+                "memory of the O(N) update at N = 1e6 (peak resident, whole process)",
+                &mb(peak),
+                &format!("its inputs (e, f, r, r_dot, r_ddot, Psi) {}", mb(inputs)),
+                &format!(
+                    "{} above the resident size before",
+                    mb(peak.saturating_sub(before))
+                ),
+                "<= 150 MB",
+            ],
         );
     }
-    print!("{}", measure(&config, &mut plants)?);
+    // Dense lifted matrices, at the one size where they fit comfortably (O(N^2) memory).
+    let (p, psi) = &problems[0];
+    let (build, t_lifted) = update_lifted(&d, p, psi);
+    let n1 = p.e.len();
+    row(
+        out,
+        [
+            "the same update with dense lifted matrices (eqs. 8, 23b), N = 3e3",
+            &ms(pilc_t[0]),
+            &format!(
+                "{} per update ({:.2} s to build, {})",
+                ms(t_lifted),
+                build,
+                mb(3 * (n1 * n1 * 8) as u64)
+            ),
+            &format!("{:.0}x faster", t_lifted / pilc_t[0]),
+            "",
+        ],
+    );
     Ok(())
 }
 
-/// Runs the benchmark and returns the report text.
-fn measure(
-    config: &Config,
-    case1_plants: &mut [(&str, &mut dyn Plant)],
-) -> Result<String, Failure> {
-    let design = Design::new(&config.nominal, &config.design)?;
-    let ts = config.design.ts;
-    let mut out = String::from(
-        "learning update (S-ILC step + P-ILC least squares), median wall time\n\
-         N          O(N) filters     dense lifted (build once / per update, memory)\n",
-    );
-    // The O(N) path first, so that the peak memory figure is its own.
-    let mut rows = Vec::new();
-    for &(n, reps) in &[
-        (3_000usize, 101usize),
-        (10_000, 41),
-        (100_000, 11),
-        (1_000_000, 5),
-    ] {
-        let p = problem(n, ts);
-        let psi = basis::regressor(Basis::Proposed, &p.r_sig, config.x_mu);
-        let t = time_median(reps, || {
-            std::hint::black_box(update_filters(&design, &p, &psi));
-        });
-        rows.push((n, t, p, psi));
-    }
-    let peak = peak_rss();
-    for (n, t_filters, p, psi) in &rows {
-        let n = *n;
-        let mut line = format!("{n:<10} {:>10.3} ms", t_filters * 1e3);
-        if n <= 10_000 {
-            let n1 = n + 1;
-            let t0 = Instant::now();
-            let m = Lifted {
-                l: lifted(n1, |u| design.apply_l(u)),
-                q: lifted(n1, |u| design.apply_q(u)),
-                sp: lifted(n1, |u| design.apply_sp(u)),
-            };
-            let build = t0.elapsed().as_secs_f64();
-            let psi_m = DMatrix::from_fn(n1, psi.len(), |i, j| psi[j][i]);
-            let t_lifted = time_median(if n <= 3_000 { 5 } else { 3 }, || {
-                std::hint::black_box(update_lifted(&m, p, &psi_m));
-            });
-            let theta_f = update_filters(&design, p, psi);
-            let theta_l = update_lifted(&m, p, &psi_m);
-            line += &format!(
-                "     {:>8.3} s / {:>9.3} ms, {:>6.0} MB  ({:.0}x slower; theta_1 agrees to {:.1e})",
-                build,
-                t_lifted * 1e3,
-                3.0 * (n1 * n1 * 8) as f64 / 1e6,
-                t_lifted / t_filters,
-                ((theta_f - theta_l) / theta_l).abs()
-            );
+/// Median wall time of the serial Case 1 trial loop on `plant`.
+fn trial_loop(config: &Config, plant: &mut dyn Plant, reps: usize) -> Result<f64, Failure> {
+    let mut err = None;
+    let t = time_median(reps, || {
+        if let Err(e) = run_schedule(config, plant, |_| {}) {
+            err = Some(e);
         }
-        out += &line;
-        out.push('\n');
+    });
+    match err {
+        Some(e) => Err(e.into()),
+        None => Ok(t),
     }
-    if let Some(b) = peak {
-        out += &format!(
-            "peak resident memory of the O(N) path up to N = 1e6 (whole process): {:.0} MB\n",
-            b as f64 / 1e6
-        );
-    }
-    out += "\nwhole Case 1 (3 methods x 10 trials x 3001 steps), median of 3 runs\n";
-    for (name, plant) in case1_plants.iter_mut() {
-        let mut err = None;
-        let t = time_median(3, || {
-            if let Err(e) = run_schedule(config, &mut **plant, |_| {}) {
-                err = Some(e);
-            }
-        });
-        if let Some(e) = err {
-            return Err(e.into());
-        }
-        out += &format!("{name:<10} {:>8.3} s\n", t);
-    }
-    if let Some((_, plant)) = case1_plants.first_mut() {
-        out += &report_timing(config, &mut **plant)?;
-    }
-    Ok(out)
 }
 
-/// Writing Case 1's results (what `--no-report` still does) beside writing its report.
-fn report_timing(config: &Config, plant: &mut dyn Plant) -> Result<String, Failure> {
-    let output = run_schedule(config, plant, |_| {})?;
-    let dir = std::env::temp_dir().join(format!("pilc-bench-report-{}", std::process::id()));
+/// Median wall time of the parallel Case 1 run on `source` with `jobs` workers.
+fn parallel_loop(
+    config: &Config,
+    source: &dyn PlantSource,
+    jobs: usize,
+    reps: usize,
+) -> Result<f64, Failure> {
+    let mut err = None;
+    let t = time_median(reps, || {
+        if let Err(e) = run_parallel(config, source, jobs, |_| {}) {
+            err = Some(e);
+        }
+    });
+    match err {
+        Some(e) => Err(e.into()),
+        None => Ok(t),
+    }
+}
+
+/// Median wall time of `pilc run` (this binary) with `args`, runs of the alternatives
+/// interleaved so that a change of load hits all alike.
+fn process_times(variants: &[Vec<String>], reps: usize) -> Result<Vec<f64>, Failure> {
+    let exe = std::env::current_exe()?;
+    let mut times = vec![Vec::new(); variants.len()];
+    for _ in 0..reps {
+        for (k, args) in variants.iter().enumerate() {
+            let t0 = Instant::now();
+            let out = Command::new(&exe).args(args).output()?;
+            times[k].push(t0.elapsed().as_secs_f64());
+            if !out.status.success() {
+                return Err(format!(
+                    "pilc {}: {}",
+                    args.join(" "),
+                    String::from_utf8_lossy(&out.stderr).trim()
+                )
+                .into());
+            }
+        }
+    }
+    Ok(times.into_iter().map(median).collect())
+}
+
+fn strings(v: &[&str]) -> Vec<String> {
+    v.iter().map(|s| s.to_string()).collect()
+}
+
+/// Case 1: the trial loop, the whole run as a process, the outputs, the report.
+fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<(), Failure> {
+    let file = FmuFile::open(fmu, &config.plant)?;
+    let mut emb = EmbeddedPlant::new(&config.plant)?;
+    let mut quiet = file.instantiate(config.trial_length, FmuLog::Problems)?;
+    let mut loud = file.instantiate(config.trial_length, FmuLog::All)?;
+    let t_emb = trial_loop(config, &mut emb, 9)?;
+    let t_fmu = trial_loop(config, &mut quiet, 9)?;
+    let t_loud = trial_loop(config, &mut loud, 5)?;
+    drop((quiet, loud));
+    row(
+        out,
+        [
+            "Case 1 trial loop through the FMU (30 trials, serial, warning/error log categories)",
+            &ms(t_fmu),
+            &format!("embedded model {}", ms(t_emb)),
+            &format!("{:.2}x", t_fmu / t_emb),
+            "<= 1.3x",
+        ],
+    );
+    row(
+        out,
+        [
+            "the same with every log category on (`--fmu-log`)",
+            &ms(t_loud),
+            &format!("warning/error categories {}", ms(t_fmu)),
+            &format!("{:.2}x", t_loud / t_fmu),
+            "",
+        ],
+    );
+    let source = FmuSource {
+        file: file.clone(),
+        stop_time: config.trial_length,
+        log: FmuLog::Problems,
+    };
+    let jobs = cores();
+    let t_par = parallel_loop(config, &source, jobs, 9)?;
+    let t_par_emb = parallel_loop(config, &EmbeddedSource(config.plant.clone()), jobs, 9)?;
+    row(
+        out,
+        [
+            &format!("Case 1 trial loop through the FMU, methods on {jobs} cores"),
+            &ms(t_par),
+            &format!(
+                "serial {} (embedded on {jobs} cores: {})",
+                ms(t_fmu),
+                ms(t_par_emb)
+            ),
+            &format!("{:.2}x faster", t_fmu / t_par),
+            "",
+        ],
+    );
+
+    // Whole processes, as a user runs them.
+    let dir = tmp.join("run");
+    let dir_s = dir.to_string_lossy().to_string();
+    let fmu_s = fmu.to_string_lossy().to_string();
+    let base = ["run", "--case", "1", "--quiet", "--out", &dir_s];
+    let variant = |extra: &[&str]| -> Vec<String> {
+        let mut v = strings(&base);
+        v.extend(strings(extra));
+        v
+    };
+    let variants = [
+        variant(&["--fmu", &fmu_s, "--no-report"]),
+        variant(&["--plant", "embedded", "--no-report"]),
+        variant(&["--fmu", &fmu_s, "--no-report", "--jobs", "1"]),
+        variant(&["--fmu", &fmu_s]),
+    ];
+    let t = process_times(&variants, 9)?;
+    row(
+        out,
+        [
+            "whole `pilc run --case 1 --no-report` through the FMU (process wall time)",
+            &ms(t[0]),
+            &format!(
+                "embedded {}; through the FMU with `--jobs 1` {}",
+                ms(t[1]),
+                ms(t[2])
+            ),
+            &format!("{:.2}x embedded", t[0] / t[1]),
+            "<= 40 ms",
+        ],
+    );
+    row(
+        out,
+        [
+            "whole `pilc run --case 1` with the report",
+            &ms(t[3]),
+            &format!("without the report {}", ms(t[0])),
+            &format!("{:.2}x", t[3] / t[0]),
+            "<= 80 ms",
+        ],
+    );
+
+    // The outputs of one run.
+    let output = run_parallel(config, &source, jobs, |_| {})?;
+    let out_dir = tmp.join("outputs");
     let mut err: Option<Failure> = None;
-    let t_results = time_median(3, || {
-        if let Err(e) = output.write(&dir) {
+    let mut write = |format: SignalFormat| {
+        time_median(9, || {
+            if let Err(e) = output.write_as(&out_dir, format) {
+                err = Some(e.into());
+            }
+        })
+    };
+    let t_csv = write(SignalFormat::Csv);
+    let t_parquet = write(SignalFormat::Parquet);
+    let t_none = write(SignalFormat::None);
+    let t_report = time_median(5, || {
+        if let Err(e) = pilc_report::write_report(&out_dir) {
             err = Some(e.into());
         }
     });
-    let t_report = time_median(3, || {
-        if let Err(e) = pilc_report::write_report(&dir) {
-            err = Some(e.into());
-        }
-    });
-    let _ = std::fs::remove_dir_all(&dir);
     if let Some(e) = err {
         return Err(e);
     }
-    Ok(format!(
-        "\nCase 1 output, median of 3 (plotting runs after the trials, never during them)\n\
-         summary.json + trial CSVs (also with --no-report) {t_results:>8.3} s\n\
-         report.html + figures (SVG and PNG)              {t_report:>8.3} s  (target 2 s)\n"
-    ))
+    row(
+        out,
+        [
+            "Case 1 `summary.json` + 30 trial CSVs",
+            &ms(t_csv),
+            &format!(
+                "as Parquet {}; `summary.json` alone {}",
+                ms(t_parquet),
+                ms(t_none)
+            ),
+            &format!("{:.2}x Parquet", t_csv / t_parquet),
+            "<= 15 ms",
+        ],
+    );
+    row(
+        out,
+        [
+            "Case 1 report (8 figures as SVG and PNG, and the page)",
+            &ms(t_report),
+            &format!("the run's outputs {}", ms(t_csv)),
+            &format!("{:.2}x", t_report / t_csv),
+            "<= 30 ms",
+        ],
+    );
+    Ok(())
+}
+
+/// Long trials: N = 1e6, 3 methods x 2 trials through the FMU on every core, with each signal
+/// format; wall time and peak memory of the run and its outputs, in this process.
+fn long_trials(out: &mut String, fmu: &Path, tmp: &Path) -> Result<(), Failure> {
+    let config = Config::from_toml(include_str!("../../../examples/long.toml"))?;
+    let source = FmuSource {
+        file: FmuFile::open(fmu, &config.plant)?,
+        stop_time: config.trial_length,
+        log: FmuLog::Problems,
+    };
+    let mut measured = Vec::new();
+    for (name, format) in [
+        ("none", SignalFormat::None),
+        ("parquet", SignalFormat::Parquet),
+        ("csv", SignalFormat::Csv),
+    ] {
+        let dir = tmp.join(format!("long-{name}"));
+        let reset = reset_peak_rss();
+        let t0 = Instant::now();
+        let output = run_parallel(&config, &source, cores(), |_| {})?;
+        let t_run = t0.elapsed().as_secs_f64();
+        output.write_as(&dir, format)?;
+        let t_all = t0.elapsed().as_secs_f64();
+        drop(output);
+        let size: u64 = walk_size(&dir);
+        let _ = std::fs::remove_dir_all(&dir);
+        measured.push((name, t_run, t_all, reset.then(peak_rss).flatten(), size));
+    }
+    for (name, t_run, t_all, peak, size) in &measured {
+        row(
+            out,
+            [
+                &format!(
+                    "N = 1e6 (1000 s trials), 3 methods x 2 trials through the FMU, `--signals {name}`"
+                ),
+                &format!("{t_all:.2} s, {}", peak.map_or("?".into(), mb)),
+                &format!("trials alone {t_run:.2} s; files {}", mb(*size)),
+                &format!("{:.2}x the trials", t_all / t_run),
+                "<= 3 s, <= 600 MB",
+            ],
+        );
+    }
+    Ok(())
+}
+
+fn walk_size(dir: &Path) -> u64 {
+    let Ok(entries) = std::fs::read_dir(dir) else {
+        return 0;
+    };
+    entries
+        .flatten()
+        .map(|e| match e.metadata() {
+            Ok(m) if m.is_dir() => walk_size(&e.path()),
+            Ok(m) => m.len(),
+            Err(_) => 0,
+        })
+        .sum()
+}
+
+/// `pilc bench [--fmu PATH]`: everything through the FMU (the packaged one by default); the
+/// learning update alone when there is none.
+pub fn cmd_bench(fmu: Option<&Path>) -> Result<(), Failure> {
+    let config = Config::case(1).expect("case 1");
+    let fmu_path = fmu.map(Path::to_path_buf).unwrap_or_else(packaged_fmu);
+    let mut out = format!(
+        "pilc bench: medians, every figure beside its anchor measured in the same run \
+         ({} cores)\n\n| what | pilc | anchor | ratio | target |\n|---|---|---|---|---|\n",
+        cores()
+    );
+    learning_update(&mut out, &config)?;
+    if fmu_path.is_file() {
+        let tmp = std::env::temp_dir().join(format!("pilc-bench-{}", std::process::id()));
+        let result = case1(&mut out, &config, &fmu_path, &tmp)
+            .and_then(|()| long_trials(&mut out, &fmu_path, &tmp));
+        let _ = std::fs::remove_dir_all(&tmp);
+        result?;
+    } else {
+        eprintln!(
+            "note: {} not found; only the learning update was measured",
+            fmu_path.display()
+        );
+    }
+    print!("{out}");
+    Ok(())
 }

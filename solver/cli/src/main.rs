@@ -34,8 +34,9 @@ enum Command {
         /// Run folder written by `pilc run` (for example out/case1).
         dir: PathBuf,
     },
-    /// Measure the learning update for N = 3e3 .. 1e6 beside dense lifted matrices, and a
-    /// whole Case 1 run through the FMU and the embedded model. Build with --release.
+    /// Measure every speed figure beside its anchor (numpy for the learning update, the
+    /// embedded model for the FMU, serial for parallel) and print them as a Markdown table.
+    /// Build with --release; the numpy anchor needs the project's .venv (scripts/venv.sh).
     Bench {
         /// Plant FMU for the Case 1 timing (default: the packaged one, if it exists).
         #[arg(long)]
@@ -74,8 +75,14 @@ fn cmd_design(config: Option<&std::path::Path>) -> Result<(), Failure> {
 }
 
 fn main() -> ExitCode {
-    env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn")).init();
     let cli = Cli::parse();
+    let mut logger =
+        env_logger::Builder::from_env(env_logger::Env::default().default_filter_or("warn"));
+    if matches!(&cli.command, Command::Run(args) if args.fmu_log) {
+        // Every message of the FMU (its OK-status messages come at level info).
+        logger.parse_filters(&format!("{}=trace", pilc::plant::INSTANCE_NAME));
+    }
+    logger.init();
     let result = match &cli.command {
         Command::Run(args) => run::cmd_run(args),
         Command::Report { dir } => write_report(dir),

@@ -9,9 +9,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 
 use pilc::config::{Config, ConfigError, Method};
 use pilc::estimator::BoundsSpec;
-use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
-use pilc::run_folder::Trial;
-use pilc::schedule::run_schedule;
+use pilc::plant::{EmbeddedSource, FmuFile, FmuLog, FmuSource, PlantSource};
+use pilc::run_folder::{SignalFormat, Trial};
+use pilc::schedule::run_parallel;
 
 use crate::{table, write_report, Failure};
 
@@ -21,6 +21,28 @@ pub enum PlantKind {
     Fmu,
     /// The `model` crate in-process, without FMI.
     Embedded,
+}
+
+/// `--signals`: how the trials' signals are written.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Signals {
+    /// <method>/trial<j>.csv (text; every reader has it).
+    Csv,
+    /// <method>/trial<j>.parquet: the same columns, typed and columnar (pandas.read_parquet);
+    /// for long trials.
+    Parquet,
+    /// No signal files, summary.json only (the report then has no signal figures).
+    None,
+}
+
+impl From<Signals> for SignalFormat {
+    fn from(s: Signals) -> Self {
+        match s {
+            Signals::Csv => SignalFormat::Csv,
+            Signals::Parquet => SignalFormat::Parquet,
+            Signals::None => SignalFormat::None,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -69,6 +91,17 @@ pub struct RunArgs {
     /// Do not write report.html and the figures (rebuild them later with `pilc report`).
     #[arg(long)]
     no_report: bool,
+    /// Switch on every log category of the FMU and show its messages (for debugging; slow: an
+    /// FMU may log every step). By default only warnings and errors are asked for.
+    #[arg(long)]
+    pub fmu_log: bool,
+    /// How the trials' signals are written.
+    #[arg(long, value_enum, default_value = "csv")]
+    signals: Signals,
+    /// Methods run in parallel on up to this many threads, one plant each (default: the
+    /// number of cores); the results are the same for any number.
+    #[arg(long, short)]
+    jobs: Option<usize>,
 }
 
 /// The packaged FMU of this build's target directory.
@@ -83,7 +116,8 @@ fn open_plant(
     kind: Option<PlantKind>,
     fmu: Option<&Path>,
     config: &Config,
-) -> Result<Box<dyn Plant>, Failure> {
+    log: FmuLog,
+) -> Result<Box<dyn PlantSource>, Failure> {
     let fmu_path = fmu.map(Path::to_path_buf).unwrap_or_else(packaged_fmu);
     let kind = kind.unwrap_or(if fmu.is_some() || fmu_path.is_file() {
         PlantKind::Fmu
@@ -95,12 +129,17 @@ fn open_plant(
         PlantKind::Embedded
     });
     Ok(match kind {
-        PlantKind::Fmu => Box::new(FmuPlant::load(
-            &fmu_path,
-            &config.plant,
-            config.trial_length,
-        )?),
-        PlantKind::Embedded => Box::new(EmbeddedPlant::new(&config.plant)?),
+        PlantKind::Fmu => Box::new(FmuSource {
+            file: FmuFile::open(&fmu_path, &config.plant)?,
+            stop_time: config.trial_length,
+            log,
+        }),
+        PlantKind::Embedded => {
+            let source = EmbeddedSource(config.plant.clone());
+            // Refuse settings the embedded model cannot take before anything is printed.
+            source.open()?;
+            Box::new(source)
+        }
     })
 }
 
@@ -169,7 +208,12 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
         } else {
             args.out.clone()
         };
-        let mut plant = open_plant(args.plant, args.fmu.as_deref(), &config)?;
+        let log = if args.fmu_log {
+            FmuLog::All
+        } else {
+            FmuLog::Problems
+        };
+        let plant = open_plant(args.plant, args.fmu.as_deref(), &config, log)?;
         println!("== {}: plant {}", config.name, plant.describe());
         println!("{}", table::header());
         let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
@@ -180,7 +224,11 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
             );
             b
         });
-        let output = run_schedule(&config, plant.as_mut(), |trials| {
+        let jobs = args.jobs.unwrap_or_else(cores);
+        if jobs == 0 {
+            return Err(ConfigError::invalid("--jobs must be at least 1").into());
+        }
+        let output = run_parallel(&config, plant.as_ref(), jobs, |trials| {
             print_trial(trials, bar.as_ref(), args.verbose)
         })?;
         if let Some(b) = bar {
@@ -190,7 +238,7 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
             "convergence figure max|Q(1 - S_n P_n L)| = {:.4}",
             output.summary.convergence.max_gain
         );
-        output.write(&dir)?;
+        output.write_as(&dir, args.signals.into())?;
         println!("wrote {}", dir.join("summary.json").display());
         if !args.no_report {
             write_report(&dir)?;
@@ -200,4 +248,9 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// The number of cores (1 where it cannot be told).
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }

@@ -55,6 +55,10 @@ fn cli_run_stops_with_one_error_line() {
             "--out",
             "o",
             "--quiet",
+            // The fixture counts the runs of one instance (fault_run = 7 is trial 3 of the
+            // first method when one plant runs every method): one worker, one instance.
+            "--jobs",
+            "1",
         ])
         .current_dir(d.path())
         .output()

@@ -56,9 +56,11 @@ pub enum LearnError {
     },
 }
 
-/// Learning state of one method between trials.
+/// Learning state of one method between trials: what its next trial applies. Opaque; a
+/// [`Learner`] makes the first one and each [`Learner::step`] the next, so that the methods can
+/// run on different threads.
 #[derive(Clone, Debug)]
-struct MethodState {
+pub struct MethodState {
     /// S-ILC: the feedforward of the next trial.
     f_next: Vec<f64>,
     /// P-ILC: theta of the next trial.
@@ -120,34 +122,25 @@ impl Learner {
                 })?;
             signals.insert(p.reference.clone(), sig);
         }
-        let states = config
-            .methods
-            .iter()
-            .map(|&m| {
-                let p = basis_of(m).map_or(0, |b| b.len());
-                (
-                    m,
-                    MethodState {
-                        f_next: vec![0.0; n1],
-                        theta_next: vec![0.0; p],
-                    },
-                )
-            })
-            .collect();
         let mut bounds = BTreeMap::new();
         for basis in config.methods.iter().filter_map(|&m| basis_of(m)) {
             if let Some(b) = config.estimator.bounds_for(basis, &config.nominal)? {
                 bounds.insert(basis, b);
             }
         }
-        Ok(Self {
+        let mut learner = Self {
             config,
             design,
-            states,
+            states: BTreeMap::new(),
             next_trial: 1,
             signals,
             bounds,
-        })
+        };
+        for &m in &learner.config.methods {
+            let s = learner.initial_state(m);
+            learner.states.insert(m, s);
+        }
+        Ok(learner)
     }
 
     pub fn config(&self) -> &Config {
@@ -175,20 +168,36 @@ impl Learner {
     /// Runs the next trial of every configured method on `plant`, then learns from it.
     pub fn run_trial(&mut self, plant: &mut dyn Plant) -> Result<Vec<Trial>, LearnError> {
         let methods = self.config.methods.clone();
+        let j = self.next_trial;
         let mut out = Vec::with_capacity(methods.len());
         for m in methods {
-            out.push(self.run_method_trial(plant, m)?);
+            let (trial, next) = self.step(plant, m, j, &self.states[&m])?;
+            self.states.insert(m, next);
+            out.push(trial);
         }
         self.next_trial += 1;
         Ok(out)
     }
 
-    fn run_method_trial(
-        &mut self,
+    /// The state of `method` before its first trial.
+    pub fn initial_state(&self, method: Method) -> MethodState {
+        let p = basis_of(method).map_or(0, |b| b.len());
+        MethodState {
+            f_next: vec![0.0; self.config.n_samples() + 1],
+            theta_next: vec![0.0; p],
+        }
+    }
+
+    /// Trial `j` of `method` from `state` on `plant` (reset first), and the state for trial
+    /// j + 1. Depends on nothing else, so methods (and plants) can run on any thread: the
+    /// results are bitwise those of [`Learner::run_trial`].
+    pub fn step(
+        &self,
         plant: &mut dyn Plant,
         method: Method,
-    ) -> Result<Trial, LearnError> {
-        let j = self.next_trial;
+        j: usize,
+        state: &MethodState,
+    ) -> Result<(Trial, MethodState), LearnError> {
         let (ref_name, _) = self
             .config
             .reference_of_trial(j)
@@ -196,7 +205,6 @@ impl Learner {
         let ref_name = ref_name.to_string();
         let sig = &self.signals[&ref_name];
         let x_mu = self.config.x_mu;
-        let state = self.states[&method].clone();
         let psi = basis_of(method).map(|b| basis::regressor(b, sig, x_mu));
         let f = match &psi {
             None => state.f_next.clone(),
@@ -256,8 +264,7 @@ impl Learner {
                 }
             }
         };
-        self.states.insert(method, next);
-        Ok(Trial { record, series })
+        Ok((Trial { record, series }, next))
     }
 
     /// theta_{j+1} = argmin || S_n P_n f~ - S_n P_n Psi theta ||  (23b), with the configured

@@ -39,3 +39,11 @@ fn unknown_fields_and_references_are_errors() {
         .to_string();
     assert!(e.contains("nope"), "{e}");
 }
+
+#[test]
+fn long_example_is_a_million_samples() {
+    let c = Config::from_file(&example("long.toml")).unwrap();
+    assert_eq!(c.n_samples(), 1_000_000);
+    assert_eq!(c.total_trials(), 2);
+    assert_eq!(c.methods.len(), 3);
+}

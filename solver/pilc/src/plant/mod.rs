@@ -10,7 +10,7 @@ use std::collections::BTreeMap;
 use std::path::PathBuf;
 
 pub use embedded::EmbeddedPlant;
-pub use fmu::FmuPlant;
+pub use fmu::{FmuFile, FmuLog, FmuPlant, INSTANCE_NAME};
 pub use overrides::{FrictionName, PlantOverrides};
 
 /// A plant's parameters by name (its FMU variable names), as it uses them.
@@ -37,6 +37,61 @@ pub trait Plant {
     fn step(&mut self, t: f64, h: f64, i: f64) -> Result<(), PlantError>;
     /// The plant's parameters as it uses them (read back from an FMU); empty when it has none.
     fn parameters(&mut self) -> Result<Parameters, PlantError>;
+}
+
+/// Opens plants, one for each worker thread of a parallel run (a [`Plant`] need not be `Send`:
+/// an FMI instance is not).
+pub trait PlantSource: Sync {
+    /// One line saying what the plants are.
+    fn describe(&self) -> String;
+    /// A new plant.
+    fn open(&self) -> Result<Box<dyn Plant>, PlantError>;
+    /// How many plants may be open at once.
+    fn max_open(&self) -> usize {
+        usize::MAX
+    }
+}
+
+/// Embedded model plants with these `[plant]` settings.
+pub struct EmbeddedSource(pub PlantOverrides);
+
+impl PlantSource for EmbeddedSource {
+    fn describe(&self) -> String {
+        match EmbeddedPlant::new(&self.0) {
+            Ok(p) => p.describe(),
+            Err(_) => "embedded model crate".into(),
+        }
+    }
+
+    fn open(&self) -> Result<Box<dyn Plant>, PlantError> {
+        Ok(Box::new(EmbeddedPlant::new(&self.0)?))
+    }
+}
+
+/// Instances of an FMU, initialised for trials of `stop_time` seconds, logging as `log` says.
+pub struct FmuSource {
+    pub file: FmuFile,
+    pub stop_time: f64,
+    pub log: FmuLog,
+}
+
+impl PlantSource for FmuSource {
+    fn describe(&self) -> String {
+        format!("FMU {}", self.file.path().display())
+    }
+
+    fn open(&self) -> Result<Box<dyn Plant>, PlantError> {
+        Ok(Box::new(self.file.instantiate(self.stop_time, self.log)?))
+    }
+
+    /// One when the FMU can be instantiated only once per process.
+    fn max_open(&self) -> usize {
+        if self.file.once_per_process() {
+            1
+        } else {
+            usize::MAX
+        }
+    }
 }
 
 #[derive(Debug, thiserror::Error)]

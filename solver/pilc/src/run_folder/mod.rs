@@ -2,6 +2,7 @@
 //! method a [`TrialRecord`]) and `<method>/trial<j>.csv` ([`TrialSeries`]). One set of types,
 //! written by [`write_run`] and read back by [`RunFolder`].
 
+pub mod parquet;
 mod read;
 mod schema;
 mod write;
@@ -13,7 +14,10 @@ pub use schema::{
     trial_csv_path, Convergence, MethodTrials, Summary, Trial, TrialRecord, TrialSeries,
     SCHEMA_VERSION, TRIAL_CSV_HEADER,
 };
-pub use write::{summary_json, trial_csv, write_atomic, write_run};
+pub use write::{
+    summary_json, trial_csv, trial_signal_path, write_atomic, write_run, write_run_as,
+    write_trial_csv, SignalFormat,
+};
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunFolderError {
@@ -40,6 +44,12 @@ pub enum RunFolderError {
         path: PathBuf,
         #[source]
         source: CsvError,
+    },
+    #[error("{}", path.display())]
+    Parquet {
+        path: PathBuf,
+        #[source]
+        source: ::parquet::errors::ParquetError,
     },
     #[error("{0}")]
     Inconsistent(String),

@@ -2,7 +2,9 @@
 
 use std::path::{Path, PathBuf};
 
+use super::parquet::read_trial_parquet;
 use super::schema::{trial_csv_path, Summary, TrialSeries, SCHEMA_VERSION, TRIAL_CSV_HEADER};
+use super::write::{trial_signal_path, SignalFormat};
 use super::RunFolderError;
 use crate::config::Method;
 
@@ -56,7 +58,7 @@ impl RunFolder {
         })
     }
 
-    /// The signals of one trial, if its CSV was written.
+    /// The signals of one trial, if they were written (as CSV, or as Parquet).
     pub fn load_series(
         &self,
         method: Method,
@@ -64,7 +66,17 @@ impl RunFolder {
     ) -> Result<Option<TrialSeries>, RunFolderError> {
         let path = trial_csv_path(&self.dir, method, trial);
         if !path.is_file() {
-            return Ok(None);
+            let parquet = trial_signal_path(&self.dir, method, trial, SignalFormat::Parquet)
+                .expect("a Parquet path");
+            if !parquet.is_file() {
+                return Ok(None);
+            }
+            return read_trial_parquet(&parquet).map(Some).map_err(|source| {
+                RunFolderError::Parquet {
+                    path: parquet,
+                    source,
+                }
+            });
         }
         let bytes = std::fs::read(&path).map_err(|source| RunFolderError::Io {
             path: path.clone(),

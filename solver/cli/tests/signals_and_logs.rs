@@ -1,0 +1,125 @@
+//! `pilc run --signals csv|parquet|none`, `--fmu-log` and `--jobs` through the packaged FMU.
+//! Needs `cargo xtask fmu` first; BALLSCREW_FMU overrides the path.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+use pilc::config::Method;
+use pilc::run_folder::{trial_signal_path, RunFolder, SignalFormat};
+
+#[path = "../../pilc/tests/common/mod.rs"]
+mod common;
+
+fn pilc(args: &[&str], dir: &Path) -> Output {
+    let out = Command::new(env!("CARGO_BIN_EXE_pilc"))
+        .arg("run")
+        .arg("--fmu")
+        .arg(common::packaged_fmu())
+        .args(["--trials", "2", "--quiet"])
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("pilc runs");
+    assert!(
+        out.status.success(),
+        "pilc {args:?}: {}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    out
+}
+
+/// Which signal files of trials 1 and 2 exist, per format.
+fn present(dir: &Path, format: SignalFormat) -> usize {
+    Method::ALL
+        .iter()
+        .flat_map(|&m| [1, 2].map(|j| trial_signal_path(dir, m, j, format)))
+        .filter(|p| p.as_ref().is_some_and(|p| p.is_file()))
+        .count()
+}
+
+#[test]
+fn signals_are_written_in_the_format_asked_for() {
+    let d = tempfile::tempdir().unwrap();
+    for (flag, format) in [
+        ("csv", SignalFormat::Csv),
+        ("parquet", SignalFormat::Parquet),
+        ("none", SignalFormat::None),
+    ] {
+        let out = d.path().join(flag);
+        pilc(&["--signals", flag, "--out", flag, "--no-report"], d.path());
+        let run = RunFolder::open(&out).unwrap();
+        assert!(run.summary.completed);
+        let csv = present(&out, SignalFormat::Csv);
+        let parquet = present(&out, SignalFormat::Parquet);
+        match format {
+            SignalFormat::Csv => assert_eq!((csv, parquet), (6, 0), "{flag}"),
+            SignalFormat::Parquet => assert_eq!((csv, parquet), (0, 6), "{flag}"),
+            SignalFormat::None => assert_eq!((csv, parquet), (0, 0), "{flag}"),
+        }
+    }
+    // The run folder reads the Parquet signals back as the CSV ones, bitwise (both are exact).
+    let (csv, parquet) = (
+        RunFolder::open(&d.path().join("csv")).unwrap(),
+        RunFolder::open(&d.path().join("parquet")).unwrap(),
+    );
+    for m in Method::ALL {
+        let a = csv.load_series(m, 2).unwrap().unwrap();
+        let b = parquet.load_series(m, 2).unwrap().unwrap();
+        let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();
+        assert_eq!(bits(&a.x), bits(&b.x), "{m:?}");
+        assert_eq!(bits(&a.f), bits(&b.f), "{m:?}");
+        assert_eq!(
+            a.compensation.as_deref().map(bits),
+            b.compensation.as_deref().map(bits)
+        );
+    }
+    assert!(csv.load_series(Method::SIlc, 3).unwrap().is_none());
+}
+
+/// By default the FMU is asked for warnings and errors only, so a clean run logs nothing;
+/// `--fmu-log` switches every category on and its messages reach the terminal.
+#[test]
+fn fmu_log_switches_every_category_on() {
+    let d = tempfile::tempdir().unwrap();
+    let quiet = pilc(&["--no-report", "--out", "a"], d.path());
+    let stderr = String::from_utf8_lossy(&quiet.stderr);
+    assert!(!stderr.contains("fmi2DoStep"), "{stderr}");
+    let loud = pilc(
+        &[
+            "--no-report",
+            "--out",
+            "b",
+            "--fmu-log",
+            "--methods",
+            "s-ilc",
+        ],
+        d.path(),
+    );
+    let stderr = String::from_utf8_lossy(&loud.stderr);
+    let steps = stderr.lines().filter(|l| l.contains("fmi2DoStep")).count();
+    // Two trials of 3001 samples, 3000 steps each.
+    assert_eq!(steps, 6000, "{}", &stderr[..stderr.len().min(2000)]);
+}
+
+/// Any number of workers gives the same summary.json.
+#[test]
+fn jobs_do_not_change_the_results() {
+    let d = tempfile::tempdir().unwrap();
+    pilc(&["--no-report", "--out", "one", "--jobs", "1"], d.path());
+    pilc(&["--no-report", "--out", "three", "--jobs", "3"], d.path());
+    let read = |n: &str| std::fs::read_to_string(d.path().join(n).join("summary.json")).unwrap();
+    assert_eq!(read("one"), read("three"));
+    let zero = Command::new(env!("CARGO_BIN_EXE_pilc"))
+        .args(["run", "--plant", "embedded", "--jobs", "0", "--out", "z"])
+        .current_dir(d.path())
+        .output()
+        .unwrap();
+    let stderr = String::from_utf8_lossy(&zero.stderr);
+    assert!(!zero.status.success());
+    assert!(
+        stderr
+            .lines()
+            .any(|l| l.starts_with("error:") && l.contains("--jobs")),
+        "{stderr}"
+    );
+}
