@@ -634,9 +634,15 @@ fn walk_size(dir: &Path) -> u64 {
 pub fn cmd_bench(fmu: Option<&Path>) -> Result<(), Failure> {
     let config = Config::case(1).expect("case 1");
     let fmu_path = fmu.map(Path::to_path_buf).unwrap_or_else(packaged_fmu);
+    // The machine is shared: say how busy it was.
+    let load = std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|l| l.split_whitespace().next().map(str::to_string))
+        .unwrap_or_else(|| "?".into());
     let mut out = format!(
         "pilc bench: medians, every figure beside its anchor measured in the same run \
-         ({} cores)\n\n| what | pilc | anchor | ratio | target |\n|---|---|---|---|---|\n",
+         ({} cores, load average {load} at the start)\n\n\
+         | what | pilc | anchor | ratio | target |\n|---|---|---|---|---|\n",
         cores()
     );
     learning_update(&mut out, &config)?;

@@ -82,13 +82,14 @@ pub fn run_parallel(
     workers: usize,
     mut on_trial: impl FnMut(&[Trial]),
 ) -> Result<RunOutput, LearnError> {
-    let learner = Learner::new(config.clone())?;
     let methods = config.methods.clone();
     let workers = workers.min(methods.len()).min(source.max_open()).max(1);
     if workers == 1 {
+        config.validate()?;
         let mut plant = source.open()?;
         return run_schedule(config, plant.as_mut(), on_trial);
     }
+    let learner = Learner::new(config.clone())?;
     let total = config.total_trials();
     let board = Board {
         state: Mutex::new(BoardState {
