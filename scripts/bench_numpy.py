@@ -15,6 +15,7 @@ the same least squares:
               fastest of numpy's least-squares routines here (numpy.linalg.qr of [A | b] is
               slower).
 
+`pilc bench` runs it with one BLAS thread (OPENBLAS_NUM_THREADS=1), as pilc's update has one.
 It prints one JSON line per N: {"n": N, "median_s": ..., "reps": ..., "theta": [...]}, so that
 `pilc bench` can check both did the same work (theta agrees) and quote the time beside its own.
 """

@@ -45,6 +45,20 @@ fn time_median(reps: usize, mut f: impl FnMut()) -> f64 {
     median(t)
 }
 
+/// Median wall times [s] of `reps` rounds of the alternatives, run in turn within each round so
+/// that a change of the machine's load hits them all alike.
+fn interleaved(reps: usize, fs: &mut [&mut dyn FnMut()]) -> Vec<f64> {
+    let mut t = vec![Vec::with_capacity(reps); fs.len()];
+    for _ in 0..reps {
+        for (k, f) in fs.iter_mut().enumerate() {
+            let s = Instant::now();
+            f();
+            t[k].push(s.elapsed().as_secs_f64());
+        }
+    }
+    t.into_iter().map(median).collect()
+}
+
 /// Peak resident memory of this process [bytes] since the last [`reset_peak_rss`] (VmHWM).
 fn peak_rss() -> Option<u64> {
     let s = std::fs::read_to_string("/proc/self/status").ok()?;
@@ -217,12 +231,16 @@ fn numpy_times(
         let script = dir.join("bench_numpy.py");
         std::fs::write(&script, NUMPY_SCRIPT).map_err(io)?;
         // Older OpenBLAS builds need these on some processors and are slowed by them: a
-        // current numpy runs without (they are left alone everywhere else).
+        // current numpy runs without (they are left alone everywhere else). One BLAS thread,
+        // as pilc's update has: on a busy machine a second one spins and slows numpy down
+        // (1e4 rows: 12 ms with two threads against ~0.5 ms with one), an unfairly easy anchor.
         let out = Command::new(&py)
             .arg(&script)
             .arg(&dir)
             .env_remove("OPENBLAS_CORETYPE")
             .env_remove("OPENBLAS_L2_SIZE")
+            .env("OPENBLAS_NUM_THREADS", "1")
+            .env("OMP_NUM_THREADS", "1")
             .output()
             .map_err(|e| format!("{}: {e}", py.display()))?;
         if !out.status.success() {
@@ -367,36 +385,30 @@ fn learning_update(out: &mut String, config: &Config) -> Result<(), Failure> {
     Ok(())
 }
 
-/// Median wall time of the serial Case 1 trial loop on `plant`.
-fn trial_loop(config: &Config, plant: &mut dyn Plant, reps: usize) -> Result<f64, Failure> {
-    let mut err = None;
-    let t = time_median(reps, || {
+/// The serial Case 1 run on `plant`, keeping the first error.
+fn serial_run<'a>(
+    config: &'a Config,
+    plant: &'a mut dyn Plant,
+    err: &'a std::cell::RefCell<Option<Failure>>,
+) -> impl FnMut() + 'a {
+    move || {
         if let Err(e) = run_schedule(config, plant, |_| {}) {
-            err = Some(e);
+            err.borrow_mut().get_or_insert(e.into());
         }
-    });
-    match err {
-        Some(e) => Err(e.into()),
-        None => Ok(t),
     }
 }
 
-/// Median wall time of the parallel Case 1 run on `source` with `jobs` workers.
-fn parallel_loop(
-    config: &Config,
-    source: &dyn PlantSource,
+/// The parallel Case 1 run on `source` with `jobs` workers, keeping the first error.
+fn parallel_run<'a>(
+    config: &'a Config,
+    source: &'a dyn PlantSource,
     jobs: usize,
-    reps: usize,
-) -> Result<f64, Failure> {
-    let mut err = None;
-    let t = time_median(reps, || {
+    err: &'a std::cell::RefCell<Option<Failure>>,
+) -> impl FnMut() + 'a {
+    move || {
         if let Err(e) = run_parallel(config, source, jobs, |_| {}) {
-            err = Some(e);
+            err.borrow_mut().get_or_insert(e.into());
         }
-    });
-    match err {
-        Some(e) => Err(e.into()),
-        None => Ok(t),
     }
 }
 
@@ -433,9 +445,16 @@ fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<()
     let mut emb = EmbeddedPlant::new(&config.plant)?;
     let mut quiet = file.instantiate(config.trial_length, FmuLog::Problems)?;
     let mut loud = file.instantiate(config.trial_length, FmuLog::All)?;
-    let t_emb = trial_loop(config, &mut emb, 9)?;
-    let t_fmu = trial_loop(config, &mut quiet, 9)?;
-    let t_loud = trial_loop(config, &mut loud, 5)?;
+    let err = std::cell::RefCell::new(None);
+    let t = interleaved(
+        9,
+        &mut [
+            &mut serial_run(config, &mut emb, &err),
+            &mut serial_run(config, &mut quiet, &err),
+            &mut serial_run(config, &mut loud, &err),
+        ],
+    );
+    let (t_emb, t_fmu, t_loud) = (t[0], t[1], t[2]);
     drop((quiet, loud));
     row(
         out,
@@ -463,8 +482,18 @@ fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<()
         log: FmuLog::Problems,
     };
     let jobs = cores();
-    let t_par = parallel_loop(config, &source, jobs, 9)?;
-    let t_par_emb = parallel_loop(config, &EmbeddedSource(config.plant.clone()), jobs, 9)?;
+    let embedded = EmbeddedSource(config.plant.clone());
+    let t = interleaved(
+        9,
+        &mut [
+            &mut parallel_run(config, &source, jobs, &err),
+            &mut parallel_run(config, &embedded, jobs, &err),
+        ],
+    );
+    let (t_par, t_par_emb) = (t[0], t[1]);
+    if let Some(e) = err.into_inner() {
+        return Err(e);
+    }
     row(
         out,
         [
@@ -475,7 +504,7 @@ fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<()
                 ms(t_fmu),
                 ms(t_par_emb)
             ),
-            &format!("{:.2}x faster", t_fmu / t_par),
+            &format!("{:.2}x speed-up", t_fmu / t_par),
             "",
         ],
     );
@@ -525,17 +554,25 @@ fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<()
     // The outputs of one run.
     let output = run_parallel(config, &source, jobs, |_| {})?;
     let out_dir = tmp.join("outputs");
-    let mut err: Option<Failure> = None;
-    let mut write = |format: SignalFormat| {
-        time_median(9, || {
-            if let Err(e) = output.write_as(&out_dir, format) {
-                err = Some(e.into());
+    let err = std::cell::RefCell::new(None::<Failure>);
+    let write = |format: SignalFormat| {
+        let (output, out_dir, err) = (&output, &out_dir, &err);
+        move || {
+            if let Err(e) = output.write_as(out_dir, format) {
+                err.borrow_mut().get_or_insert(e.into());
             }
-        })
+        }
     };
-    let t_csv = write(SignalFormat::Csv);
-    let t_parquet = write(SignalFormat::Parquet);
-    let t_none = write(SignalFormat::None);
+    let t = interleaved(
+        9,
+        &mut [
+            &mut write(SignalFormat::Csv),
+            &mut write(SignalFormat::Parquet),
+            &mut write(SignalFormat::None),
+        ],
+    );
+    let (t_csv, t_parquet, t_none) = (t[0], t[1], t[2]);
+    let mut err = err.into_inner();
     let t_report = time_median(5, || {
         if let Err(e) = pilc_report::write_report(&out_dir) {
             err = Some(e.into());
