@@ -42,7 +42,7 @@ fn on_signal() {
         return;
     }
     // No file is half-written while the gate is held, and none is started after.
-    let _gate = WRITE_GATE.lock().unwrap_or_else(|e| e.into_inner());
+    let _gate = WRITE_GATE.write().unwrap_or_else(|e| e.into_inner());
     let paths = CLEANUP.lock().unwrap_or_else(|e| e.into_inner()).clone();
     for p in paths {
         if p.is_dir() {

@@ -11,9 +11,9 @@ use indicatif::{ProgressBar, ProgressStyle};
 use pilc::checks;
 use pilc::config::{Config, ConfigError, Method};
 use pilc::estimator::BoundsSpec;
-use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
-use pilc::run_folder::{Staging, StopReason, Trial};
-use pilc::schedule::run_schedule_until;
+use pilc::plant::{EmbeddedSource, FmuFile, FmuLog, FmuSource, PlantSource};
+use pilc::run_folder::{SignalFormat, Staging, StopReason, Trial};
+use pilc::schedule::run_parallel;
 
 use crate::out::Out;
 use crate::{interrupt, table, Failure};
@@ -24,6 +24,28 @@ pub enum PlantKind {
     Fmu,
     /// The `model` crate in-process, without FMI.
     Embedded,
+}
+
+/// `--signals`: how the trials' signals are written.
+#[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
+pub enum Signals {
+    /// <method>/trial<jj>.csv (text; every reader has it).
+    Csv,
+    /// <method>/trial<jj>.parquet: the same columns, typed and columnar (pandas.read_parquet);
+    /// for long trials.
+    Parquet,
+    /// No signal files, summary.json only (the report then has no signal figures).
+    None,
+}
+
+impl From<Signals> for SignalFormat {
+    fn from(s: Signals) -> Self {
+        match s {
+            Signals::Csv => SignalFormat::Csv,
+            Signals::Parquet => SignalFormat::Parquet,
+            Signals::None => SignalFormat::None,
+        }
+    }
 }
 
 #[derive(Args)]
@@ -77,6 +99,22 @@ pub struct RunArgs {
     /// Do not write report.html and the figures (rebuild them later with `pilc report`).
     #[arg(long)]
     no_report: bool,
+    /// Switch on every log category of the FMU and show its messages (for debugging; slow: an
+    /// FMU may log every step). By default only warnings and errors are asked for.
+    #[arg(long)]
+    pub fmu_log: bool,
+    /// How the trials' signals are written.
+    #[arg(long, value_enum, default_value = "csv")]
+    signals: Signals,
+    /// Methods run in parallel on up to this many threads, one plant each (default: the
+    /// number of cores); the results are the same for any number.
+    #[arg(long, short)]
+    jobs: Option<usize>,
+}
+
+/// The number of cores.
+pub fn cores() -> usize {
+    std::thread::available_parallelism().map_or(1, |n| n.get())
 }
 
 /// Where `cargo xtask fmu` puts the FMU for this pilc: `<target>/fmu/BallScrewStage.fmu`, the
@@ -99,7 +137,7 @@ impl std::fmt::Display for Interrupted {
 
 impl std::error::Error for Interrupted {}
 
-fn open_plant(args: &RunArgs, config: &Config) -> Result<Box<dyn Plant>, Failure> {
+fn open_plant(args: &RunArgs, config: &Config) -> Result<Box<dyn PlantSource>, Failure> {
     let packaged = packaged_fmu();
     let fmu = match (args.plant, &args.fmu) {
         (Some(PlantKind::Embedded), Some(_)) => {
@@ -130,9 +168,23 @@ fn open_plant(args: &RunArgs, config: &Config) -> Result<Box<dyn Plant>, Failure
             }
         },
     };
+    let log = if args.fmu_log {
+        FmuLog::All
+    } else {
+        FmuLog::Problems
+    };
     Ok(match fmu {
-        Some(path) => Box::new(FmuPlant::load(&path, &config.plant, config.trial_length)?),
-        None => Box::new(EmbeddedPlant::new(&config.plant)?),
+        Some(path) => Box::new(FmuSource {
+            file: FmuFile::open(&path, &config.plant)?,
+            stop_time: config.trial_length,
+            log,
+        }),
+        None => {
+            let source = EmbeddedSource(config.plant.clone());
+            // Refuse settings the embedded model cannot take before anything is printed.
+            source.open()?;
+            Box::new(source)
+        }
     })
 }
 
@@ -214,7 +266,7 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
         // The output folder is checked (free, writable, not locked) before the first trial.
         let staging = Staging::begin(&dest, args.overwrite)?;
         interrupt::guard(staging.cleanup_paths());
-        let mut plant = open_plant(args, config)?;
+        let plant = open_plant(args, config)?;
         out.line(&format!("== {}: plant {}", config.name, plant.describe()));
         out.line(&table::header());
         let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
@@ -225,12 +277,18 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
             );
             b
         });
-        let run = run_schedule_until(
+        let jobs = args.jobs.unwrap_or_else(cores);
+        if jobs == 0 {
+            return Err(ConfigError::invalid("--jobs must be at least 1").into());
+        }
+        let mut run = run_parallel(
             config,
-            plant.as_mut(),
+            plant.as_ref(),
+            jobs,
             |trials| print_trial(&out, trials, bar.as_ref(), args.verbose),
             &interrupt::STOP,
         )?;
+        run.summary.signals = args.signals.into();
         if let Some(b) = bar {
             b.finish_and_clear();
         }

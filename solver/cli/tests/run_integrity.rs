@@ -225,11 +225,11 @@ fn the_packaged_fmu_is_found_from_the_binary_not_the_working_directory() {
     assert!(!stderr(&o).contains("note:"));
 }
 
-/// A run long enough to interrupt: 40 trials of 20 s (about 0.1 s each here).
+/// A run long enough to interrupt: 400 trials of 20 s (a few ms each per method here).
 fn slow_run(dir: &Path, out: &str) -> Child {
     std::fs::write(
         dir.join("slow.toml"),
-        "trial_length = 20.0\n[[schedule]]\nreference = \"ref1\"\ntrials = 40\n",
+        "trial_length = 20.0\n[[schedule]]\nreference = \"ref1\"\ntrials = 400\n",
     )
     .unwrap();
     pilc(dir)
@@ -307,7 +307,7 @@ fn interrupt_once(after: Duration, sig: libc::c_int) {
     assert_eq!(s.stopped, Some(StopReason::Interrupted));
     assert!(s.error.as_deref().unwrap().contains("interrupted"));
     let done = s.trials_done();
-    assert!((1..40).contains(&done), "{done} trials");
+    assert!((1..400).contains(&done), "{done} trials");
     for m in &s.settings.methods {
         assert_eq!(
             s.trials(*m).len(),
@@ -325,7 +325,7 @@ fn interrupt_once(after: Duration, sig: libc::c_int) {
 
 #[test]
 fn one_interrupt_keeps_the_finished_trials() {
-    for ms in [50, 300, 900] {
+    for ms in [50, 300, 600] {
         interrupt_once(Duration::from_millis(ms), libc::SIGINT);
     }
     interrupt_once(Duration::from_millis(500), libc::SIGTERM);
@@ -357,7 +357,7 @@ fn an_interrupt_leaves_an_existing_run_as_it_was() {
     let before = std::fs::read_to_string(d.path().join("o/summary.json")).unwrap();
     std::fs::write(
         d.path().join("slow.toml"),
-        "trial_length = 20.0\n[[schedule]]\nreference = \"ref1\"\ntrials = 40\n",
+        "trial_length = 20.0\n[[schedule]]\nreference = \"ref1\"\ntrials = 400\n",
     )
     .unwrap();
     let mut child = pilc(d.path())

@@ -13,8 +13,9 @@ use std::collections::BTreeMap;
 use crate::basis::{self, Basis};
 use crate::closed_loop::{run_closed_loop, TrialError};
 use crate::config::{Config, ConfigError, Method};
+use crate::design::filters::LaneFilter;
 use crate::design::{Design, DesignError};
-use crate::lsq::{self, Bounds, Estimate, EstimateError, LsOptions};
+use crate::lsq::{self, Bounds, Estimate, EstimateError, LsOptions, RowSource};
 use crate::plant::{Plant, PlantError};
 use crate::reference::{RefError, RefSignal};
 use crate::run_folder::{Trial, TrialRecord};
@@ -65,9 +66,11 @@ pub enum LearnError {
     },
 }
 
-/// Learning state of one method between trials.
+/// Learning state of one method between trials: what its next trial applies. Opaque; a
+/// [`Learner`] makes the first one and each [`Learner::step`] the next, so that the methods can
+/// run on different threads.
 #[derive(Clone, Debug)]
-struct MethodState {
+pub struct MethodState {
     /// S-ILC: the feedforward of the next trial.
     f_next: Vec<f64>,
     /// P-ILC: theta of the next trial.
@@ -141,34 +144,25 @@ impl Learner {
                 }
             }
         }
-        let states = config
-            .methods
-            .iter()
-            .map(|&m| {
-                let p = basis_of(m).map_or(0, |b| b.len());
-                (
-                    m,
-                    MethodState {
-                        f_next: vec![0.0; n1],
-                        theta_next: vec![0.0; p],
-                    },
-                )
-            })
-            .collect();
         let mut bounds = BTreeMap::new();
         for basis in config.methods.iter().filter_map(|&m| basis_of(m)) {
             if let Some(b) = config.estimator.bounds_for(basis, &config.nominal)? {
                 bounds.insert(basis, b);
             }
         }
-        Ok(Self {
+        let mut learner = Self {
             config,
             design,
-            states,
+            states: BTreeMap::new(),
             next_trial: 1,
             signals,
             bounds,
-        })
+        };
+        for &m in &learner.config.methods {
+            let s = learner.initial_state(m);
+            learner.states.insert(m, s);
+        }
+        Ok(learner)
     }
 
     pub fn config(&self) -> &Config {
@@ -196,20 +190,36 @@ impl Learner {
     /// Runs the next trial of every configured method on `plant`, then learns from it.
     pub fn run_trial(&mut self, plant: &mut dyn Plant) -> Result<Vec<Trial>, LearnError> {
         let methods = self.config.methods.clone();
+        let j = self.next_trial;
         let mut out = Vec::with_capacity(methods.len());
         for m in methods {
-            out.push(self.run_method_trial(plant, m)?);
+            let (trial, next) = self.step(plant, m, j, &self.states[&m])?;
+            self.states.insert(m, next);
+            out.push(trial);
         }
         self.next_trial += 1;
         Ok(out)
     }
 
-    fn run_method_trial(
-        &mut self,
+    /// The state of `method` before its first trial.
+    pub fn initial_state(&self, method: Method) -> MethodState {
+        let p = basis_of(method).map_or(0, |b| b.len());
+        MethodState {
+            f_next: vec![0.0; self.config.n_samples() + 1],
+            theta_next: vec![0.0; p],
+        }
+    }
+
+    /// Trial `j` of `method` from `state` on `plant` (reset first), and the state for trial
+    /// j + 1. Depends on nothing else, so methods (and plants) can run on any thread: the
+    /// results are bitwise those of [`Learner::run_trial`].
+    pub fn step(
+        &self,
         plant: &mut dyn Plant,
         method: Method,
-    ) -> Result<Trial, LearnError> {
-        let j = self.next_trial;
+        j: usize,
+        state: &MethodState,
+    ) -> Result<(Trial, MethodState), LearnError> {
         let (ref_name, _) = self
             .config
             .reference_of_trial(j)
@@ -217,7 +227,6 @@ impl Learner {
         let ref_name = ref_name.to_string();
         let sig = &self.signals[&ref_name];
         let x_mu = self.config.x_mu;
-        let state = self.states[&method].clone();
         let psi = basis_of(method).map(|b| basis::regressor(b, sig, x_mu));
         let f = match &psi {
             None => state.f_next.clone(),
@@ -232,10 +241,7 @@ impl Learner {
                 },
             )?;
 
-        // f~ = Q(f_j + L e_j)
-        let le = self.design.apply_l(&series.e);
-        let sum: Vec<f64> = series.f.iter().zip(&le).map(|(a, b)| a + b).collect();
-        let f_tilde = self.design.apply_q(&sum);
+        let f_tilde = learning_step(&self.design, &series.f, &series.e);
 
         let mut record = TrialRecord {
             trial: j,
@@ -280,8 +286,7 @@ impl Learner {
                 }
             }
         };
-        self.states.insert(method, next);
-        Ok(Trial { record, series })
+        Ok((Trial { record, series }, next))
     }
 
     /// theta_{j+1} = argmin || S_n P_n f~ - S_n P_n Psi theta ||  (23b), with the configured
@@ -294,17 +299,14 @@ impl Learner {
         sig: &RefSignal,
     ) -> Result<Estimate, EstimateError> {
         let settings = &self.config.estimator;
-        let cols: Vec<Vec<f64>> = psi
-            .iter()
-            .map(|c| {
-                if settings.filtered {
-                    self.design.apply_sp(&self.design.apply_q(c))
-                } else {
-                    self.design.apply_sp(c)
-                }
-            })
-            .collect();
-        let b = self.design.apply_sp(f_tilde);
+        let filtered: Vec<Vec<f64>> = match settings.filtered {
+            true => psi.iter().map(|c| self.design.apply_q(c)).collect(),
+            false => Vec::new(),
+        };
+        let cols: Vec<&[f64]> = match settings.filtered {
+            true => filtered.iter().map(Vec::as_slice).collect(),
+            false => psi.iter().map(Vec::as_slice).collect(),
+        };
         let names = basis.parameter_names().iter().map(|s| s.to_string());
         let opts = LsOptions {
             names: Some(names.collect()),
@@ -313,7 +315,7 @@ impl Learner {
                 .then(|| crate::estimator::motion_rows(&sig.r_dot)),
             bounds: self.bounds.get(&basis).cloned(),
         };
-        lsq::least_squares(&cols, &b, &opts)
+        sp_least_squares(&self.design, &cols, f_tilde, &opts)
     }
 }
 
@@ -337,4 +339,56 @@ fn trust_warnings(basis: Basis, est: &Estimate) -> Vec<String> {
         }
     }
     w
+}
+
+/// The learning filter step, eq. (8): f~ = Q(f + L e) (S-ILC's next feedforward, and what P-ILC
+/// projects).
+pub fn learning_step(design: &Design, f: &[f64], e: &[f64]) -> Vec<f64> {
+    design.apply_q_of_f_plus_l(f, e)
+}
+
+/// eq. (23b): theta = argmin || S_n P_n f~ - S_n P_n X theta || over the columns X (Psi, or
+/// Q Psi with the filtered estimator). S_n P_n runs over the columns and f~ side by side, a
+/// block at a time, straight into the blocked QR: no filtered signal is ever stored whole.
+pub fn sp_least_squares(
+    design: &Design,
+    cols: &[&[f64]],
+    f_tilde: &[f64],
+    opts: &LsOptions,
+) -> Result<Estimate, EstimateError> {
+    let n = f_tilde.len();
+    if let Some((i, c)) = cols.iter().enumerate().find(|(_, c)| c.len() != n) {
+        return Err(EstimateError::Dimension(format!(
+            "column {i} has {} rows, f~ has {n}",
+            c.len()
+        )));
+    }
+    let mut inputs = cols.to_vec();
+    inputs.push(f_tilde);
+    let mut rows = SpRows {
+        filter: LaneFilter::new(&design.sp, inputs.len()),
+        inputs,
+    };
+    lsq::least_squares_rows(&mut rows, opts)
+}
+
+/// The rows of [S_n P_n X | S_n P_n f~], filtered as the least squares asks for them.
+struct SpRows<'a> {
+    /// X's columns, then f~.
+    inputs: Vec<&'a [f64]>,
+    filter: LaneFilter,
+}
+
+impl RowSource for SpRows<'_> {
+    fn columns(&self) -> usize {
+        self.inputs.len() - 1
+    }
+
+    fn rows(&self) -> usize {
+        self.inputs[0].len()
+    }
+
+    fn fill(&mut self, start: usize, len: usize, out: &mut [f64], stride: usize) {
+        self.filter.run_block(&self.inputs, start, len, out, stride);
+    }
 }

@@ -81,3 +81,11 @@ fn references_example_covers_every_kind() {
         assert!(s.r[0].abs() < 1e-12, "{name} starts at rest");
     }
 }
+
+#[test]
+fn long_example_is_a_million_samples() {
+    let c = Config::from_file(&example("long.toml")).unwrap();
+    assert_eq!(c.n_samples(), 1_000_000);
+    assert_eq!(c.total_trials(), 2);
+    assert_eq!(c.methods.len(), 3);
+}

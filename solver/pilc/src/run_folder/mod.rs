@@ -3,6 +3,7 @@
 //! written by [`write_run`] and read back by [`RunFolder`]. A run is written whole through a
 //! [`Staging`] folder, so a folder never holds parts of two runs.
 
+pub mod parquet;
 mod read;
 mod schema;
 mod staging;
@@ -16,7 +17,10 @@ pub use schema::{
     TrialSeries, SCHEMA_VERSION, TRIAL_CSV_HEADER,
 };
 pub use staging::{Staging, WRITE_GATE};
-pub use write::{summary_json, trial_csv, write_atomic, write_run};
+pub use write::{
+    summary_json, trial_csv, trial_signal_path, write_atomic, write_run, write_run_as,
+    write_trial_csv, SignalFormat,
+};
 
 #[derive(Debug, thiserror::Error)]
 pub enum RunFolderError {
@@ -43,6 +47,12 @@ pub enum RunFolderError {
         path: PathBuf,
         #[source]
         source: CsvError,
+    },
+    #[error("{}", path.display())]
+    Parquet {
+        path: PathBuf,
+        #[source]
+        source: ::parquet::errors::ParquetError,
     },
     #[error("{0}")]
     Inconsistent(String),

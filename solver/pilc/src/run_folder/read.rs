@@ -4,7 +4,9 @@ use std::path::{Path, PathBuf};
 
 use std::collections::BTreeSet;
 
+use super::parquet::read_trial_parquet;
 use super::schema::{Summary, TrialSeries, SCHEMA_VERSION, TRIAL_CSV_HEADER};
+use super::write::{trial_signal_path, SignalFormat};
 use super::RunFolderError;
 use crate::config::Method;
 
@@ -61,14 +63,26 @@ impl RunFolder {
         Ok(folder)
     }
 
-    /// The trial CSVs the summary lists, and those the folder holds, are the same.
+    /// Where the signals of `method`'s trial `trial` are (None when the run wrote none).
+    pub fn signal_path(&self, method: Method, trial: usize) -> Option<PathBuf> {
+        let s = &self.summary;
+        trial_signal_path(
+            &self.dir,
+            method,
+            trial,
+            s.settings.total_trials(),
+            s.signals,
+        )
+    }
+
+    /// The trial files the summary lists, and those the folder holds, are the same.
     fn check_files(&self) -> Result<(), RunFolderError> {
         let listed: BTreeSet<PathBuf> = self
             .summary
             .methods
             .iter()
             .flat_map(|(m, t)| t.trials.iter().map(move |t| (*m, t.trial)))
-            .map(|(m, j)| self.summary.trial_csv_path(&self.dir, m, j))
+            .filter_map(|(m, j)| self.signal_path(m, j))
             .collect();
         let mut present = BTreeSet::new();
         for m in Method::ALL {
@@ -108,15 +122,19 @@ impl RunFolder {
         Err(RunFolderError::Inconsistent(msg))
     }
 
-    /// The signals of one trial, if its CSV was written.
+    /// The signals of one trial, if they were written (as CSV or Parquet: `summary.signals`).
     pub fn load_series(
         &self,
         method: Method,
         trial: usize,
     ) -> Result<Option<TrialSeries>, RunFolderError> {
-        let path = self.summary.trial_csv_path(&self.dir, method, trial);
-        if !path.is_file() {
+        let Some(path) = self.signal_path(method, trial).filter(|p| p.is_file()) else {
             return Ok(None);
+        };
+        if self.summary.signals == SignalFormat::Parquet {
+            return read_trial_parquet(&path)
+                .map(Some)
+                .map_err(|source| RunFolderError::Parquet { path, source });
         }
         let bytes = std::fs::read(&path).map_err(|source| RunFolderError::Io {
             path: path.clone(),

@@ -7,6 +7,7 @@ use std::path::{Path, PathBuf};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use super::SignalFormat;
 use crate::config::{Config, Method};
 use crate::lsq::Estimate;
 use crate::plant::PlantInfo;
@@ -141,6 +142,8 @@ pub struct Summary {
     /// What the user should know about the whole run (per-trial warnings are in the trials).
     #[serde(default)]
     pub warnings: Vec<String>,
+    /// How the trials' signals were written (`csv`, `parquet` or `none`).
+    pub signals: SignalFormat,
     /// Trials per method, in trial order.
     pub methods: BTreeMap<Method, MethodTrials>,
     pub settings: Config,

@@ -7,10 +7,11 @@ use std::path::{Path, PathBuf};
 
 use super::RunFolderError;
 
-/// Every file of a run folder is written while this is held (see [`super::write_atomic`]);
-/// whoever must stop the process with no file half-written (a second Ctrl-C) takes it and
-/// never gives it back.
-pub static WRITE_GATE: std::sync::Mutex<()> = std::sync::Mutex::new(());
+/// Every file of a run folder is written while this is held for reading (see
+/// [`super::write_atomic`]; writers in parallel share it); whoever must stop the process with no
+/// file half-written (a second Ctrl-C) takes it for writing and never gives it back. Never take
+/// it twice on one thread: a waiting writer would block the second read.
+pub static WRITE_GATE: std::sync::RwLock<()> = std::sync::RwLock::new(());
 
 /// A run folder being written.
 #[derive(Debug)]
@@ -127,7 +128,7 @@ impl Staging {
     /// Puts the written run in place of `dest` (replacing a previous run whole) and releases
     /// the lock. Returns `dest`.
     pub fn commit(mut self) -> Result<PathBuf, RunFolderError> {
-        let _gate = WRITE_GATE.lock().unwrap_or_else(|e| e.into_inner());
+        let _gate = WRITE_GATE.read().unwrap_or_else(|e| e.into_inner());
         if self.dest.exists() {
             let old = self.dest.with_file_name(format!(
                 ".{}.old-{}",
