@@ -1,12 +1,20 @@
-//! The report of a run folder: the paper's figures as data ([`figures`]), drawn with plotters to
-//! SVG and PNG ([`plot`]), and `report.html` ([`html`]). It only reads the folder's files (through
-//! [`pilc::run_folder`]), so `pilc report DIR` and `pilc run` give the same page.
+//! The report of a run folder: the paper's figures as data ([`figures`]), drawn with plotters
+//! ([`chart`]) to SVG ([`svg`]) and to PNG on an anti-aliased canvas ([`raster`]) with correctly
+//! set text ([`text`]), and `report.html` ([`page`]), all written by [`write_report`]. It only
+//! reads the folder's files (through [`pilc::run_folder`]), so `pilc report DIR` and `pilc run`
+//! give the same page.
 
+pub mod axis;
+pub mod chart;
 pub mod figures;
-pub mod html;
+pub mod page;
 pub mod plot;
+pub mod raster;
+pub mod svg;
+pub mod text;
+mod write;
 
-pub use html::{write_report, ReportFiles, FIGURES_DIR};
+pub use write::{write_report, write_report_with, ReportFiles, ReportOptions, FIGURES_DIR};
 
 #[derive(Debug, thiserror::Error)]
 pub enum ReportError {

@@ -1,6 +1,7 @@
-//! The report of a run: every figure as a valid PNG and SVG of the size its layout asks for, in
-//! the methods' colours, and a page that lists the settings and trials and links only files that
-//! exist. Built from the run folder alone, so `pilc report DIR` gives the same files.
+//! The report of a run: every figure as a valid SVG of the size its layout asks for and a PNG of
+//! twice that by default, in the methods' colours, and a page that lists the settings and trials
+//! and links only files that exist. Built from the run folder alone, so `pilc report DIR` gives
+//! the same files.
 
 use std::path::Path;
 
@@ -9,7 +10,8 @@ use pilc::plant::EmbeddedPlant;
 use pilc::run_folder::RunFolder;
 use pilc::schedule::{run_schedule, RunOutput};
 use pilc_report::figures::{figures, method_colour};
-use pilc_report::{write_report, FIGURES_DIR};
+use pilc_report::plot::PNG_SCALE;
+use pilc_report::{write_report, write_report_with, ReportOptions, FIGURES_DIR};
 
 /// The paper's figures in the paper's order.
 const FIGURE_IDS: [&str; 8] = [
@@ -90,19 +92,21 @@ fn every_figure_is_a_valid_png_and_svg_of_its_size() {
     assert_eq!(ids, FIGURE_IDS);
     assert_eq!(files.images.len(), 2 * FIGURE_IDS.len());
 
+    assert_eq!(PNG_SCALE, 2, "PNGs at twice the figure's size by default");
     for fig in &figs {
         let (w, h) = fig.size();
+        let (pw, ph) = (w * PNG_SCALE, h * PNG_SCALE);
         let png_path = d.path().join(FIGURES_DIR).join(format!("{}.png", fig.id));
         let png = std::fs::read(&png_path).unwrap();
-        assert_eq!(png_size(&png), (w, h), "{}", fig.id);
+        assert_eq!(png_size(&png), (pw, ph), "{}", fig.id);
         let img = image::load_from_memory(&png)
             .unwrap_or_else(|e| panic!("{} does not decode: {e}", fig.id))
             .to_rgb8();
-        assert_eq!(img.dimensions(), (w, h));
+        assert_eq!(img.dimensions(), (pw, ph));
         let ink = img.pixels().filter(|p| p.0 != [255, 255, 255]).count();
         // Axes, grid, text and curves: far more than a blank or nearly blank image.
         assert!(
-            ink > (w * h / 50) as usize,
+            ink > (pw * ph / 50) as usize,
             "{}: only {ink} non-white pixels",
             fig.id
         );
@@ -115,18 +119,8 @@ fn every_figure_is_a_valid_png_and_svg_of_its_size() {
         assert!(svg.trim_end().ends_with("</svg>"), "{}: complete", fig.id);
         assert!(svg.contains(&fig.title), "{}: title drawn", fig.id);
         for p in &fig.panels {
-            assert!(
-                svg.contains(&p.x_label),
-                "{}: x label {}",
-                fig.id,
-                p.x_label
-            );
-            assert!(
-                svg.contains(&p.y_label),
-                "{}: y label {}",
-                fig.id,
-                p.y_label
-            );
+            assert!(svg.contains(&p.x.label), "{}: x label {}", fig.id, p.x.label);
+            assert!(svg.contains(&p.y.label), "{}: y label {}", fig.id, p.y.label);
         }
         let curves = fig.panels.iter().map(|p| p.series.len()).sum::<usize>();
         assert!(
@@ -191,7 +185,8 @@ fn the_page_lists_settings_trials_and_links_only_existing_files() {
         "embedded model crate",
         "N_Q = 16",
         &format!("{:.6}", outcome.summary.convergence.max_gain),
-        "trials 1-2: ref1; trials 3-3: ref2",
+        "trials 1-2: Ref. 1; trial 3: Ref. 2",
+        "paper&#39;s least squares, eq. (23b)",
         "Ts = 0.001 s",
         "Controller",
         "The run completed",
@@ -235,5 +230,33 @@ fn a_cut_short_run_says_so() {
         html.matches("<tr><td>").count(),
         2,
         "only the finished trials"
+    );
+}
+
+#[test]
+fn the_png_scale_is_an_option_and_a_rebuild_leaves_no_stale_figure() {
+    let d = tempfile::tempdir().unwrap();
+    short_run(d.path());
+    let stale = d.path().join(FIGURES_DIR).join("fig99.png");
+    std::fs::create_dir_all(stale.parent().unwrap()).unwrap();
+    std::fs::write(&stale, b"from an older report").unwrap();
+    let opts = ReportOptions {
+        png_scale: 3,
+        threads: 1,
+    };
+    write_report_with(d.path(), &opts).unwrap();
+    assert!(!stale.exists(), "figures/ holds this report's files only");
+    let rec = RunFolder::open(d.path()).unwrap();
+    let fig = &figures(&rec).unwrap()[0];
+    let png = std::fs::read(d.path().join(FIGURES_DIR).join(format!("{}.png", fig.id))).unwrap();
+    let (w, h) = fig.size();
+    assert_eq!(png_size(&png), (3 * w, 3 * h));
+    let names: Vec<String> = std::fs::read_dir(d.path())
+        .unwrap()
+        .map(|e| e.unwrap().file_name().to_string_lossy().into_owned())
+        .collect();
+    assert!(
+        names.iter().all(|n| !n.starts_with('.')),
+        "no temporary folder left: {names:?}"
     );
 }

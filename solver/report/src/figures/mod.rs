@@ -1,0 +1,183 @@
+//! The paper's figures (Fig. 9 to 13) of one run folder, as [`Figure`] data.
+
+mod design;
+pub mod numbering;
+mod results;
+mod signals;
+
+use std::collections::BTreeMap;
+
+use crate::plot::{Colour, Figure, Marker, Panel, Rule};
+use crate::ReportError;
+use pilc::config::Method;
+use pilc::run_folder::{RunFolder, TrialSeries};
+
+pub use numbering::{Kind, Numbering};
+
+const PANEL: (u32, u32) = (760, 420);
+const BLACK: Colour = Colour(20, 20, 20);
+const GREY: Colour = Colour(110, 110, 110);
+
+/// The colour of a method in every figure.
+pub fn method_colour(m: Method) -> Colour {
+    match m {
+        Method::SIlc => Colour(31, 119, 180),
+        Method::ConvPilc => Colour(255, 127, 14),
+        Method::PropPilc => Colour(44, 160, 44),
+    }
+}
+
+/// The marker of a method on per-trial curves (distinct in grey print too).
+pub fn method_marker(m: Method) -> Marker {
+    match m {
+        Method::SIlc => Marker::Circle,
+        Method::ConvPilc => Marker::Square,
+        Method::PropPilc => Marker::Triangle,
+    }
+}
+
+/// How a method is named in legends.
+pub fn method_label(m: Method) -> &'static str {
+    match m {
+        Method::SIlc => "S-ILC",
+        Method::ConvPilc => "Conv. P-ILC",
+        Method::PropPilc => "Prop. P-ILC",
+    }
+}
+
+/// A reference as the paper names it: `ref2` is "Ref. 2"; a user's own name stays as it is.
+pub fn reference_label(name: &str) -> String {
+    match name.strip_prefix("ref") {
+        Some(n) if !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()) => format!("Ref. {n}"),
+        _ => name.to_string(),
+    }
+}
+
+/// What the figures of one run are drawn from.
+pub(crate) struct Context<'a> {
+    pub rec: &'a RunFolder,
+    pub numbering: Numbering,
+    /// "Case 1", "Case 2" or the run's name.
+    pub case: String,
+    /// (trial before, trial after) for each reference change; the first and the last trial when
+    /// the reference never changes.
+    pub changes: Vec<(usize, usize)>,
+    /// The trial series the figures need, by method and trial (None: no such file).
+    pub series: BTreeMap<(Method, usize), Option<TrialSeries>>,
+}
+
+impl Context<'_> {
+    pub fn figure(&self, kind: Kind, what: &str, caption: String, panels: Vec<Panel>) -> Figure {
+        let (id, title) = numbering::title(self.numbering, kind, what, &self.case);
+        Figure {
+            id,
+            title,
+            caption,
+            panels,
+            columns: 1,
+            panel_size: PANEL,
+        }
+    }
+
+    pub fn series(&self, m: Method, trial: usize) -> Option<&TrialSeries> {
+        self.series.get(&(m, trial)).and_then(Option::as_ref)
+    }
+
+    /// Dashed vertical lines at the reference changes on a trial axis.
+    pub fn change_rules(&self) -> Vec<Rule> {
+        self.rec
+            .summary
+            .settings
+            .reference_changes()
+            .into_iter()
+            .map(|(j, name)| Rule {
+                value: j as f64 - 0.5,
+                label: format!("{} from trial {j}", reference_label(&name)),
+                colour: GREY,
+            })
+            .collect()
+    }
+
+    /// The last trial of the schedule, or of the run when it finished fewer.
+    pub fn last_trial(&self) -> usize {
+        self.rec.summary.settings.total_trials().max(1)
+    }
+}
+
+/// Loads every (method, trial) series in `wanted`, on up to as many threads as there are cores
+/// (each CSV is parsed on its own).
+fn load_all(
+    rec: &RunFolder,
+    wanted: Vec<(Method, usize)>,
+) -> Result<BTreeMap<(Method, usize), Option<TrialSeries>>, ReportError> {
+    let workers = std::thread::available_parallelism().map_or(1, |n| n.get());
+    let chunks: Vec<&[(Method, usize)]> = wanted
+        .chunks(wanted.len().div_ceil(workers).max(1))
+        .collect();
+    let loaded = std::thread::scope(|scope| {
+        let handles: Vec<_> = chunks
+            .iter()
+            .map(|chunk| {
+                scope.spawn(move || {
+                    chunk
+                        .iter()
+                        .map(|&(m, j)| Ok(((m, j), rec.load_series(m, j)?)))
+                        .collect::<Result<Vec<_>, ReportError>>()
+                })
+            })
+            .collect();
+        handles
+            .into_iter()
+            .map(|h| h.join().expect("a CSV reader does not panic"))
+            .collect::<Result<Vec<_>, ReportError>>()
+    })?;
+    Ok(loaded.into_iter().flatten().collect())
+}
+
+/// Every figure of the report, in the paper's order: Fig. 9, the references, the basis
+/// functions, RMS and maximum error, the signals around each reference change, theta, and the
+/// friction around each reference change.
+pub fn figures(rec: &RunFolder) -> Result<Vec<Figure>, ReportError> {
+    let settings = &rec.summary.settings;
+    let numbering = Numbering::of(settings);
+    let mut changes: Vec<(usize, usize)> = settings
+        .reference_changes()
+        .into_iter()
+        .map(|(j, _)| (j - 1, j))
+        .collect();
+    if changes.is_empty() {
+        changes.push(settings.before_after());
+    }
+    let mut wanted: Vec<(Method, usize)> = Vec::new();
+    for &m in &settings.methods {
+        for &(b, a) in &changes {
+            for j in [b, a] {
+                if !wanted.contains(&(m, j)) {
+                    wanted.push((m, j));
+                }
+            }
+        }
+    }
+    let ctx = Context {
+        rec,
+        numbering,
+        case: numbering.case_name(&rec.summary.case),
+        series: load_all(rec, wanted)?,
+        changes,
+    };
+    let mut out = vec![
+        design::gain(&ctx)?,
+        design::references(&ctx)?,
+        design::basis(&ctx)?,
+        results::errors(&ctx, Kind::Rms),
+        results::errors(&ctx, Kind::MaxError),
+    ];
+    for k in 0..ctx.changes.len() {
+        out.push(signals::signals(&ctx, k));
+    }
+    out.push(results::theta(&ctx));
+    for k in 0..ctx.changes.len() {
+        out.push(signals::friction(&ctx, k));
+    }
+    Ok(out)
+}

@@ -1,0 +1,440 @@
+//! The PNG canvas: a plotters backend over an RGB buffer with anti-aliased strokes, discs and
+//! markers, crisp axis-parallel lines and the text of [`crate::text`].
+//!
+//! Written here, not taken from plotters' `BitMapBackend` or tiny-skia: plotters fills wide lines
+//! as polygons without anti-aliasing and joins them with unbounded miters (a one-sample spike
+//! becomes a long needle), and tiny-skia's general path pipeline took 5-10x longer for the
+//! report's thousands of short grid lines and dense curves. Strokes here are round-capped
+//! capsules, so joins are round by construction and the SVG (drawn with round joins too) matches.
+
+use std::cell::RefCell;
+use std::convert::Infallible;
+
+use plotters_backend::{
+    BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingBackend, DrawingErrorKind,
+};
+
+use crate::text;
+
+type Result = std::result::Result<(), DrawingErrorKind<Infallible>>;
+
+/// The coverage of the stroke being drawn, one byte per pixel, and the pixels it touched. All
+/// zero between strokes, so it is kept per thread instead of being cleared for every image.
+#[derive(Default)]
+struct Scratch {
+    mask: Vec<u8>,
+    touched: Vec<u32>,
+}
+
+thread_local! {
+    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
+}
+
+/// An RGB image being drawn.
+pub struct Raster<'a> {
+    rgb: &'a mut [u8],
+    w: i32,
+    h: i32,
+    /// The whole image is still this one colour (nothing drawn yet).
+    blank: Option<[u8; 3]>,
+    scratch: Scratch,
+}
+
+impl<'a> Raster<'a> {
+    /// `rgb` holds `w * h` RGB pixels, row by row, all white.
+    pub fn white(rgb: &'a mut [u8], (w, h): (u32, u32)) -> Self {
+        assert_eq!(
+            rgb.len(),
+            w as usize * h as usize * 3,
+            "buffer of w x h RGB"
+        );
+        debug_assert!(rgb.iter().all(|&v| v == 255), "a white buffer");
+        let mut scratch = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
+        let n = w as usize * h as usize;
+        if scratch.mask.len() < n {
+            scratch.mask.resize(n, 0);
+        }
+        Self {
+            rgb,
+            w: w as i32,
+            h: h as i32,
+            blank: Some([255; 3]),
+            scratch,
+        }
+    }
+
+    /// Mixes `c` into pixel (x, y) with opacity `a` in [0, 1]; outside the image, nothing.
+    #[inline]
+    fn blend(&mut self, x: i32, y: i32, c: BackendColor, a: f32) {
+        self.blank = None;
+        if x < 0 || y < 0 || x >= self.w || y >= self.h || a <= 0.0 {
+            return;
+        }
+        let k = (y as usize * self.w as usize + x as usize) * 3;
+        let a = (a * c.alpha as f32).min(1.0);
+        let px = &mut self.rgb[k..k + 3];
+        for (p, v) in px.iter_mut().zip([c.rgb.0, c.rgb.1, c.rgb.2]) {
+            *p = (f32::from(*p) + (f32::from(v) - f32::from(*p)) * a + 0.5) as u8;
+        }
+    }
+
+    /// Fills the pixels [x0, x1] x [y0, y1] (inclusive, clipped).
+    fn fill_box(&mut self, (x0, y0): (i32, i32), (x1, y1): (i32, i32), c: BackendColor) {
+        let (x0, x1) = (x0.max(0), x1.min(self.w - 1));
+        let (y0, y1) = (y0.max(0), y1.min(self.h - 1));
+        if x0 > x1 || y0 > y1 {
+            return;
+        }
+        let rgb = [c.rgb.0, c.rgb.1, c.rgb.2];
+        let whole = (x0, y0, x1, y1) == (0, 0, self.w - 1, self.h - 1);
+        if whole && c.alpha >= 1.0 && self.blank == Some(rgb) {
+            return; // the background it already has
+        }
+        self.blank = None;
+        if c.alpha >= 1.0 {
+            let pattern: Vec<u8> = std::iter::repeat_n(rgb, (x1 - x0 + 1) as usize)
+                .flatten()
+                .collect();
+            let w = self.w as usize;
+            for y in y0 as usize..=y1 as usize {
+                let at = (y * w + x0 as usize) * 3;
+                self.rgb[at..at + pattern.len()].copy_from_slice(&pattern);
+            }
+        } else {
+            for y in y0..=y1 {
+                for x in x0..=x1 {
+                    self.blend(x, y, c, 1.0);
+                }
+            }
+        }
+    }
+
+    /// Strokes the polyline `pts` (pixel centres at integer coordinates) `width` px wide with
+    /// round caps and joins: the coverage of every pixel is the largest over the segments'
+    /// capsules, so overlapping segments do not darken their joints.
+    fn stroke(&mut self, pts: &[(f32, f32)], width: f32, c: BackendColor) {
+        let r = width.max(1.0) / 2.0;
+        // Coverage is zero from r + 0.5 on.
+        let reach = r + 0.5;
+        let (mut lo, mut hi) = ((f32::MAX, f32::MAX), (f32::MIN, f32::MIN));
+        for p in pts {
+            lo = (lo.0.min(p.0), lo.1.min(p.1));
+            hi = (hi.0.max(p.0), hi.1.max(p.1));
+        }
+        let bounds = Bounds {
+            x0: ((lo.0 - reach).floor() as i32).max(0),
+            y0: ((lo.1 - reach).floor() as i32).max(0),
+            x1: ((hi.0 + reach).ceil() as i32).min(self.w - 1),
+            y1: ((hi.1 + reach).ceil() as i32).min(self.h - 1),
+        };
+        if bounds.x0 > bounds.x1 || bounds.y0 > bounds.y1 {
+            return;
+        }
+        self.blank = None;
+        let mut cover = Cover {
+            mask: &mut self.scratch.mask,
+            touched: &mut self.scratch.touched,
+            w: self.w as usize,
+            r,
+            bounds,
+        };
+        match pts {
+            [p] => cover.segment(*p, *p),
+            _ => pts.windows(2).for_each(|w| cover.segment(w[0], w[1])),
+        }
+        // Composite the touched pixels and leave the mask zero again.
+        let rgb = [c.rgb.0, c.rgb.1, c.rgb.2];
+        let alpha = (c.alpha.clamp(0.0, 1.0) * 255.0).round() as u32;
+        for k in self.scratch.touched.drain(..) {
+            let k = k as usize;
+            let cov = u32::from(std::mem::take(&mut self.scratch.mask[k]));
+            let m = cov * alpha; // 0 ..= 255^2
+            let px = &mut self.rgb[k * 3..k * 3 + 3];
+            for (p, v) in px.iter_mut().zip(rgb) {
+                let (p0, v) = (u32::from(*p), u32::from(v));
+                *p = ((p0 * (65025 - m) + v * m + 32512) / 65025) as u8;
+            }
+        }
+    }
+
+    /// An anti-aliased disc (or ring of `width` when not filled).
+    fn disc(&mut self, (cx, cy): (f32, f32), radius: f32, width: f32, fill: bool, c: BackendColor) {
+        let reach = radius + width / 2.0 + 1.0;
+        for y in (cy - reach).floor() as i32..=(cy + reach).ceil() as i32 {
+            for x in (cx - reach).floor() as i32..=(cx + reach).ceil() as i32 {
+                let d = ((x as f32 - cx).powi(2) + (y as f32 - cy).powi(2)).sqrt();
+                let cov = if fill {
+                    radius + 0.5 - d
+                } else {
+                    width / 2.0 + 0.5 - (d - radius).abs()
+                };
+                self.blend(x, y, c, cov.clamp(0.0, 1.0));
+            }
+        }
+    }
+
+    /// An anti-aliased convex polygon: coverage from the distance to the nearest edge.
+    fn convex(&mut self, v: &[(f32, f32)], c: BackendColor) {
+        // Orientation of the polygon, so that "inside" is the positive side of every edge.
+        let area: f32 = (0..v.len())
+            .map(|i| {
+                let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                a.0 * b.1 - b.0 * a.1
+            })
+            .sum();
+        let s = area.signum();
+        let edges: Vec<((f32, f32), (f32, f32))> = (0..v.len())
+            .filter_map(|i| {
+                let (a, b) = (v[i], v[(i + 1) % v.len()]);
+                let l = ((b.0 - a.0).powi(2) + (b.1 - a.1).powi(2)).sqrt();
+                (l > 1e-6).then(|| (a, (s * -(b.1 - a.1) / l, s * (b.0 - a.0) / l)))
+            })
+            .collect();
+        let (lo, hi) = v.iter().fold(
+            ((f32::MAX, f32::MAX), (f32::MIN, f32::MIN)),
+            |(lo, hi), p| {
+                (
+                    (lo.0.min(p.0), lo.1.min(p.1)),
+                    (hi.0.max(p.0), hi.1.max(p.1)),
+                )
+            },
+        );
+        for y in (lo.1 - 1.0).floor() as i32..=(hi.1 + 1.0).ceil() as i32 {
+            for x in (lo.0 - 1.0).floor() as i32..=(hi.0 + 1.0).ceil() as i32 {
+                let p = (x as f32, y as f32);
+                let inside = edges
+                    .iter()
+                    .map(|(a, n)| (p.0 - a.0) * n.0 + (p.1 - a.1) * n.1)
+                    .fold(f32::MAX, f32::min);
+                self.blend(x, y, c, (inside + 0.5).clamp(0.0, 1.0));
+            }
+        }
+    }
+}
+
+impl Drop for Raster<'_> {
+    fn drop(&mut self) {
+        let scratch = std::mem::take(&mut self.scratch);
+        SCRATCH.with(|s| *s.borrow_mut() = scratch);
+    }
+}
+
+/// The pixels a stroke may touch (inclusive).
+#[derive(Clone, Copy)]
+struct Bounds {
+    x0: i32,
+    y0: i32,
+    x1: i32,
+    y1: i32,
+}
+
+/// The coverage mask of one stroke being built.
+struct Cover<'m> {
+    mask: &'m mut [u8],
+    /// Indices of the mask cells made non-zero.
+    touched: &'m mut Vec<u32>,
+    w: usize,
+    r: f32,
+    bounds: Bounds,
+}
+
+impl Cover<'_> {
+    /// Raises the mask to the coverage of the capsule of radius `r` around segment a-b.
+    fn segment(&mut self, a: (f32, f32), b: (f32, f32)) {
+        let (r, bd) = (self.r, self.bounds);
+        let reach = r + 0.5;
+        let (r_in2, r_out2) = ((r - 0.5).max(0.0).powi(2), reach * reach);
+        let d = (b.0 - a.0, b.1 - a.1);
+        let len2 = d.0 * d.0 + d.1 * d.1;
+        let inv = if len2 > 0.0 { 1.0 / len2 } else { 0.0 };
+        let len = len2.sqrt();
+        let ys = ((a.1.min(b.1) - reach).floor() as i32).max(bd.y0);
+        let ye = ((a.1.max(b.1) + reach).ceil() as i32).min(bd.y1);
+        let (sx0, sx1) = (a.0.min(b.0) - reach, a.0.max(b.0) + reach);
+        for y in ys..=ye {
+            let py = y as f32 - a.1;
+            // The pixels of this row within `reach` of the segment's line.
+            let (mut xa, mut xb) = (sx0, sx1);
+            if len > 1e-6 && d.1.abs() > 1e-6 {
+                let t = a.0 + py * d.0 / d.1;
+                let half = reach * len / d.1.abs();
+                xa = xa.max(t - half);
+                xb = xb.min(t + half);
+            }
+            let xs = (xa.floor() as i32).max(bd.x0);
+            let xe = (xb.ceil() as i32).min(bd.x1);
+            if xs > xe {
+                continue;
+            }
+            let row = y as usize * self.w;
+            let first = row + xs as usize;
+            let cells = &mut self.mask[first..=row + xe as usize];
+            let mut px = xs as f32 - a.0;
+            for (i, m) in cells.iter_mut().enumerate() {
+                let t = ((px * d.0 + py * d.1) * inv).clamp(0.0, 1.0);
+                let (qx, qy) = (px - t * d.0, py - t * d.1);
+                let d2 = qx * qx + qy * qy;
+                px += 1.0;
+                if d2 >= r_out2 {
+                    continue;
+                }
+                let cov = if d2 <= r_in2 {
+                    255
+                } else {
+                    ((reach - d2.sqrt()) * 255.0 + 0.5) as u8
+                };
+                if *m == 0 {
+                    self.touched.push((first + i) as u32);
+                }
+                *m = (*m).max(cov);
+            }
+        }
+    }
+}
+
+fn is_convex(v: &[(f32, f32)]) -> bool {
+    let n = v.len();
+    let mut sign = 0.0f32;
+    for i in 0..n {
+        let (a, b, c) = (v[i], v[(i + 1) % n], v[(i + 2) % n]);
+        let cross = (b.0 - a.0) * (c.1 - b.1) - (b.1 - a.1) * (c.0 - b.0);
+        if cross.abs() > 1e-6 {
+            if sign != 0.0 && cross.signum() != sign {
+                return false;
+            }
+            sign = cross.signum();
+        }
+    }
+    true
+}
+
+fn f(p: BackendCoord) -> (f32, f32) {
+    (p.0 as f32, p.1 as f32)
+}
+
+impl DrawingBackend for Raster<'_> {
+    type ErrorType = Infallible;
+
+    fn get_size(&self) -> (u32, u32) {
+        (self.w as u32, self.h as u32)
+    }
+
+    fn ensure_prepared(&mut self) -> Result {
+        Ok(())
+    }
+
+    fn present(&mut self) -> Result {
+        Ok(())
+    }
+
+    fn draw_pixel(&mut self, (x, y): BackendCoord, c: BackendColor) -> Result {
+        self.blend(x, y, c, 1.0);
+        Ok(())
+    }
+
+    fn draw_line<S: BackendStyle>(&mut self, a: BackendCoord, b: BackendCoord, s: &S) -> Result {
+        let w = s.stroke_width().max(1) as i32;
+        if a.0 == b.0 || a.1 == b.1 {
+            // Axis-parallel (grid, ticks, axes): whole pixels, `w` wide.
+            let (lo, hi) = ((a.0.min(b.0), a.1.min(b.1)), (a.0.max(b.0), a.1.max(b.1)));
+            let k = w / 2;
+            if a.0 == b.0 {
+                self.fill_box((lo.0 - k, lo.1), (lo.0 - k + w - 1, hi.1), s.color());
+            } else {
+                self.fill_box((lo.0, lo.1 - k), (hi.0, lo.1 - k + w - 1), s.color());
+            }
+            return Ok(());
+        }
+        self.stroke(&[f(a), f(b)], w as f32, s.color());
+        Ok(())
+    }
+
+    fn draw_rect<S: BackendStyle>(
+        &mut self,
+        a: BackendCoord,
+        b: BackendCoord,
+        s: &S,
+        fill: bool,
+    ) -> Result {
+        let (lo, hi) = ((a.0.min(b.0), a.1.min(b.1)), (a.0.max(b.0), a.1.max(b.1)));
+        if fill {
+            self.fill_box(lo, hi, s.color());
+            return Ok(());
+        }
+        for (p, q) in [
+            (lo, (hi.0, lo.1)),
+            ((hi.0, lo.1), hi),
+            (hi, (lo.0, hi.1)),
+            ((lo.0, hi.1), lo),
+        ] {
+            self.draw_line(p, q, s)?;
+        }
+        Ok(())
+    }
+
+    fn draw_path<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        path: I,
+        s: &S,
+    ) -> Result {
+        let pts: Vec<(f32, f32)> = path.into_iter().map(f).collect();
+        if !pts.is_empty() && s.color().alpha > 0.0 {
+            self.stroke(&pts, s.stroke_width().max(1) as f32, s.color());
+        }
+        Ok(())
+    }
+
+    fn draw_circle<S: BackendStyle>(
+        &mut self,
+        c: BackendCoord,
+        radius: u32,
+        s: &S,
+        fill: bool,
+    ) -> Result {
+        let w = s.stroke_width().max(1) as f32;
+        self.disc(f(c), radius as f32, w, fill, s.color());
+        Ok(())
+    }
+
+    fn fill_polygon<S: BackendStyle, I: IntoIterator<Item = BackendCoord>>(
+        &mut self,
+        vert: I,
+        s: &S,
+    ) -> Result {
+        let v: Vec<BackendCoord> = vert.into_iter().collect();
+        let vf: Vec<(f32, f32)> = v.iter().copied().map(f).collect();
+        if v.len() >= 3 && is_convex(&vf) {
+            self.convex(&vf, s.color());
+            Ok(())
+        } else {
+            plotters_backend::rasterizer::fill_polygon(self, &v, s)
+        }
+    }
+
+    fn draw_text<T: BackendTextStyle>(&mut self, s: &str, style: &T, pos: BackendCoord) -> Result {
+        let bold = matches!(style.style(), plotters_backend::FontStyle::Bold);
+        let line = text::set(s, style.size(), bold);
+        let anchor = style.anchor();
+        let (ox, oy) = text::origin(&line, anchor.h_pos, anchor.v_pos);
+        let c = style.color();
+        // Integer coordinates are pixel centres: the text frame starts half a pixel in.
+        text::rasterize(
+            &line,
+            (ox + 0.5, oy + 0.5),
+            style.transform(),
+            |x, y, cov| {
+                self.blend(pos.0 + x, pos.1 + y, c, cov);
+            },
+        );
+        Ok(())
+    }
+
+    fn estimate_text_size<T: BackendTextStyle>(
+        &self,
+        s: &str,
+        style: &T,
+    ) -> std::result::Result<(u32, u32), DrawingErrorKind<Infallible>> {
+        let bold = matches!(style.style(), plotters_backend::FontStyle::Bold);
+        Ok(text::measure(s, style.size(), bold))
+    }
+}

@@ -1,0 +1,169 @@
+//! Text in the figures: one font (the embedded DejaVu Sans), measured the same way for SVG and
+//! PNG, and drawn into PNGs glyph by glyph where the font puts each glyph (advance width, kerning,
+//! side bearing, one common baseline, sub-pixel pen position).
+//!
+//! Written here rather than left to plotters: its ab_glyph text drawing drops every glyph's left
+//! side bearing and rounds each glyph's vertical offset on its own, so letters are unevenly
+//! spaced (`chan ge`) and a decimal point floats above the baseline (`0·01`).
+
+use std::sync::OnceLock;
+
+use ab_glyph::{point, Font, FontRef, Glyph, PxScale, ScaleFont};
+use plotters_backend::text_anchor::{HPos, VPos};
+use plotters_backend::FontTransform;
+
+/// The family named in the SVG files: DejaVu Sans where the viewer has it (the metrics the
+/// layout was made with), else the viewer's sans-serif.
+pub const FAMILY: &str = "DejaVu Sans, sans-serif";
+
+/// plotters gives a font size as a line height and writes `font-size = size / 1.24` into SVG;
+/// the PNG uses the same em so that both files have the same text.
+pub fn em_of_size(size: f64) -> f32 {
+    (size / 1.24) as f32
+}
+
+fn face(bold: bool) -> &'static FontRef<'static> {
+    static REGULAR: OnceLock<FontRef<'static>> = OnceLock::new();
+    static BOLD: OnceLock<FontRef<'static>> = OnceLock::new();
+    let (cell, bytes) = if bold {
+        (&BOLD, dejavu::sans::bold())
+    } else {
+        (&REGULAR, dejavu::sans::regular())
+    };
+    cell.get_or_init(|| FontRef::try_from_slice(bytes).expect("the dejavu crate ships valid fonts"))
+}
+
+/// Whether the font has a glyph for `c` (else it would draw the missing-glyph box).
+pub fn has_glyph(c: char) -> bool {
+    face(false).glyph_id(c).0 != 0 && face(true).glyph_id(c).0 != 0
+}
+
+/// A line of text set at a size: glyphs on the baseline y = 0 from pen x = 0.
+pub struct Line {
+    pub glyphs: Vec<Glyph>,
+    /// Advance width [px] (what SVG's `text-anchor` centres or right-aligns).
+    pub width: f32,
+    pub em: f32,
+    /// Height of a lower-case x [px] (SVG's `ex`).
+    pub x_height: f32,
+    bold: bool,
+}
+
+/// Sets `text` at plotters size `size` (see [`em_of_size`]).
+pub fn set(text: &str, size: f64, bold: bool) -> Line {
+    let font = face(bold);
+    let em = em_of_size(size);
+    let units = font.units_per_em().unwrap_or(2048.0);
+    let scale = PxScale::from(em * font.height_unscaled() / units);
+    let scaled = font.as_scaled(scale);
+    let mut glyphs = Vec::with_capacity(text.len());
+    let mut pen = 0.0f32;
+    let mut prev = None;
+    for c in text.chars() {
+        let id = font.glyph_id(c);
+        if let Some(p) = prev {
+            pen += scaled.kern(p, id);
+        }
+        glyphs.push(id.with_scale_and_position(scale, point(pen, 0.0)));
+        pen += scaled.h_advance(id);
+        prev = Some(id);
+    }
+    let x_height = font.outline(font.glyph_id('x')).map_or(0.55 * em, |o| {
+        (o.bounds.max.y - o.bounds.min.y).abs() * em / units
+    });
+    Line {
+        glyphs,
+        width: pen,
+        em,
+        x_height,
+        bold,
+    }
+}
+
+/// Width and height [px] of `text` as plotters asks for them (advance width, one em).
+pub fn measure(text: &str, size: f64, bold: bool) -> (u32, u32) {
+    let line = set(text, size, bold);
+    (line.width.ceil() as u32, line.em.ceil() as u32)
+}
+
+/// Where the pen starts relative to the anchor point, in the text's own frame: SVG's
+/// `text-anchor` horizontally; vertically the `dy` plotters' SVG backend writes (`0.76em` below a
+/// top anchor, `0.5ex` below a centre anchor, `0.5ex` above a bottom anchor).
+pub fn origin(line: &Line, h: HPos, v: VPos) -> (f32, f32) {
+    let x = match h {
+        HPos::Left => 0.0,
+        HPos::Center => -line.width / 2.0,
+        HPos::Right => -line.width,
+    };
+    let y = match v {
+        VPos::Top => 0.76 * line.em,
+        VPos::Center => 0.5 * line.x_height,
+        VPos::Bottom => -0.5 * line.x_height,
+    };
+    (x, y)
+}
+
+/// Calls `put(x, y, coverage)` for every pixel the line covers, in the text's frame with the pen
+/// starting at `(x0, y0)`, then turned by `transform` about the origin (plotters' rotations).
+/// Pixel (i, j) covers [i, i + 1] x [j, j + 1].
+pub fn rasterize(
+    line: &Line,
+    (x0, y0): (f32, f32),
+    transform: FontTransform,
+    mut put: impl FnMut(i32, i32, f32),
+) {
+    let font = face(line.bold);
+    for g in &line.glyphs {
+        let mut g = g.clone();
+        g.position = point(g.position.x + x0, g.position.y + y0);
+        let Some(outline) = font.outline_glyph(g) else {
+            continue; // a space
+        };
+        let b = outline.px_bounds();
+        let (bx, by) = (b.min.x as i32, b.min.y as i32);
+        outline.draw(|dx, dy, c| {
+            let (u, v) = (bx + dx as i32, by + dy as i32);
+            // The cell [u, u+1] x [v, v+1] turned about the origin.
+            let (x, y) = match transform {
+                FontTransform::None => (u, v),
+                FontTransform::Rotate90 => (-v - 1, u),
+                FontTransform::Rotate180 => (-u - 1, -v - 1),
+                FontTransform::Rotate270 => (v, -u - 1),
+            };
+            put(x, y, c.min(1.0));
+        });
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn kerning_and_advances_add_up() {
+        // DejaVu Sans kerns "AV": the pair is narrower than its two advances.
+        let av = set("AV", 26.0, false);
+        let a = set("A", 26.0, false).width;
+        let v = set("V", 26.0, false).width;
+        assert!(av.width < a + v - 0.5, "{} vs {}", av.width, a + v);
+        // Same em as the SVG: plotters writes font-size = size / 1.24.
+        assert!((set("x", 24.8, false).em - 20.0).abs() < 1e-4);
+        assert!(has_glyph('µ') && has_glyph('θ') && has_glyph('−') && has_glyph('²'));
+        assert!(!has_glyph('\u{10FFFD}'));
+    }
+
+    #[test]
+    fn anchors_follow_svg() {
+        let l = set("0.01", 31.0, false);
+        assert_eq!(origin(&l, HPos::Left, VPos::Top), (0.0, 0.76 * l.em));
+        let (x, _) = origin(&l, HPos::Center, VPos::Center);
+        assert!((x + l.width / 2.0).abs() < 1e-6);
+        let (x, y) = origin(&l, HPos::Right, VPos::Bottom);
+        assert!((x + l.width).abs() < 1e-6);
+        // DejaVu Sans: x-height 1120 of 2048 units per em.
+        assert!(
+            (y + 0.5 * 1120.0 / 2048.0 * l.em).abs() < 0.02 * l.em,
+            "{y}"
+        );
+    }
+}
