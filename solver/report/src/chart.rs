@@ -216,16 +216,7 @@ where
     draw_legend(area, &rows, centre, top, s)?;
     let (_, chart_area) = area.split_vertically(top + s.i(LEGEND_ROW * rows.len() as f64 + 4.0));
 
-    let xs = p.x.range.clone().unwrap_or_else(|| {
-        let v = p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0));
-        let v = v.chain(p.v_rules.iter().map(|r| r.value));
-        axis::fit(v, p.x.log, 0.02).unwrap_or(if p.x.log { 0.1..10.0 } else { 0.0..1.0 })
-    });
-    let ys = p.y.range.clone().unwrap_or_else(|| {
-        let v = p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1));
-        let v = v.chain(p.h_rules.iter().map(|r| r.value));
-        axis::fit(v, p.y.log, 0.05).unwrap_or(if p.y.log { 0.1..10.0 } else { 0.0..1.0 })
-    });
+    let (xs, ys) = ranges(p);
     let lin = |r: &Range<f64>, integer| Linear {
         range: r.clone(),
         integer,
@@ -244,6 +235,23 @@ where
             s,
         ),
     }
+}
+
+/// The axis ranges of a panel: as set, or fitted to its curves and rules (2 % of the span
+/// either side in x, 5 % in y; on a log axis that share of the decades).
+pub fn ranges(p: &Panel) -> (Range<f64>, Range<f64>) {
+    let fallback = |log| if log { 0.1..10.0 } else { 0.0..1.0 };
+    let xs = p.x.range.clone().unwrap_or_else(|| {
+        let v = p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0));
+        let v = v.chain(p.v_rules.iter().map(|r| r.value));
+        axis::fit(v, p.x.log, 0.02).unwrap_or_else(|| fallback(p.x.log))
+    });
+    let ys = p.y.range.clone().unwrap_or_else(|| {
+        let v = p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1));
+        let v = v.chain(p.h_rules.iter().map(|r| r.value));
+        axis::fit(v, p.y.log, 0.05).unwrap_or_else(|| fallback(p.y.log))
+    });
+    (xs, ys)
 }
 
 /// The label of tick `v` on an axis over `r` with at most `n` labels.

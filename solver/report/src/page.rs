@@ -353,3 +353,39 @@ pub fn page(rec: &RunFolder, figs: &[Figure]) -> String {
     );
     out
 }
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn estimators_are_described_in_words() {
+        let mut e = EstimatorSettings::default();
+        assert!(estimator_text(&e).starts_with("the paper's least squares, eq. (23b)"));
+        e.motion_rows = true;
+        e.filtered = true;
+        e.bounds = Some(BoundsSpec::Preset("nominal:30".into()));
+        assert_eq!(
+            estimator_text(&e),
+            "least squares on the regressor filtered by Q, as the S-ILC update; only the \
+             samples where the reference moves; bounds: J/(R K_T) and D/(R K_T) within +-30 % \
+             of the nominal model's, T_c/K_T >= 0"
+        );
+        e.bounds = Some(BoundsSpec::Explicit {
+            lower: vec![0.0, 0.0, 0.0],
+            upper: vec![20.0, 1e6, 10.0],
+        });
+        let t = estimator_text(&e);
+        assert!(t.ends_with("0 <= T_c/K_T <= 10 A"), "{t}");
+        assert!(t.contains("0 <= D/(R K_T) <= 1e6 A s/m"), "{t}");
+        assert!(!t.contains('{') && !t.contains('"'), "no JSON: {t}");
+    }
+
+    #[test]
+    fn numbers_are_written_short() {
+        assert_eq!(num(0.015), "0.015");
+        assert_eq!(num(5e-6), "5e-6");
+        assert_eq!(num(1e6), "1e6");
+        assert_eq!(num(3.2), "3.2");
+    }
+}

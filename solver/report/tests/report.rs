@@ -119,8 +119,18 @@ fn every_figure_is_a_valid_png_and_svg_of_its_size() {
         assert!(svg.trim_end().ends_with("</svg>"), "{}: complete", fig.id);
         assert!(svg.contains(&fig.title), "{}: title drawn", fig.id);
         for p in &fig.panels {
-            assert!(svg.contains(&p.x.label), "{}: x label {}", fig.id, p.x.label);
-            assert!(svg.contains(&p.y.label), "{}: y label {}", fig.id, p.y.label);
+            assert!(
+                svg.contains(&p.x.label),
+                "{}: x label {}",
+                fig.id,
+                p.x.label
+            );
+            assert!(
+                svg.contains(&p.y.label),
+                "{}: y label {}",
+                fig.id,
+                p.y.label
+            );
         }
         let curves = fig.panels.iter().map(|p| p.series.len()).sum::<usize>();
         assert!(
@@ -193,6 +203,12 @@ fn the_page_lists_settings_trials_and_links_only_existing_files() {
     ] {
         assert!(html.contains(needle), "`{needle}` missing");
     }
+    // Settings in words, not serialised data.
+    let settings = &html[html.find("<h2>Settings").unwrap()..html.find("<h3>").unwrap()];
+    assert!(
+        !settings.contains('{') && !settings.contains("&quot;"),
+        "{settings}"
+    );
     // One row per trial with each method's RMS in um.
     for t in outcome.summary.methods.values().flat_map(|m| &m.trials) {
         let cell = format!("<td>{:.4}</td>", t.rms_m * 1e6);
