@@ -3,8 +3,9 @@
 #   libclang-dev  bindgen in fmi-sys (the `fmi` crate that loads FMUs)
 #   python3-venv  the .venv for the fmpy cross-tool tests
 #   valgrind      the memcheck leak test of the FMU (scripts/valgrind.sh)
+#   chromium, chromium-driver  report.html in headless Chromium (tests/python/test_report_browser.py)
 set -euo pipefail
-needed=(libclang-dev python3-venv valgrind)
+needed=(libclang-dev python3-venv valgrind chromium chromium-driver)
 missing=()
 for pkg in "${needed[@]}"; do
     if ! dpkg-query -W -f='${Status}' "$pkg" 2>/dev/null | grep -q "install ok installed"; then

@@ -36,8 +36,8 @@ pub(super) fn errors(ctx: &Context, kind: Kind) -> Figure {
         kind,
         what,
         format!(
-            "{tag} of the tracking error e over each trial, log scale; the dashed line marks \
-             the reference change."
+            "{tag} of the tracking error e over each trial, log scale; dashed grey lines mark \
+             the reference changes."
         ),
         vec![Panel {
             title: format!("{short} of trial j"),
