@@ -25,8 +25,6 @@ const GAP: f64 = 5.0;
 const SWATCH: f64 = 3.0 * DASH + 2.0 * GAP;
 /// Curves with more points than this are drawn thinner (signals, not per-trial values).
 const DENSE: usize = 200;
-/// Buckets of [`decimate`]: at most twice as many points per curve.
-const BUCKETS: usize = 800;
 
 type Res = Result<(), String>;
 
@@ -292,8 +290,14 @@ pub fn decimate(points: &[(f64, f64)], buckets: usize) -> Vec<(f64, f64)> {
     out
 }
 
-/// The points of `s` that the axes can show: finite, positive on a log axis, inside the ranges.
-fn visible(s: &Series, p: &Panel, (xs, ys): (&Range<f64>, &Range<f64>)) -> Vec<(f64, f64)> {
+/// The points of `s` that the axes can show: finite, positive on a log axis, inside the ranges;
+/// decimated to `buckets` minimum-maximum pairs.
+fn visible(
+    s: &Series,
+    p: &Panel,
+    (xs, ys): (&Range<f64>, &Range<f64>),
+    buckets: usize,
+) -> Vec<(f64, f64)> {
     let inside = |v: f64, r: &Range<f64>| v >= r.start.min(r.end) && v <= r.end.max(r.start);
     let pts: Vec<(f64, f64)> = s
         .points
@@ -308,7 +312,7 @@ fn visible(s: &Series, p: &Panel, (xs, ys): (&Range<f64>, &Range<f64>)) -> Vec<(
                 && inside(b, ys)
         })
         .collect();
-    decimate(&pts, BUCKETS)
+    decimate(&pts, buckets)
 }
 
 fn draw_chart<DB, X, Y>(
@@ -378,8 +382,10 @@ where
     for (r, pts) in rules {
         chart.draw_series(dashed(pts, r.colour, 1.5)).map_err(err)?;
     }
+    // One minimum-maximum pair per pixel column of the figure (two per column of a 2x PNG).
+    let buckets = ((f64::from(pw) / s.0) as usize).max(100);
     for series in &p.series {
-        let pts = visible(series, p, (xs, ys));
+        let pts = visible(series, p, (xs, ys), buckets);
         let w = if pts.len() > DENSE { 1.5 } else { 2.0 };
         match series.stroke {
             Stroke::Solid => chart.draw_series(LineSeries::new(

@@ -148,7 +148,7 @@ fn parameters_text(rec: &RunFolder) -> String {
         .join(", ")
 }
 
-fn settings_section(out: &mut String, rec: &RunFolder) {
+fn settings_section(out: &mut String, rec: &RunFolder, design: &Design) {
     let s = &rec.summary.settings;
     let _ = writeln!(out, "<h2>Settings</h2><div class=wide><table>");
     let mut row = |k: &str, v: &str| {
@@ -194,18 +194,11 @@ fn settings_section(out: &mut String, rec: &RunFolder) {
     row("schedule", &schedule_text(rec));
     row("estimator of theta (P-ILC)", &estimator_text(&s.estimator));
     let _ = writeln!(out, "</table></div>");
-    match Design::new(&s.nominal, &s.design) {
-        Ok(d) => {
-            let _ = writeln!(
-                out,
-                "<h3>Controller and learning filters</h3><pre>{}</pre>",
-                esc(&d.describe())
-            );
-        }
-        Err(e) => {
-            let _ = writeln!(out, "<p>design: {}</p>", esc(&e.to_string()));
-        }
-    }
+    let _ = writeln!(
+        out,
+        "<h3>Controller and learning filters</h3><pre>{}</pre>",
+        esc(&design.describe())
+    );
     let _ = writeln!(
         out,
         "<details><summary>All settings as a config file (<code>pilc run --config</code>)\
@@ -300,8 +293,8 @@ fn trial_table(out: &mut String, rec: &RunFolder) {
     }
 }
 
-/// The page; figures are referenced as `figures/<id>.svg` and `.png`.
-pub fn page(rec: &RunFolder, figs: &[Figure]) -> String {
+/// The page of the run with its design; figures are referenced as `figures/<id>.svg` and `.png`.
+pub fn page(rec: &RunFolder, design: &Design, figs: &[Figure]) -> String {
     let mut out = String::new();
     let title = format!("pilc report: {}", rec.summary.case);
     let _ = writeln!(
@@ -328,7 +321,7 @@ pub fn page(rec: &RunFolder, figs: &[Figure]) -> String {
             esc(rec.summary.error.as_deref().unwrap_or("no reason recorded"))
         );
     }
-    settings_section(&mut out, rec);
+    settings_section(&mut out, rec, design);
     trial_table(&mut out, rec);
     let _ = writeln!(out, "<h2>Figures</h2>");
     for f in figs {

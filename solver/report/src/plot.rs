@@ -198,27 +198,37 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     Ok(svg::finish(out, (w, h)))
 }
 
+thread_local! {
+    /// The RGB buffer of the last PNG drawn on this thread, kept for the next one (the pages of
+    /// a fresh buffer of tens of MB cost as much to map as to fill).
+    static PIXELS: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+}
+
 /// The figure as a PNG file's bytes, `scale` pixels per figure pixel ([`PNG_SCALE`] by default).
 pub fn render_png(fig: &Figure, scale: u32) -> Result<Vec<u8>, PlotError> {
     register_fonts()?;
     let scale = scale.max(1);
     let (w, h) = fig.size();
     let (w, h) = (w * scale, h * scale);
-    let mut rgb = vec![255u8; w as usize * h as usize * 3];
-    {
-        let root = Raster::white(&mut rgb, (w, h)).into_drawing_area();
-        crate::chart::draw_figure(&root, fig, f64::from(scale))
-            .map_err(|e| PlotError(format!("{}: {e}", fig.id)))?;
-    }
-    let mut png = Vec::new();
-    // Fast deflate with the Up filter: plots are mostly flat colour and vertical structure, and
-    // this is 3-5x faster than the default level for files about 1.5x larger.
-    image::codecs::png::PngEncoder::new_with_quality(
-        &mut png,
-        image::codecs::png::CompressionType::Fast,
-        image::codecs::png::FilterType::Up,
-    )
-    .write_image(&rgb, w, h, image::ColorType::Rgb8)
-    .map_err(|e| PlotError(format!("{}: PNG encoding: {e}", fig.id)))?;
-    Ok(png)
+    let mut rgb = PIXELS.with(|p| std::mem::take(&mut *p.borrow_mut()));
+    rgb.clear();
+    rgb.resize(w as usize * h as usize * 3, 255);
+    let root = Raster::white(&mut rgb, (w, h)).into_drawing_area();
+    let drawn = crate::chart::draw_figure(&root, fig, f64::from(scale))
+        .map_err(|e| PlotError(format!("{}: {e}", fig.id)));
+    drop(root);
+    // Fast deflate with the Up filter: about 6x faster than the default level with adaptive
+    // filters, for files about 3.7x larger (Case 1: 3.2 MB of PNG against 0.85 MB).
+    let mut png = Vec::with_capacity(rgb.len() / 16);
+    let encoded = drawn.and_then(|()| {
+        image::codecs::png::PngEncoder::new_with_quality(
+            &mut png,
+            image::codecs::png::CompressionType::Fast,
+            image::codecs::png::FilterType::Up,
+        )
+        .write_image(&rgb, w, h, image::ColorType::Rgb8)
+        .map_err(|e| PlotError(format!("{}: PNG encoding: {e}", fig.id)))
+    });
+    PIXELS.with(|p| *p.borrow_mut() = rgb);
+    encoded.map(|()| png)
 }

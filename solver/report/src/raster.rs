@@ -18,12 +18,13 @@ use crate::text;
 
 type Result = std::result::Result<(), DrawingErrorKind<Infallible>>;
 
-/// The coverage of the stroke being drawn, one byte per pixel, and the pixels it touched. All
-/// zero between strokes, so it is kept per thread instead of being cleared for every image.
+/// The coverage of the stroke being drawn, one byte per pixel, and the runs of cells it touched.
+/// All zero (and empty) between strokes, so it is kept per thread instead of being cleared for
+/// every image.
 #[derive(Default)]
 struct Scratch {
     mask: Vec<u8>,
-    touched: Vec<u32>,
+    runs: Vec<(u32, u32)>,
 }
 
 thread_local! {
@@ -133,7 +134,7 @@ impl<'a> Raster<'a> {
         self.blank = None;
         let mut cover = Cover {
             mask: &mut self.scratch.mask,
-            touched: &mut self.scratch.touched,
+            runs: &mut self.scratch.runs,
             w: self.w as usize,
             r,
             bounds,
@@ -142,17 +143,22 @@ impl<'a> Raster<'a> {
             [p] => cover.segment(*p, *p),
             _ => pts.windows(2).for_each(|w| cover.segment(w[0], w[1])),
         }
-        // Composite the touched pixels and leave the mask zero again.
+        // Composite the touched cells once each (runs overlap) and leave the mask zero again.
         let rgb = [c.rgb.0, c.rgb.1, c.rgb.2];
         let alpha = (c.alpha.clamp(0.0, 1.0) * 255.0).round() as u32;
-        for k in self.scratch.touched.drain(..) {
-            let k = k as usize;
-            let cov = u32::from(std::mem::take(&mut self.scratch.mask[k]));
-            let m = cov * alpha; // 0 ..= 255^2
-            let px = &mut self.rgb[k * 3..k * 3 + 3];
-            for (p, v) in px.iter_mut().zip(rgb) {
-                let (p0, v) = (u32::from(*p), u32::from(v));
-                *p = ((p0 * (65025 - m) + v * m + 32512) / 65025) as u8;
+        for (a, b) in self.scratch.runs.drain(..) {
+            let (a, b) = (a as usize, b as usize);
+            let cells = &mut self.scratch.mask[a..b];
+            let pixels = &mut self.rgb[a * 3..b * 3];
+            for (m, px) in cells.iter_mut().zip(pixels.chunks_exact_mut(3)) {
+                let k = u32::from(std::mem::take(m)) * alpha; // 0 ..= 255^2
+                if k == 0 {
+                    continue;
+                }
+                for (p, v) in px.iter_mut().zip(rgb) {
+                    let (p0, v) = (u32::from(*p), u32::from(v));
+                    *p = ((p0 * (65025 - k) + v * k + 32512) / 65025) as u8;
+                }
             }
         }
     }
@@ -231,8 +237,8 @@ struct Bounds {
 /// The coverage mask of one stroke being built.
 struct Cover<'m> {
     mask: &'m mut [u8],
-    /// Indices of the mask cells made non-zero.
-    touched: &'m mut Vec<u32>,
+    /// The runs of cells written, as [start, end) indices.
+    runs: &'m mut Vec<(u32, u32)>,
     w: usize,
     r: f32,
     bounds: Bounds,
@@ -243,49 +249,74 @@ impl Cover<'_> {
     fn segment(&mut self, a: (f32, f32), b: (f32, f32)) {
         let (r, bd) = (self.r, self.bounds);
         let reach = r + 0.5;
-        let (r_in2, r_out2) = ((r - 0.5).max(0.0).powi(2), reach * reach);
         let d = (b.0 - a.0, b.1 - a.1);
         let len2 = d.0 * d.0 + d.1 * d.1;
         let inv = if len2 > 0.0 { 1.0 / len2 } else { 0.0 };
         let len = len2.sqrt();
         let ys = ((a.1.min(b.1) - reach).floor() as i32).max(bd.y0);
         let ye = ((a.1.max(b.1) + reach).ceil() as i32).min(bd.y1);
-        let (sx0, sx1) = (a.0.min(b.0) - reach, a.0.max(b.0) + reach);
+        let r2 = reach * reach;
+        // The row's chord of a disc of radius `reach` about `c`, if it meets the row.
+        let chord = |c: (f32, f32), y: f32| {
+            let v = y - c.1;
+            (v * v < r2).then(|| {
+                let h = (r2 - v * v).sqrt();
+                (c.0 - h, c.0 + h)
+            })
+        };
         for y in ys..=ye {
-            let py = y as f32 - a.1;
-            // The pixels of this row within `reach` of the segment's line.
-            let (mut xa, mut xb) = (sx0, sx1);
-            if len > 1e-6 && d.1.abs() > 1e-6 {
-                let t = a.0 + py * d.0 / d.1;
-                let half = reach * len / d.1.abs();
-                xa = xa.max(t - half);
-                xb = xb.min(t + half);
+            let fy = y as f32;
+            let py = fy - a.1;
+            // The row's chord of the capsule (convex, so one interval): the hull of the end
+            // discs' chords and of the chord of the rectangle between them.
+            let mut hull: Option<(f32, f32)> = None;
+            let mut join = |iv: Option<(f32, f32)>| {
+                if let Some((lo, hi)) = iv.filter(|(lo, hi)| lo <= hi) {
+                    hull = Some(hull.map_or((lo, hi), |(l, h)| (l.min(lo), h.max(hi))));
+                }
+            };
+            join(chord(a, fy));
+            join(chord(b, fy));
+            if len > 1e-6 {
+                // Within `reach` of the line: |d.0 py - d.1 px| <= reach len.
+                let strip = if d.1.abs() > 1e-6 {
+                    let (c, h) = (py * d.0 / d.1, reach * len / d.1.abs());
+                    Some((c - h, c + h))
+                } else {
+                    (py.abs() < reach).then_some((f32::MIN, f32::MAX))
+                };
+                // Projection inside the segment: 0 <= px d.0 + py d.1 <= len2.
+                let slab = if d.0.abs() > 1e-6 {
+                    let (u, v) = (-py * d.1 / d.0, (len2 - py * d.1) / d.0);
+                    Some((u.min(v), u.max(v)))
+                } else {
+                    (0.0..=len2)
+                        .contains(&(py * d.1))
+                        .then_some((f32::MIN, f32::MAX))
+                };
+                if let (Some(s), Some(t)) = (strip, slab) {
+                    join(Some((a.0 + s.0.max(t.0), a.0 + s.1.min(t.1))));
+                }
             }
-            let xs = (xa.floor() as i32).max(bd.x0);
-            let xe = (xb.ceil() as i32).min(bd.x1);
+            let Some((xa, xb)) = hull else { continue };
+            // Coverage is non-zero strictly inside the chord.
+            let xs = (xa.ceil() as i32).max(bd.x0);
+            let xe = (xb.floor() as i32).min(bd.x1);
             if xs > xe {
                 continue;
             }
             let row = y as usize * self.w;
-            let first = row + xs as usize;
-            let cells = &mut self.mask[first..=row + xe as usize];
-            let mut px = xs as f32 - a.0;
+            self.runs
+                .push(((row + xs as usize) as u32, (row + xe as usize + 1) as u32));
+            let cells = &mut self.mask[row + xs as usize..=row + xe as usize];
+            let x0 = xs as f32 - a.0;
+            // Branch-free so that it vectorises: coverage from the distance to the segment.
             for (i, m) in cells.iter_mut().enumerate() {
+                let px = x0 + i as f32;
                 let t = ((px * d.0 + py * d.1) * inv).clamp(0.0, 1.0);
                 let (qx, qy) = (px - t * d.0, py - t * d.1);
-                let d2 = qx * qx + qy * qy;
-                px += 1.0;
-                if d2 >= r_out2 {
-                    continue;
-                }
-                let cov = if d2 <= r_in2 {
-                    255
-                } else {
-                    ((reach - d2.sqrt()) * 255.0 + 0.5) as u8
-                };
-                if *m == 0 {
-                    self.touched.push((first + i) as u32);
-                }
+                let dist = (qx * qx + qy * qy).sqrt();
+                let cov = ((reach - dist).clamp(0.0, 1.0) * 255.0 + 0.5) as u8;
                 *m = (*m).max(cov);
             }
         }
@@ -436,5 +467,84 @@ impl DrawingBackend for Raster<'_> {
     ) -> std::result::Result<(u32, u32), DrawingErrorKind<Infallible>> {
         let bold = matches!(style.style(), plotters_backend::FontStyle::Bold);
         Ok(text::measure(s, style.size(), bold))
+    }
+}
+
+#[cfg(test)]
+mod tests {
+    use super::Raster;
+    use plotters::prelude::*;
+
+    const W: u32 = 80;
+
+    /// Draws with `f` on a white 80 x 80 canvas; returns the coverage (0 white .. 1 black) of
+    /// each pixel.
+    fn ink(f: impl FnOnce(&DrawingArea<Raster, plotters::coord::Shift>)) -> Vec<f64> {
+        let mut rgb = vec![255u8; (W * W * 3) as usize];
+        {
+            let area = Raster::white(&mut rgb, (W, W)).into_drawing_area();
+            f(&area);
+        }
+        rgb.chunks(3)
+            .map(|p| 1.0 - f64::from(p[0]) / 255.0)
+            .collect()
+    }
+
+    fn at(v: &[f64], x: u32, y: u32) -> f64 {
+        v[(y * W + x) as usize]
+    }
+
+    #[test]
+    fn a_stroke_covers_its_area_with_round_caps() {
+        let v = ink(|a| {
+            let path = PathElement::new([(10, 40), (60, 40)], BLACK.stroke_width(3));
+            a.draw(&path).unwrap();
+        });
+        // 50 px x 3 px plus two half discs of radius 1.5: 157 px^2, within 3 % (edge pixels
+        // are covered by their distance, not by exact area).
+        let total: f64 = v.iter().sum();
+        assert!((total - 157.07).abs() < 0.03 * 157.07, "{total}");
+        assert_eq!(
+            (at(&v, 30, 39), at(&v, 30, 40), at(&v, 30, 41)),
+            (1.0, 1.0, 1.0)
+        );
+        assert_eq!((at(&v, 30, 37), at(&v, 30, 43)), (0.0, 0.0));
+    }
+
+    #[test]
+    fn a_spike_gets_no_needle_and_overlaps_do_not_darken() {
+        // A one-sample spike: round joins end within the stroke's radius of the tip.
+        let v = ink(|a| {
+            let pts = [(10, 60), (11, 60), (12, 10), (13, 60), (14, 60)];
+            a.draw(&PathElement::new(pts, BLACK.stroke_width(3)))
+                .unwrap();
+        });
+        let top = (0..W)
+            .find(|&y| (0..W).any(|x| at(&v, x, y) > 0.0))
+            .unwrap();
+        assert!(top >= 8, "ink {} px above the tip", 10 - top);
+        // There and back over the same pixels with half-transparent ink: one layer of ink.
+        let v = ink(|a| {
+            let pts = [(10, 40), (60, 40), (10, 40)];
+            a.draw(&PathElement::new(pts, BLACK.mix(0.5).stroke_width(3)))
+                .unwrap();
+        });
+        assert!((at(&v, 30, 40) - 0.5).abs() < 0.01, "{}", at(&v, 30, 40));
+    }
+
+    #[test]
+    fn discs_and_convex_markers_cover_their_area() {
+        let v = ink(|a| {
+            a.draw(&Circle::new((40, 40), 10, BLACK.filled())).unwrap();
+        });
+        let total: f64 = v.iter().sum();
+        let want = std::f64::consts::PI * 100.0;
+        assert!((total - want).abs() < 0.02 * want, "{total}");
+        let v = ink(|a| {
+            a.draw(&TriangleMarker::new((40, 40), 20, BLACK.filled()))
+                .unwrap();
+        });
+        let total: f64 = v.iter().sum();
+        assert!(total > 300.0 && at(&v, 40, 40) == 1.0, "{total}");
     }
 }

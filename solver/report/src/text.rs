@@ -6,6 +6,9 @@
 //! side bearing and rounds each glyph's vertical offset on its own, so letters are unevenly
 //! spaced (`chan ge`) and a decimal point floats above the baseline (`0·01`).
 
+use std::cell::RefCell;
+use std::collections::HashMap;
+use std::rc::Rc;
 use std::sync::OnceLock;
 
 use ab_glyph::{point, Font, FontRef, Glyph, PxScale, ScaleFont};
@@ -103,6 +106,57 @@ pub fn origin(line: &Line, h: HPos, v: VPos) -> (f32, f32) {
     (x, y)
 }
 
+/// A glyph rasterized at a sub-pixel offset: coverage in 0..=255 of the cells from (x0, y0).
+struct Bitmap {
+    x0: i32,
+    y0: i32,
+    w: usize,
+    coverage: Vec<u8>,
+}
+
+/// Sub-pixel positions are kept to an eighth of a pixel, so that a glyph at one size is drawn
+/// from at most 64 rasterizations however often a figure prints it.
+const SUBPIXEL: f32 = 8.0;
+
+type BitmapKey = (bool, u16, u32, u8, u8);
+
+thread_local! {
+    static BITMAPS: RefCell<HashMap<BitmapKey, Rc<Bitmap>>> = RefCell::new(HashMap::new());
+}
+
+fn bitmap(bold: bool, g: &Glyph, (fx, fy): (u8, u8)) -> Rc<Bitmap> {
+    let key = (bold, g.id.0, g.scale.y.to_bits(), fx, fy);
+    if let Some(b) = BITMAPS.with(|m| m.borrow().get(&key).cloned()) {
+        return b;
+    }
+    let mut at = g.clone();
+    at.position = point(f32::from(fx) / SUBPIXEL, f32::from(fy) / SUBPIXEL);
+    let b = Rc::new(match face(bold).outline_glyph(at) {
+        Some(outline) => {
+            let r = outline.px_bounds();
+            let (w, h) = (r.width() as usize, r.height() as usize);
+            let mut coverage = vec![0u8; w * h];
+            outline.draw(|x, y, c| {
+                coverage[y as usize * w + x as usize] = (c.min(1.0) * 255.0 + 0.5) as u8;
+            });
+            Bitmap {
+                x0: r.min.x as i32,
+                y0: r.min.y as i32,
+                w,
+                coverage,
+            }
+        }
+        None => Bitmap {
+            x0: 0,
+            y0: 0,
+            w: 0,
+            coverage: Vec::new(),
+        }, // a space
+    });
+    BITMAPS.with(|m| m.borrow_mut().insert(key, b.clone()));
+    b
+}
+
 /// Calls `put(x, y, coverage)` for every pixel the line covers, in the text's frame with the pen
 /// starting at `(x0, y0)`, then turned by `transform` about the origin (plotters' rotations).
 /// Pixel (i, j) covers [i, i + 1] x [j, j + 1].
@@ -112,17 +166,14 @@ pub fn rasterize(
     transform: FontTransform,
     mut put: impl FnMut(i32, i32, f32),
 ) {
-    let font = face(line.bold);
     for g in &line.glyphs {
-        let mut g = g.clone();
-        g.position = point(g.position.x + x0, g.position.y + y0);
-        let Some(outline) = font.outline_glyph(g) else {
-            continue; // a space
-        };
-        let b = outline.px_bounds();
-        let (bx, by) = (b.min.x as i32, b.min.y as i32);
-        outline.draw(|dx, dy, c| {
-            let (u, v) = (bx + dx as i32, by + dy as i32);
+        let (x, y) = (g.position.x + x0, g.position.y + y0);
+        let (ix, iy) = (x.floor(), y.floor());
+        let frac = |v: f32| (((v * SUBPIXEL).round() as i32).clamp(0, SUBPIXEL as i32 - 1)) as u8;
+        let b = bitmap(line.bold, g, (frac(x - ix), frac(y - iy)));
+        let (bx, by) = (ix as i32 + b.x0, iy as i32 + b.y0);
+        for (k, &c) in b.coverage.iter().enumerate().filter(|(_, c)| **c != 0) {
+            let (u, v) = (bx + (k % b.w) as i32, by + (k / b.w) as i32);
             // The cell [u, u+1] x [v, v+1] turned about the origin.
             let (x, y) = match transform {
                 FontTransform::None => (u, v),
@@ -130,8 +181,8 @@ pub fn rasterize(
                 FontTransform::Rotate180 => (-u - 1, -v - 1),
                 FontTransform::Rotate270 => (v, -u - 1),
             };
-            put(x, y, c.min(1.0));
-        });
+            put(x, y, f32::from(c) / 255.0);
+        }
     }
 }
 

@@ -1,15 +1,16 @@
 //! Writing a run's report: every figure as SVG and PNG into `figures/`, rendered on every core,
 //! then `report.html`.
 
+use std::collections::VecDeque;
 use std::path::{Path, PathBuf};
-use std::sync::atomic::{AtomicUsize, Ordering};
-use std::sync::Mutex;
+use std::sync::{Arc, Condvar, Mutex};
 use std::time::Instant;
 
-use crate::figures::figures;
+use crate::figures::figures_each;
 use crate::page::page;
 use crate::plot::{render_png, render_svg, Figure, PNG_SCALE};
 use crate::ReportError;
+use pilc::design::Design;
 use pilc::run_folder::{write_atomic, RunFolder};
 
 /// Folder of the figures, relative to the run folder.
@@ -47,17 +48,87 @@ pub fn write_report(dir: &Path) -> Result<ReportFiles, ReportError> {
     write_report_with(dir, &ReportOptions::default())
 }
 
-/// One file to render: figure `fig`, as PNG or SVG.
-#[derive(Clone, Copy)]
+/// One file to render: figure `fig` (its place on the page), as PNG or SVG.
+#[derive(Clone)]
 struct Job {
-    fig: usize,
+    fig: Arc<Figure>,
     png: bool,
 }
 
 impl Job {
-    fn path(self, fig: &Figure, dir: &Path) -> PathBuf {
+    fn path(&self, dir: &Path) -> PathBuf {
         let ext = if self.png { "png" } else { "svg" };
-        dir.join(format!("{}.{ext}", fig.id))
+        dir.join(format!("{}.{ext}", self.fig.id))
+    }
+}
+
+/// Render jobs handed from the thread that makes the figures to the threads that draw them.
+#[derive(Default)]
+struct Queue {
+    state: Mutex<QueueState>,
+    ready: Condvar,
+}
+
+#[derive(Default)]
+struct QueueState {
+    jobs: VecDeque<Job>,
+    /// No more jobs will come.
+    closed: bool,
+    failure: Option<ReportError>,
+}
+
+impl Queue {
+    fn lock(&self) -> std::sync::MutexGuard<'_, QueueState> {
+        self.state.lock().unwrap_or_else(|p| p.into_inner())
+    }
+
+    fn push(&self, fig: Arc<Figure>) {
+        let mut q = self.lock();
+        // The PNG first: it takes longer.
+        q.jobs.push_back(Job {
+            fig: fig.clone(),
+            png: true,
+        });
+        q.jobs.push_back(Job { fig, png: false });
+        self.ready.notify_all();
+    }
+
+    fn close(&self) {
+        self.lock().closed = true;
+        self.ready.notify_all();
+    }
+
+    /// The next job; None when the queue is closed and empty, or a job failed.
+    fn pop(&self) -> Option<Job> {
+        let mut q = self.lock();
+        loop {
+            if q.failure.is_some() {
+                return None;
+            }
+            if let Some(j) = q.jobs.pop_front() {
+                return Some(j);
+            }
+            if q.closed {
+                return None;
+            }
+            q = self.ready.wait(q).unwrap_or_else(|p| p.into_inner());
+        }
+    }
+
+    fn fail(&self, e: ReportError) {
+        let mut q = self.lock();
+        q.failure.get_or_insert(e);
+        q.jobs.clear();
+        self.ready.notify_all();
+    }
+
+    /// Draws jobs until there are none left.
+    fn work(&self, into: &Path, scale: u32) {
+        while let Some(job) = self.pop() {
+            if let Err(e) = render_and_write(&job.fig, job.png, &job.path(into), scale) {
+                self.fail(e);
+            }
+        }
     }
 }
 
@@ -72,10 +143,7 @@ fn render_and_write(fig: &Figure, png: bool, path: &Path, scale: u32) -> Result<
         render_svg(fig).map_err(plot_err)?.into_bytes()
     };
     // A plain write: the folder is published whole by a rename once every file is in it.
-    std::fs::write(path, &bytes).map_err(|source| ReportError::Write {
-        path: path.to_path_buf(),
-        source,
-    })
+    std::fs::write(path, &bytes).map_err(write_err(path))
 }
 
 fn write_err(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
@@ -102,60 +170,52 @@ fn replace_dir(from: &Path, to: &Path) -> Result<(), ReportError> {
     Ok(())
 }
 
-/// Renders every job on `threads` threads into `into`; the first failure stops the others.
-fn render_all(
-    figs: &[Figure],
-    jobs: &[Job],
+/// Makes the figures of `rec` and draws each into `into` while the next ones are being made:
+/// the calling thread makes them and then draws too, `threads - 1` others draw from the start.
+fn draw_all(
+    rec: &RunFolder,
+    design: &Design,
     into: &Path,
     threads: usize,
     scale: u32,
-) -> Result<(), ReportError> {
-    let next = AtomicUsize::new(0);
-    let failure: Mutex<Option<ReportError>> = Mutex::new(None);
+) -> Result<Vec<Arc<Figure>>, ReportError> {
+    let queue = Queue::default();
+    let mut figs: Vec<(usize, Arc<Figure>)> = Vec::new();
     std::thread::scope(|scope| {
-        for _ in 0..threads {
-            scope.spawn(|| loop {
-                let k = next.fetch_add(1, Ordering::Relaxed);
-                let Some(&job) = jobs.get(k) else { break };
-                let fig = &figs[job.fig];
-                if let Err(e) = render_and_write(fig, job.png, &job.path(fig, into), scale) {
-                    let mut slot = failure.lock().unwrap_or_else(|p| p.into_inner());
-                    slot.get_or_insert(e);
-                    next.store(jobs.len(), Ordering::Relaxed); // the others stop too
-                    break;
-                }
-            });
+        for _ in 1..threads {
+            scope.spawn(|| queue.work(into, scale));
         }
+        let made = figures_each(rec, design, &mut |k, fig| {
+            let fig = Arc::new(fig);
+            queue.push(fig.clone());
+            figs.push((k, fig));
+        });
+        if let Err(e) = made {
+            queue.fail(e);
+        }
+        queue.close();
+        queue.work(into, scale);
     });
-    match failure.into_inner().unwrap_or_else(|p| p.into_inner()) {
-        Some(e) => Err(e),
-        None => Ok(()),
+    if let Some(e) = queue.lock().failure.take() {
+        return Err(e);
     }
+    figs.sort_by_key(|(k, _)| *k);
+    Ok(figs.into_iter().map(|(_, f)| f).collect())
 }
 
-/// Renders every figure of the run in `dir` and writes `dir/report.html` (last, so a page never
-/// points to a figure that is not there yet).
+/// Renders every figure of the run in `dir` into a fresh folder that then replaces `figures/`
+/// whole (no file of an earlier report stays beside these, and `figures/` never holds a
+/// half-written file), and writes `dir/report.html` last, so a page never points to a figure
+/// that is not there.
 pub fn write_report_with(dir: &Path, opts: &ReportOptions) -> Result<ReportFiles, ReportError> {
     let start = Instant::now();
     let rec = RunFolder::open(dir)?;
-    let figs = figures(&rec)?;
-    // The PNGs of the largest figures first, so that no thread is left with a big one at the end.
-    let mut jobs: Vec<Job> = (0..figs.len())
-        .flat_map(|fig| [Job { fig, png: true }, Job { fig, png: false }])
-        .collect();
-    let cost = |j: &Job| {
-        let (w, h) = figs[j.fig].size();
-        u64::from(w) * u64::from(h) * if j.png { 4 } else { 1 }
-    };
-    jobs.sort_by_key(|j| std::cmp::Reverse(cost(j)));
+    let settings = &rec.summary.settings;
+    let design = Design::new(&settings.nominal, &settings.design)?;
     let threads = match opts.threads {
         0 => std::thread::available_parallelism().map_or(1, |n| n.get()),
         n => n,
-    }
-    .clamp(1, jobs.len().max(1));
-
-    // Drawn into a fresh folder that then replaces figures/ whole: no file of an earlier report
-    // stays beside these, and figures/ never holds a half-written file.
+    };
     let fig_dir = dir.join(FIGURES_DIR);
     let tmp = dir.join(format!(".{FIGURES_DIR}.tmp-{}", std::process::id()));
     let drawn = (|| {
@@ -163,18 +223,26 @@ pub fn write_report_with(dir: &Path, opts: &ReportOptions) -> Result<ReportFiles
             std::fs::remove_dir_all(&tmp).map_err(write_err(&tmp))?;
         }
         std::fs::create_dir_all(&tmp).map_err(write_err(&tmp))?;
-        render_all(&figs, &jobs, &tmp, threads, opts.png_scale.max(1))?;
-        replace_dir(&tmp, &fig_dir)
+        let figs = draw_all(&rec, &design, &tmp, threads, opts.png_scale.max(1))?;
+        replace_dir(&tmp, &fig_dir)?;
+        Ok(figs)
     })();
-    if let Err(e) = drawn {
-        let _ = std::fs::remove_dir_all(&tmp);
-        return Err(e);
-    }
+    let figs = match drawn {
+        Ok(f) => f,
+        Err(e) => {
+            let _ = std::fs::remove_dir_all(&tmp);
+            return Err(e);
+        }
+    };
+    let figs: Vec<Figure> = figs
+        .into_iter()
+        .map(|f| Arc::try_unwrap(f).unwrap_or_else(|f| (*f).clone()))
+        .collect();
     let html = dir.join("report.html");
-    write_atomic(&html, page(&rec, &figs).as_bytes()).map_err(write_err(&html))?;
-    let images = (0..figs.len())
-        .flat_map(|fig| [Job { fig, png: false }, Job { fig, png: true }])
-        .map(|j| j.path(&figs[j.fig], &fig_dir))
+    write_atomic(&html, page(&rec, &design, &figs).as_bytes()).map_err(write_err(&html))?;
+    let images = figs
+        .iter()
+        .flat_map(|f| ["svg", "png"].map(|ext| fig_dir.join(format!("{}.{ext}", f.id))))
         .collect();
     Ok(ReportFiles {
         html,

@@ -58,22 +58,42 @@ fn fig9_is_a_bode_magnitude_in_db_over_hz() {
     assert_eq!(p.x.label, "frequency [Hz]");
     assert_eq!(p.y.label, "gain [dB]");
     let design = Design::new(&config.nominal, &config.design).unwrap();
-    let curves = design.gain_curves();
     let nyquist = 0.5 / config.design.ts;
-    assert_eq!(p.x.range.as_ref().unwrap().end, nyquist, "up to Nyquist");
-    // |1 - SPL| and |Q(1 - SPL)| in dB at the design's own frequencies (exact: same formula).
+    let x = p.x.range.as_ref().unwrap();
+    assert_eq!((x.start, x.end), (0.1, nyquist), "0.1 Hz up to Nyquist");
+    // |1 - SPL| and |Q(1 - SPL)| in dB at the figure's frequencies, from the design's own
+    // frequency responses (the same formula: equal to the last bit).
     let plain = p.series.iter().find(|s| s.label == "|1 − SₙPₙL|").unwrap();
     let with_q = p
         .series
         .iter()
         .find(|s| s.label == "|Q(1 − SₙPₙL)|")
         .unwrap();
-    for k in [0, curves.len() / 2, curves.len() - 1] {
-        let (f, g, _) = curves[k];
-        assert_eq!(plain.points[k], (f, 20.0 * g.log10()));
+    let gain = |f: f64| {
+        let w = 2.0 * std::f64::consts::PI * f * config.design.ts;
+        let spl = design.sp_freq_response(w) * design.l_freq_response(w);
+        let e = (1.0 - spl.re).hypot(spl.im);
+        (
+            20.0 * e.log10(),
+            20.0 * (design.q_freq_response(w).abs() * e).log10(),
+        )
+    };
+    assert!(
+        plain.points.len() >= 500,
+        "{} frequencies",
+        plain.points.len()
+    );
+    for &(f, db) in &plain.points {
+        assert_eq!(db, gain(f).0, "|1 - SPL| at {f} Hz");
     }
-    let (f, _, gq) = curves[curves.len() / 3];
-    assert!(with_q.points.contains(&(f, 20.0 * gq.log10())));
+    for &(f, db) in &with_q.points {
+        assert_eq!(db, gain(f).1, "|Q(1 - SPL)| at {f} Hz");
+    }
+    // Log-spaced, from the first frequency to Nyquist.
+    let f: Vec<f64> = plain.points.iter().map(|q| q.0).collect();
+    assert!((f[0] - 0.1).abs() < 1e-12 && (f[f.len() - 1] - nyquist).abs() < 1e-9);
+    let ratio = f[1] / f[0];
+    assert!(f.windows(2).all(|w| (w[1] / w[0] - ratio).abs() < 1e-9));
     let rules: Vec<f64> = p.h_rules.iter().map(|r| r.value).collect();
     assert_eq!(rules, vec![0.0, 20.0 * design.max_gain.log10()]);
     // Eq. (12) holds for the defaults: the maximum is below 0 dB (-33 dB, docs/protocol.md).

@@ -28,11 +28,31 @@ fn db(gain: f64) -> f64 {
     20.0 * gain.log10()
 }
 
+/// Fig. 9 from this frequency [Hz] (a trial of a few seconds has nothing below it) up to the
+/// Nyquist frequency, at this many log-spaced frequencies.
+const GAIN_FROM_HZ: f64 = 0.1;
+const GAIN_POINTS: usize = 600;
+
+/// Frequencies [Hz] of Fig. 9 and the gains there: (f, |1 - S_n P_n L|, |Q(1 - S_n P_n L)|).
+pub fn gain_curves(design: &Design, ts: f64) -> Vec<(f64, f64, f64)> {
+    let nyquist = 0.5 / ts;
+    let lo = GAIN_FROM_HZ.min(nyquist / 100.0);
+    (0..GAIN_POINTS)
+        .map(|k| {
+            let f = lo * (nyquist / lo).powf(k as f64 / (GAIN_POINTS - 1) as f64);
+            let w = 2.0 * std::f64::consts::PI * f * ts;
+            let spl = design.sp_freq_response(w) * design.l_freq_response(w);
+            let e = (1.0 - spl.re).hypot(spl.im); // |1 - S_n P_n L|
+            (f, e, design.q_freq_response(w).abs() * e)
+        })
+        .collect()
+}
+
 /// Fig. 9: Bode magnitude of 1 - S_n P_n L and Q(1 - S_n P_n L) [dB] over frequency [Hz].
-pub(super) fn gain(ctx: &Context) -> Result<Figure, ReportError> {
+pub(super) fn gain(ctx: &Context) -> Figure {
     let s = &ctx.rec.summary.settings;
-    let design = Design::new(&s.nominal, &s.design)?;
-    let curves = design.gain_curves();
+    let design = ctx.design;
+    let curves = gain_curves(design, s.design.ts);
     let plain: Vec<(f64, f64)> = curves.iter().map(|c| (c.0, db(c.1))).collect();
     let lowest = plain.iter().map(|p| p.1).fold(f64::INFINITY, f64::min);
     let floor = ((lowest - GAIN_FLOOR_BELOW_DB) / 20.0).floor() * 20.0;
@@ -42,7 +62,7 @@ pub(super) fn gain(ctx: &Context) -> Result<Figure, ReportError> {
         .filter(|p| p.1 >= floor)
         .collect();
     let max_db = db(design.max_gain);
-    let f_lo = curves.first().map_or(0.1, |c| c.0);
+    let f_lo = curves.first().map_or(GAIN_FROM_HZ, |c| c.0);
     let nyquist = 0.5 / s.design.ts;
     let panel = Panel {
         title: format!("N_Q = {}, Ts = {} ms", s.design.n_q, s.design.ts * 1e3),
@@ -72,7 +92,7 @@ pub(super) fn gain(ctx: &Context) -> Result<Figure, ReportError> {
     } else {
         "not below 0 dB: eq. (12) does not guarantee convergence"
     };
-    Ok(ctx.figure(
+    ctx.figure(
         Kind::Gain,
         "gain of 1 − SₙPₙL and Q(1 − SₙPₙL)",
         format!(
@@ -86,7 +106,7 @@ pub(super) fn gain(ctx: &Context) -> Result<Figure, ReportError> {
             minus(floor, 0)
         ),
         vec![panel],
-    ))
+    )
 }
 
 /// Each distinct reference of the schedule, in order, sampled as the learner samples it.
@@ -139,11 +159,16 @@ fn time_axis(ctx: &Context) -> Axis {
     Axis::new("time [s]").range(0.0..ctx.rec.summary.settings.trial_length)
 }
 
-pub(super) fn references(ctx: &Context) -> Result<Figure, ReportError> {
-    let ts = ctx.rec.summary.settings.design.ts;
+/// The references (Fig. 10 / 13(a)) and the basis functions (Fig. 11), from one sampling.
+pub(super) fn references_and_basis(ctx: &Context) -> Result<(Figure, Figure), ReportError> {
     let refs = sampled(ctx)?;
+    Ok((references(ctx, &refs), basis(ctx, &refs)))
+}
+
+fn references(ctx: &Context, refs: &[(String, RefSignal)]) -> Figure {
+    let ts = ctx.rec.summary.settings.design.ts;
     let names: Vec<String> = refs.iter().map(|(n, _)| reference_label(n)).collect();
-    Ok(ctx.figure(
+    ctx.figure(
         Kind::References,
         "position references",
         format!(
@@ -154,24 +179,23 @@ pub(super) fn references(ctx: &Context) -> Result<Figure, ReportError> {
             title: "position reference r".into(),
             x: time_axis(ctx),
             y: Axis::new("r [mm]"),
-            series: per_reference(&refs, ts, &|g| g.r.iter().map(|v| v * 1e3).collect()),
+            series: per_reference(refs, ts, &|g| g.r.iter().map(|v| v * 1e3).collect()),
             ..Panel::default()
         }],
-    ))
+    )
 }
 
-pub(super) fn basis(ctx: &Context) -> Result<Figure, ReportError> {
+fn basis(ctx: &Context, refs: &[(String, RefSignal)]) -> Figure {
     let s = &ctx.rec.summary.settings;
-    let refs = sampled(ctx)?;
     let panel = |title: &str, y: &str, f: &dyn Fn(&RefSignal) -> Vec<f64>| Panel {
         title: title.into(),
         x: time_axis(ctx),
         y: Axis::new(y),
-        series: per_reference(&refs, s.design.ts, f),
+        series: per_reference(refs, s.design.ts, f),
         ..Panel::default()
     };
     let names = pilc::basis::Basis::Proposed.parameter_names();
-    Ok(ctx.figure(
+    ctx.figure(
         Kind::Basis,
         "basis functions of P-ILC",
         format!(
@@ -191,5 +215,5 @@ pub(super) fn basis(ctx: &Context) -> Result<Figure, ReportError> {
                 b_rf(&g.r, &g.r_dot, s.x_mu)
             }),
         ],
-    ))
+    )
 }

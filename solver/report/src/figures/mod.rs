@@ -10,11 +10,17 @@ use std::collections::BTreeMap;
 use crate::plot::{Colour, Figure, Marker, Panel, Rule};
 use crate::ReportError;
 use pilc::config::Method;
+use pilc::design::Design;
 use pilc::run_folder::{RunFolder, TrialSeries};
 
+pub use design::gain_curves;
 pub use numbering::{Kind, Numbering};
 
+/// A figure's one panel (its PNG is twice this plus the title band: 1520 x 912).
 const PANEL: (u32, u32) = (760, 420);
+/// Each of panels stacked in one column, and of a grid of two columns.
+const STACKED: (u32, u32) = (760, 330);
+const GRID: (u32, u32) = (700, 380);
 const BLACK: Colour = Colour(20, 20, 20);
 const GREY: Colour = Colour(110, 110, 110);
 
@@ -56,6 +62,8 @@ pub fn reference_label(name: &str) -> String {
 /// What the figures of one run are drawn from.
 pub(crate) struct Context<'a> {
     pub rec: &'a RunFolder,
+    /// The run's controller and learning filters, rebuilt from its settings.
+    pub design: &'a Design,
     pub numbering: Numbering,
     /// "Case 1", "Case 2" or the run's name.
     pub case: String,
@@ -67,15 +75,26 @@ pub(crate) struct Context<'a> {
 }
 
 impl Context<'_> {
+    /// A figure of `panels` in one column.
     pub fn figure(&self, kind: Kind, what: &str, caption: String, panels: Vec<Panel>) -> Figure {
         let (id, title) = numbering::title(self.numbering, kind, what, &self.case);
+        let panel_size = if panels.len() > 1 { STACKED } else { PANEL };
         Figure {
             id,
             title,
             caption,
             panels,
             columns: 1,
-            panel_size: PANEL,
+            panel_size,
+        }
+    }
+
+    /// A figure of `panels` in two columns.
+    pub fn grid(&self, kind: Kind, what: &str, caption: String, panels: Vec<Panel>) -> Figure {
+        Figure {
+            columns: 2,
+            panel_size: GRID,
+            ..self.figure(kind, what, caption, panels)
         }
     }
 
@@ -138,6 +157,23 @@ fn load_all(
 /// functions, RMS and maximum error, the signals around each reference change, theta, and the
 /// friction around each reference change.
 pub fn figures(rec: &RunFolder) -> Result<Vec<Figure>, ReportError> {
+    let s = &rec.summary.settings;
+    let mut out = Vec::new();
+    figures_each(rec, &Design::new(&s.nominal, &s.design)?, &mut |k, f| {
+        out.push((k, f))
+    })?;
+    out.sort_by_key(|(k, _)| *k);
+    Ok(out.into_iter().map(|(_, f)| f).collect())
+}
+
+/// [`figures`], handed to `emit` with their place in that order one by one as each is made (so
+/// that drawing can start before the last is ready), with the run's design already built. The
+/// figures that need no trial CSV come first, while the CSVs load on another thread.
+pub fn figures_each(
+    rec: &RunFolder,
+    design: &Design,
+    emit: &mut dyn FnMut(usize, Figure),
+) -> Result<(), ReportError> {
     let settings = &rec.summary.settings;
     let numbering = Numbering::of(settings);
     let mut changes: Vec<(usize, usize)> = settings
@@ -158,26 +194,37 @@ pub fn figures(rec: &RunFolder) -> Result<Vec<Figure>, ReportError> {
             }
         }
     }
-    let ctx = Context {
+    let n = changes.len();
+    let mut ctx = Context {
         rec,
+        design,
         numbering,
         case: numbering.case_name(&rec.summary.case),
-        series: load_all(rec, wanted)?,
+        series: BTreeMap::new(),
         changes,
     };
-    let mut out = vec![
-        design::gain(&ctx)?,
-        design::references(&ctx)?,
-        design::basis(&ctx)?,
-        results::errors(&ctx, Kind::Rms),
-        results::errors(&ctx, Kind::MaxError),
-    ];
-    for k in 0..ctx.changes.len() {
-        out.push(signals::signals(&ctx, k));
+    let (series, first) = std::thread::scope(|scope| {
+        let loading = scope.spawn(|| load_all(rec, wanted));
+        let first = (|| -> Result<(), ReportError> {
+            emit(0, design::gain(&ctx));
+            let (references, basis) = design::references_and_basis(&ctx)?;
+            emit(1, references);
+            emit(2, basis);
+            emit(3, results::errors(&ctx, Kind::Rms));
+            emit(4, results::errors(&ctx, Kind::MaxError));
+            emit(5 + n, results::theta(&ctx));
+            Ok(())
+        })();
+        let series = loading.join().expect("a CSV reader does not panic");
+        (series, first)
+    });
+    first?;
+    ctx.series = series?;
+    for k in 0..n {
+        emit(5 + k, signals::signals(&ctx, k));
     }
-    out.push(results::theta(&ctx));
-    for k in 0..ctx.changes.len() {
-        out.push(signals::friction(&ctx, k));
+    for k in 0..n {
+        emit(6 + n + k, signals::friction(&ctx, k));
     }
-    Ok(out)
+    Ok(())
 }

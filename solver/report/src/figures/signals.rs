@@ -64,7 +64,7 @@ pub(super) fn signals(ctx: &Context, k: usize) -> Figure {
         };
     let e = |s: &TrialSeries| zip(&s.t, &s.e, 1e6);
     let f = |s: &TrialSeries| zip(&s.t, &s.f, 1.0);
-    let mut fig = ctx.figure(
+    ctx.grid(
         Kind::Signals(k + 1),
         &format!("tracking error and feedforward, trials {before} and {after}"),
         format!("Tracking error e and feedforward f of {text}, for each method."),
@@ -74,9 +74,7 @@ pub(super) fn signals(ctx: &Context, k: usize) -> Figure {
             panel("(e)", "feedforward", "f [A]", before, f),
             panel("(f)", "feedforward", "f [A]", after, f),
         ],
-    );
-    fig.columns = 2;
-    fig
+    )
 }
 
 pub(super) fn friction(ctx: &Context, k: usize) -> Figure {
