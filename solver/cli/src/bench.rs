@@ -224,11 +224,19 @@ fn report_timing(config: &Config, plant: &mut dyn Plant) -> Result<String, Failu
             err = Some(e.into());
         }
     });
-    let t_report = time_median(3, || {
-        if let Err(e) = pilc_report::write_report(&dir) {
-            err = Some(e.into());
-        }
-    });
+    let mut report = |threads| {
+        let opts = pilc_report::ReportOptions {
+            threads,
+            ..Default::default()
+        };
+        time_median(5, || {
+            if let Err(e) = pilc_report::write_report_with(&dir, &opts) {
+                err = Some(e.into());
+            }
+        })
+    };
+    // The anchor: the same report drawn on one thread.
+    let (t_report, t_report_1) = (report(0), report(1));
     let _ = std::fs::remove_dir_all(&dir);
     if let Some(e) = err {
         return Err(e);
@@ -236,6 +244,9 @@ fn report_timing(config: &Config, plant: &mut dyn Plant) -> Result<String, Failu
     Ok(format!(
         "\nCase 1 output, median of 3 (plotting runs after the trials, never during them)\n\
          summary.json + trial CSVs (also with --no-report) {t_results:>8.3} s\n\
-         report.html + figures (SVG and PNG)              {t_report:>8.3} s  (target 2 s)\n"
+         report.html + 8 figures, SVG and 2x PNG (median of 5) {:>6.1} ms  (target 30 ms; \
+         one thread {:.1} ms)\n",
+        t_report * 1e3,
+        t_report_1 * 1e3
     ))
 }

@@ -12,6 +12,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontStyle;
 
 use crate::axis::{self, Linear, Log};
+use crate::curve;
 use crate::plot::{Colour, Figure, Marker, Panel, Series, Stroke, TITLE_HEIGHT};
 use crate::text::{self, FAMILY};
 
@@ -261,42 +262,15 @@ fn tick_label(v: f64, r: &Range<f64>, log: bool, integer: bool, n: usize) -> Str
     }
 }
 
-/// At most about `2 * buckets` points with every bucket's minimum and maximum kept in order, so
-/// spikes survive and files stay small.
-pub fn decimate(points: &[(f64, f64)], buckets: usize) -> Vec<(f64, f64)> {
-    if points.len() <= 4 * buckets {
-        return points.to_vec();
-    }
-    let per = points.len().div_ceil(buckets);
-    let mut out = Vec::with_capacity(2 * buckets + 2);
-    out.push(points[0]);
-    for chunk in points.chunks(per) {
-        let lo = chunk.iter().min_by(|a, b| a.1.total_cmp(&b.1));
-        let hi = chunk.iter().max_by(|a, b| a.1.total_cmp(&b.1));
-        if let (Some(&lo), Some(&hi)) = (lo, hi) {
-            let pair = if lo.0 <= hi.0 { [lo, hi] } else { [hi, lo] };
-            for q in pair {
-                if out.last() != Some(&q) {
-                    out.push(q);
-                }
-            }
-        }
-    }
-    if let (Some(&last), Some(&end)) = (out.last(), points.last()) {
-        if last != end {
-            out.push(end);
-        }
-    }
-    out
-}
-
-/// The points of `s` that the axes can show: finite, positive on a log axis, inside the ranges;
-/// decimated to `buckets` minimum-maximum pairs.
+/// The points of `s` that the axes can show (finite, positive on a log axis, inside the
+/// ranges), decimated to `buckets` minimum-maximum pairs and, for a curve without markers,
+/// simplified to within a third of a pixel of where they are drawn.
 fn visible(
     s: &Series,
     p: &Panel,
     (xs, ys): (&Range<f64>, &Range<f64>),
     buckets: usize,
+    (pw, ph): (u32, u32),
 ) -> Vec<(f64, f64)> {
     let inside = |v: f64, r: &Range<f64>| v >= r.start.min(r.end) && v <= r.end.max(r.start);
     let pts: Vec<(f64, f64)> = s
@@ -312,7 +286,22 @@ fn visible(
                 && inside(b, ys)
         })
         .collect();
-    decimate(&pts, buckets)
+    let pts = curve::decimate(&pts, buckets);
+    if s.marker.is_some() {
+        return pts;
+    }
+    // Where a value lands on the canvas [px].
+    let frac = |v: f64, r: &Range<f64>, log: bool| {
+        if log {
+            (v.log10() - r.start.log10()) / (r.end.log10() - r.start.log10())
+        } else {
+            (v - r.start) / (r.end - r.start)
+        }
+    };
+    let (w, h) = (f64::from(pw), f64::from(ph));
+    curve::simplify(&pts, 1.0 / 3.0, |(a, b)| {
+        (frac(a, xs, p.x.log) * w, frac(b, ys, p.y.log) * h)
+    })
 }
 
 fn draw_chart<DB, X, Y>(
@@ -385,8 +374,12 @@ where
     // One minimum-maximum pair per pixel column of the figure (two per column of a 2x PNG).
     let buckets = ((f64::from(pw) / s.0) as usize).max(100);
     for series in &p.series {
-        let pts = visible(series, p, (xs, ys), buckets);
-        let w = if pts.len() > DENSE { 1.5 } else { 2.0 };
+        let w = if series.points.len() > DENSE {
+            1.5
+        } else {
+            2.0
+        };
+        let pts = visible(series, p, (xs, ys), buckets, (pw, ph));
         match series.stroke {
             Stroke::Solid => chart.draw_series(LineSeries::new(
                 pts.iter().copied(),

@@ -6,6 +6,7 @@
 
 pub mod axis;
 pub mod chart;
+pub mod curve;
 pub mod figures;
 pub mod page;
 pub mod plot;

@@ -12,6 +12,7 @@ use std::convert::Infallible;
 
 use plotters_backend::{
     BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingBackend, DrawingErrorKind,
+    FontTransform,
 };
 
 use crate::text;
@@ -143,23 +144,12 @@ impl<'a> Raster<'a> {
             [p] => cover.segment(*p, *p),
             _ => pts.windows(2).for_each(|w| cover.segment(w[0], w[1])),
         }
-        // Composite the touched cells once each (runs overlap) and leave the mask zero again.
-        let rgb = [c.rgb.0, c.rgb.1, c.rgb.2];
-        let alpha = (c.alpha.clamp(0.0, 1.0) * 255.0).round() as u32;
+        // Composite the touched cells once each (runs overlap: a cell is zeroed once drawn) and
+        // leave the mask zero again.
         for (a, b) in self.scratch.runs.drain(..) {
             let (a, b) = (a as usize, b as usize);
-            let cells = &mut self.scratch.mask[a..b];
-            let pixels = &mut self.rgb[a * 3..b * 3];
-            for (m, px) in cells.iter_mut().zip(pixels.chunks_exact_mut(3)) {
-                let k = u32::from(std::mem::take(m)) * alpha; // 0 ..= 255^2
-                if k == 0 {
-                    continue;
-                }
-                for (p, v) in px.iter_mut().zip(rgb) {
-                    let (p0, v) = (u32::from(*p), u32::from(v));
-                    *p = ((p0 * (65025 - k) + v * k + 32512) / 65025) as u8;
-                }
-            }
+            blend_row(&mut self.rgb[a * 3..b * 3], &self.scratch.mask[a..b], c);
+            self.scratch.mask[a..b].fill(0);
         }
     }
 
@@ -323,6 +313,22 @@ impl Cover<'_> {
     }
 }
 
+/// Mixes colour `c` into the RGB pixels `px` with the 0..=255 coverages `cov`.
+fn blend_row(px: &mut [u8], cov: &[u8], c: BackendColor) {
+    let rgb = [c.rgb.0, c.rgb.1, c.rgb.2];
+    let alpha = (c.alpha.clamp(0.0, 1.0) * 255.0).round() as u32;
+    for (p, &m) in px.chunks_exact_mut(3).zip(cov) {
+        let k = u32::from(m) * alpha; // 0 ..= 255^2
+        if k == 0 {
+            continue;
+        }
+        for (p, v) in p.iter_mut().zip(rgb) {
+            let (p0, v) = (u32::from(*p), u32::from(v));
+            *p = ((p0 * (65025 - k) + v * k + 32512) / 65025) as u8;
+        }
+    }
+}
+
 fn is_convex(v: &[(f32, f32)]) -> bool {
     let n = v.len();
     let mut sign = 0.0f32;
@@ -448,15 +454,38 @@ impl DrawingBackend for Raster<'_> {
         let anchor = style.anchor();
         let (ox, oy) = text::origin(&line, anchor.h_pos, anchor.v_pos);
         let c = style.color();
+        let transform = style.transform();
         // Integer coordinates are pixel centres: the text frame starts half a pixel in.
-        text::rasterize(
-            &line,
-            (ox + 0.5, oy + 0.5),
-            style.transform(),
-            |x, y, cov| {
-                self.blend(pos.0 + x, pos.1 + y, c, cov);
-            },
-        );
+        for ((bx, by), b) in text::glyph_bitmaps(&line, (ox + 0.5, oy + 0.5)) {
+            if b.w == 0 {
+                continue;
+            }
+            if matches!(transform, FontTransform::None) {
+                // Row by row into the image, clipped.
+                for (j, row) in b.coverage.chunks_exact(b.w).enumerate() {
+                    let y = pos.1 + by + j as i32;
+                    if y < 0 || y >= self.h {
+                        continue;
+                    }
+                    let x0 = pos.0 + bx;
+                    let skip = (-x0).max(0) as usize;
+                    let take = ((self.w - x0).max(0) as usize).min(b.w);
+                    if skip >= take {
+                        continue;
+                    }
+                    let at = (y as usize * self.w as usize + (x0.max(0)) as usize) * 3;
+                    let px = &mut self.rgb[at..at + (take - skip) * 3];
+                    blend_row(px, &row[skip..take], c);
+                }
+                self.blank = None;
+                continue;
+            }
+            for (k, &cov) in b.coverage.iter().enumerate().filter(|(_, v)| **v != 0) {
+                let cell = (bx + (k % b.w) as i32, by + (k / b.w) as i32);
+                let (x, y) = text::turn(&transform, cell);
+                self.blend(pos.0 + x, pos.1 + y, c, f32::from(cov) / 255.0);
+            }
+        }
         Ok(())
     }
 

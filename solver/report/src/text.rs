@@ -6,10 +6,8 @@
 //! side bearing and rounds each glyph's vertical offset on its own, so letters are unevenly
 //! spaced (`chan ge`) and a decimal point floats above the baseline (`0·01`).
 
-use std::cell::RefCell;
 use std::collections::HashMap;
-use std::rc::Rc;
-use std::sync::OnceLock;
+use std::sync::{Arc, Mutex, OnceLock};
 
 use ab_glyph::{point, Font, FontRef, Glyph, PxScale, ScaleFont};
 use plotters_backend::text_anchor::{HPos, VPos};
@@ -106,32 +104,37 @@ pub fn origin(line: &Line, h: HPos, v: VPos) -> (f32, f32) {
     (x, y)
 }
 
-/// A glyph rasterized at a sub-pixel offset: coverage in 0..=255 of the cells from (x0, y0).
-struct Bitmap {
-    x0: i32,
-    y0: i32,
-    w: usize,
-    coverage: Vec<u8>,
+/// A glyph rasterized at a sub-pixel offset: coverage in 0..=255 of `w` columns of cells from
+/// (x0, y0), row by row.
+pub struct Bitmap {
+    pub x0: i32,
+    pub y0: i32,
+    pub w: usize,
+    pub coverage: Vec<u8>,
 }
 
 /// Sub-pixel positions are kept to an eighth of a pixel, so that a glyph at one size is drawn
-/// from at most 64 rasterizations however often a figure prints it.
+/// from at most 64 rasterizations however often the report prints it.
 const SUBPIXEL: f32 = 8.0;
 
 type BitmapKey = (bool, u16, u32, u8, u8);
 
-thread_local! {
-    static BITMAPS: RefCell<HashMap<BitmapKey, Rc<Bitmap>>> = RefCell::new(HashMap::new());
+/// Every glyph bitmap made so far, shared by the threads that draw figures and kept from one
+/// report to the next (a few hundred small bitmaps).
+fn bitmaps() -> &'static Mutex<HashMap<BitmapKey, Arc<Bitmap>>> {
+    static BITMAPS: OnceLock<Mutex<HashMap<BitmapKey, Arc<Bitmap>>>> = OnceLock::new();
+    BITMAPS.get_or_init(Mutex::default)
 }
 
-fn bitmap(bold: bool, g: &Glyph, (fx, fy): (u8, u8)) -> Rc<Bitmap> {
+fn bitmap(bold: bool, g: &Glyph, (fx, fy): (u8, u8)) -> Arc<Bitmap> {
     let key = (bold, g.id.0, g.scale.y.to_bits(), fx, fy);
-    if let Some(b) = BITMAPS.with(|m| m.borrow().get(&key).cloned()) {
-        return b;
+    let cache = bitmaps();
+    if let Some(b) = cache.lock().unwrap_or_else(|p| p.into_inner()).get(&key) {
+        return b.clone();
     }
     let mut at = g.clone();
     at.position = point(f32::from(fx) / SUBPIXEL, f32::from(fy) / SUBPIXEL);
-    let b = Rc::new(match face(bold).outline_glyph(at) {
+    let b = Arc::new(match face(bold).outline_glyph(at) {
         Some(outline) => {
             let r = outline.px_bounds();
             let (w, h) = (r.width() as usize, r.height() as usize);
@@ -153,36 +156,37 @@ fn bitmap(bold: bool, g: &Glyph, (fx, fy): (u8, u8)) -> Rc<Bitmap> {
             coverage: Vec::new(),
         }, // a space
     });
-    BITMAPS.with(|m| m.borrow_mut().insert(key, b.clone()));
+    cache
+        .lock()
+        .unwrap_or_else(|p| p.into_inner())
+        .insert(key, b.clone());
     b
 }
 
-/// Calls `put(x, y, coverage)` for every pixel the line covers, in the text's frame with the pen
-/// starting at `(x0, y0)`, then turned by `transform` about the origin (plotters' rotations).
-/// Pixel (i, j) covers [i, i + 1] x [j, j + 1].
-pub fn rasterize(
-    line: &Line,
-    (x0, y0): (f32, f32),
-    transform: FontTransform,
-    mut put: impl FnMut(i32, i32, f32),
-) {
-    for g in &line.glyphs {
-        let (x, y) = (g.position.x + x0, g.position.y + y0);
-        let (ix, iy) = (x.floor(), y.floor());
-        let frac = |v: f32| (((v * SUBPIXEL).round() as i32).clamp(0, SUBPIXEL as i32 - 1)) as u8;
-        let b = bitmap(line.bold, g, (frac(x - ix), frac(y - iy)));
-        let (bx, by) = (ix as i32 + b.x0, iy as i32 + b.y0);
-        for (k, &c) in b.coverage.iter().enumerate().filter(|(_, c)| **c != 0) {
-            let (u, v) = (bx + (k % b.w) as i32, by + (k / b.w) as i32);
-            // The cell [u, u+1] x [v, v+1] turned about the origin.
-            let (x, y) = match transform {
-                FontTransform::None => (u, v),
-                FontTransform::Rotate90 => (-v - 1, u),
-                FontTransform::Rotate180 => (-u - 1, -v - 1),
-                FontTransform::Rotate270 => (v, -u - 1),
-            };
-            put(x, y, f32::from(c) / 255.0);
-        }
+/// The bitmap of every glyph of the line with the pen starting at `(x0, y0)` in the text's frame,
+/// each with the cell where its bitmap starts. Pixel (i, j) covers [i, i + 1] x [j, j + 1].
+pub fn glyph_bitmaps(line: &Line, (x0, y0): (f32, f32)) -> Vec<((i32, i32), Arc<Bitmap>)> {
+    line.glyphs
+        .iter()
+        .map(|g| {
+            let (x, y) = (g.position.x + x0, g.position.y + y0);
+            let (ix, iy) = (x.floor(), y.floor());
+            let frac =
+                |v: f32| (((v * SUBPIXEL).round() as i32).clamp(0, SUBPIXEL as i32 - 1)) as u8;
+            let b = bitmap(line.bold, g, (frac(x - ix), frac(y - iy)));
+            ((ix as i32 + b.x0, iy as i32 + b.y0), b)
+        })
+        .collect()
+}
+
+/// Where cell (u, v) of the text's frame goes when the text is turned by `transform` about its
+/// origin (plotters' rotations): the cell [u, u+1] x [v, v+1] turned.
+pub fn turn(transform: &FontTransform, (u, v): (i32, i32)) -> (i32, i32) {
+    match transform {
+        FontTransform::None => (u, v),
+        FontTransform::Rotate90 => (-v - 1, u),
+        FontTransform::Rotate180 => (-u - 1, -v - 1),
+        FontTransform::Rotate270 => (v, -u - 1),
     }
 }
 
