@@ -264,7 +264,8 @@ fn tick_label(v: f64, r: &Range<f64>, log: bool, integer: bool, n: usize) -> Str
 
 /// The points of `s` that the axes can show (finite, positive on a log axis, inside the
 /// ranges), decimated to `buckets` minimum-maximum pairs and, for a curve without markers,
-/// simplified to within a third of a pixel of where they are drawn.
+/// simplified to within a third of a device pixel of where they are drawn (`(pw, ph)` is the
+/// plotting area in drawing units).
 fn visible(
     s: &Series,
     p: &Panel,
@@ -299,7 +300,8 @@ fn visible(
         }
     };
     let (w, h) = (f64::from(pw), f64::from(ph));
-    curve::simplify(&pts, 1.0 / 3.0, |(a, b)| {
+    let third_of_a_pixel = f64::from(crate::plot::SUBPIXEL) / 3.0;
+    curve::simplify(&pts, third_of_a_pixel, |(a, b)| {
         (frac(a, xs, p.x.log) * w, frac(b, ys, p.y.log) * h)
     })
 }

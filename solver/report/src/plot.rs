@@ -145,6 +145,10 @@ pub const TITLE_HEIGHT: u32 = 36;
 /// PNG pixels per figure pixel by default (the SVG has the figure's own size).
 pub const PNG_SCALE: u32 = 2;
 
+/// Drawing units per device pixel of both canvases (SVG and PNG): plotters works in whole
+/// numbers, and a quarter pixel keeps curves smooth.
+pub const SUBPIXEL: u32 = 4;
+
 impl Figure {
     /// Size of the whole image [px] (the SVG's size; a PNG is this times its scale).
     pub fn size(&self) -> (u32, u32) {
@@ -213,8 +217,8 @@ pub fn render_png(fig: &Figure, scale: u32) -> Result<Vec<u8>, PlotError> {
     let mut rgb = PIXELS.with(|p| std::mem::take(&mut *p.borrow_mut()));
     rgb.clear();
     rgb.resize(w as usize * h as usize * 3, 255);
-    let root = Raster::white(&mut rgb, (w, h)).into_drawing_area();
-    let drawn = crate::chart::draw_figure(&root, fig, f64::from(scale))
+    let root = Raster::white(&mut rgb, (w, h), SUBPIXEL).into_drawing_area();
+    let drawn = crate::chart::draw_figure(&root, fig, f64::from(scale * SUBPIXEL))
         .map_err(|e| PlotError(format!("{}: {e}", fig.id)));
     drop(root);
     // Fast deflate with the Up filter: about 6x faster than the default level with adaptive

@@ -1,5 +1,7 @@
 //! The PNG canvas: a plotters backend over an RGB buffer with anti-aliased strokes, discs and
-//! markers, crisp axis-parallel lines and the text of [`crate::text`].
+//! markers, crisp axis-parallel lines and the text of [`crate::text`]. plotters hands a backend
+//! whole-number coordinates; this one takes `sub` of them per pixel, so curves keep sub-pixel
+//! positions (snapped to whole pixels, a sparse curve shows a kink at every vertex).
 //!
 //! Written here, not taken from plotters' `BitMapBackend` or tiny-skia: plotters fills wide lines
 //! as polygons without anti-aliasing and joins them with unbounded miters (a one-sample spike
@@ -37,14 +39,17 @@ pub struct Raster<'a> {
     rgb: &'a mut [u8],
     w: i32,
     h: i32,
+    /// plotters' coordinate units per pixel.
+    sub: i32,
     /// The whole image is still this one colour (nothing drawn yet).
     blank: Option<[u8; 3]>,
     scratch: Scratch,
 }
 
 impl<'a> Raster<'a> {
-    /// `rgb` holds `w * h` RGB pixels, row by row, all white.
-    pub fn white(rgb: &'a mut [u8], (w, h): (u32, u32)) -> Self {
+    /// `rgb` holds `w * h` RGB pixels, row by row, all white; plotters draws on it in `sub`
+    /// units per pixel.
+    pub fn white(rgb: &'a mut [u8], (w, h): (u32, u32), sub: u32) -> Self {
         assert_eq!(
             rgb.len(),
             w as usize * h as usize * 3,
@@ -60,9 +65,26 @@ impl<'a> Raster<'a> {
             rgb,
             w: w as i32,
             h: h as i32,
+            sub: sub.max(1) as i32,
             blank: Some([255; 3]),
             scratch,
         }
+    }
+
+    /// A point in pixels (pixel centres at whole numbers).
+    fn at(&self, p: BackendCoord) -> (f32, f32) {
+        let k = self.sub as f32;
+        (p.0 as f32 / k, p.1 as f32 / k)
+    }
+
+    /// The pixel nearest to a coordinate.
+    fn pixel(&self, v: i32) -> i32 {
+        (v as f32 / self.sub as f32).round() as i32
+    }
+
+    /// A length in pixels.
+    fn len(&self, v: u32) -> f32 {
+        v as f32 / self.sub as f32
     }
 
     /// Mixes `c` into pixel (x, y) with opacity `a` in [0, 1]; outside the image, nothing.
@@ -345,15 +367,11 @@ fn is_convex(v: &[(f32, f32)]) -> bool {
     true
 }
 
-fn f(p: BackendCoord) -> (f32, f32) {
-    (p.0 as f32, p.1 as f32)
-}
-
 impl DrawingBackend for Raster<'_> {
     type ErrorType = Infallible;
 
     fn get_size(&self) -> (u32, u32) {
-        (self.w as u32, self.h as u32)
+        ((self.w * self.sub) as u32, (self.h * self.sub) as u32)
     }
 
     fn ensure_prepared(&mut self) -> Result {
@@ -365,24 +383,30 @@ impl DrawingBackend for Raster<'_> {
     }
 
     fn draw_pixel(&mut self, (x, y): BackendCoord, c: BackendColor) -> Result {
-        self.blend(x, y, c, 1.0);
+        self.blend(self.pixel(x), self.pixel(y), c, 1.0);
         Ok(())
     }
 
     fn draw_line<S: BackendStyle>(&mut self, a: BackendCoord, b: BackendCoord, s: &S) -> Result {
-        let w = s.stroke_width().max(1) as i32;
+        let w = self.len(s.stroke_width()).max(1.0);
         if a.0 == b.0 || a.1 == b.1 {
-            // Axis-parallel (grid, ticks, axes): whole pixels, `w` wide.
+            // Axis-parallel (grid, ticks, axes): whole pixels, at least one wide.
+            let n = w.round() as i32;
             let (lo, hi) = ((a.0.min(b.0), a.1.min(b.1)), (a.0.max(b.0), a.1.max(b.1)));
-            let k = w / 2;
+            let k = self.sub as f32;
+            let first = |c: i32| (c as f32 / k - (n - 1) as f32 / 2.0).round() as i32;
             if a.0 == b.0 {
-                self.fill_box((lo.0 - k, lo.1), (lo.0 - k + w - 1, hi.1), s.color());
+                let x = first(lo.0);
+                let (y0, y1) = (self.pixel(lo.1), self.pixel(hi.1));
+                self.fill_box((x, y0), (x + n - 1, y1), s.color());
             } else {
-                self.fill_box((lo.0, lo.1 - k), (hi.0, lo.1 - k + w - 1), s.color());
+                let y = first(lo.1);
+                let (x0, x1) = (self.pixel(lo.0), self.pixel(hi.0));
+                self.fill_box((x0, y), (x1, y + n - 1), s.color());
             }
             return Ok(());
         }
-        self.stroke(&[f(a), f(b)], w as f32, s.color());
+        self.stroke(&[self.at(a), self.at(b)], w, s.color());
         Ok(())
     }
 
@@ -395,7 +419,11 @@ impl DrawingBackend for Raster<'_> {
     ) -> Result {
         let (lo, hi) = ((a.0.min(b.0), a.1.min(b.1)), (a.0.max(b.0), a.1.max(b.1)));
         if fill {
-            self.fill_box(lo, hi, s.color());
+            let (p, q) = (
+                (self.pixel(lo.0), self.pixel(lo.1)),
+                (self.pixel(hi.0), self.pixel(hi.1)),
+            );
+            self.fill_box(p, q, s.color());
             return Ok(());
         }
         for (p, q) in [
@@ -414,9 +442,10 @@ impl DrawingBackend for Raster<'_> {
         path: I,
         s: &S,
     ) -> Result {
-        let pts: Vec<(f32, f32)> = path.into_iter().map(f).collect();
+        let pts: Vec<(f32, f32)> = path.into_iter().map(|p| self.at(p)).collect();
         if !pts.is_empty() && s.color().alpha > 0.0 {
-            self.stroke(&pts, s.stroke_width().max(1) as f32, s.color());
+            let w = self.len(s.stroke_width()).max(1.0);
+            self.stroke(&pts, w, s.color());
         }
         Ok(())
     }
@@ -428,8 +457,8 @@ impl DrawingBackend for Raster<'_> {
         s: &S,
         fill: bool,
     ) -> Result {
-        let w = s.stroke_width().max(1) as f32;
-        self.disc(f(c), radius as f32, w, fill, s.color());
+        let w = self.len(s.stroke_width()).max(1.0);
+        self.disc(self.at(c), self.len(radius), w, fill, s.color());
         Ok(())
     }
 
@@ -439,51 +468,54 @@ impl DrawingBackend for Raster<'_> {
         s: &S,
     ) -> Result {
         let v: Vec<BackendCoord> = vert.into_iter().collect();
-        let vf: Vec<(f32, f32)> = v.iter().copied().map(f).collect();
+        let vf: Vec<(f32, f32)> = v.iter().map(|&p| self.at(p)).collect();
         if v.len() >= 3 && is_convex(&vf) {
             self.convex(&vf, s.color());
             Ok(())
         } else {
+            // Spans in plotters' units, drawn back through this canvas.
             plotters_backend::rasterizer::fill_polygon(self, &v, s)
         }
     }
 
     fn draw_text<T: BackendTextStyle>(&mut self, s: &str, style: &T, pos: BackendCoord) -> Result {
         let bold = matches!(style.style(), plotters_backend::FontStyle::Bold);
-        let line = text::set(s, style.size(), bold);
+        let line = text::set(s, style.size() / f64::from(self.sub), bold);
         let anchor = style.anchor();
         let (ox, oy) = text::origin(&line, anchor.h_pos, anchor.v_pos);
         let c = style.color();
         let transform = style.transform();
-        // Integer coordinates are pixel centres: the text frame starts half a pixel in.
-        for ((bx, by), b) in text::glyph_bitmaps(&line, (ox + 0.5, oy + 0.5)) {
-            if b.w == 0 {
-                continue;
-            }
-            if matches!(transform, FontTransform::None) {
-                // Row by row into the image, clipped.
-                for (j, row) in b.coverage.chunks_exact(b.w).enumerate() {
-                    let y = pos.1 + by + j as i32;
-                    if y < 0 || y >= self.h {
+        let (ax, ay) = self.at(pos);
+        if matches!(transform, FontTransform::None) {
+            // At the anchor's sub-pixel position; integer pixel coordinates are pixel centres,
+            // so the text frame starts half a pixel in.
+            for ((bx, by), b) in text::glyph_bitmaps(&line, (ax + ox + 0.5, ay + oy + 0.5)) {
+                for (j, row) in b.coverage.chunks_exact(b.w.max(1)).enumerate() {
+                    let y = by + j as i32;
+                    if b.w == 0 || y < 0 || y >= self.h {
                         continue;
                     }
-                    let x0 = pos.0 + bx;
-                    let skip = (-x0).max(0) as usize;
-                    let take = ((self.w - x0).max(0) as usize).min(b.w);
+                    // The row, clipped to the image.
+                    let skip = (-bx).max(0) as usize;
+                    let take = ((self.w - bx).max(0) as usize).min(b.w);
                     if skip >= take {
                         continue;
                     }
-                    let at = (y as usize * self.w as usize + (x0.max(0)) as usize) * 3;
+                    let at = (y as usize * self.w as usize + (bx + skip as i32) as usize) * 3;
                     let px = &mut self.rgb[at..at + (take - skip) * 3];
                     blend_row(px, &row[skip..take], c);
                 }
-                self.blank = None;
-                continue;
             }
+            self.blank = None;
+            return Ok(());
+        }
+        // Turned text (axis titles): about the anchor's nearest pixel.
+        let (px, py) = (ax.round() as i32, ay.round() as i32);
+        for ((bx, by), b) in text::glyph_bitmaps(&line, (ox + 0.5, oy + 0.5)) {
             for (k, &cov) in b.coverage.iter().enumerate().filter(|(_, v)| **v != 0) {
                 let cell = (bx + (k % b.w) as i32, by + (k / b.w) as i32);
                 let (x, y) = text::turn(&transform, cell);
-                self.blend(pos.0 + x, pos.1 + y, c, f32::from(cov) / 255.0);
+                self.blend(px + x, py + y, c, f32::from(cov) / 255.0);
             }
         }
         Ok(())
@@ -495,7 +527,9 @@ impl DrawingBackend for Raster<'_> {
         style: &T,
     ) -> std::result::Result<(u32, u32), DrawingErrorKind<Infallible>> {
         let bold = matches!(style.style(), plotters_backend::FontStyle::Bold);
-        Ok(text::measure(s, style.size(), bold))
+        let k = f64::from(self.sub);
+        let (w, h) = text::measure_f(s, style.size() / k, bold);
+        Ok(((w * k as f32).ceil() as u32, (h * k as f32).ceil() as u32))
     }
 }
 
@@ -511,7 +545,7 @@ mod tests {
     fn ink(f: impl FnOnce(&DrawingArea<Raster, plotters::coord::Shift>)) -> Vec<f64> {
         let mut rgb = vec![255u8; (W * W * 3) as usize];
         {
-            let area = Raster::white(&mut rgb, (W, W)).into_drawing_area();
+            let area = Raster::white(&mut rgb, (W, W), 1).into_drawing_area();
             f(&area);
         }
         rgb.chunks(3)
@@ -559,6 +593,29 @@ mod tests {
                 .unwrap();
         });
         assert!((at(&v, 30, 40) - 0.5).abs() < 0.01, "{}", at(&v, 30, 40));
+    }
+
+    #[test]
+    fn coordinates_keep_sub_pixel_positions() {
+        // Four units per pixel: a 1 px line at y = 40.5 px lies across rows 40 and 41.
+        let mut rgb = vec![255u8; (W * W * 3) as usize];
+        {
+            let area = Raster::white(&mut rgb, (W, W), 4).into_drawing_area();
+            assert_eq!(area.dim_in_pixel(), (4 * W, 4 * W));
+            let path = PathElement::new([(40, 162), (240, 162)], BLACK.stroke_width(4));
+            area.draw(&path).unwrap();
+        }
+        let v: Vec<f64> = rgb
+            .chunks(3)
+            .map(|p| 1.0 - f64::from(p[0]) / 255.0)
+            .collect();
+        let (a, b) = (at(&v, 30, 40), at(&v, 30, 41));
+        assert!((a - 0.5).abs() < 0.02 && (b - 0.5).abs() < 0.02, "{a} {b}");
+        let total: f64 = v.iter().sum();
+        assert!(
+            (total - 51.0).abs() < 1.5,
+            "50 px x 1 px with caps: {total}"
+        );
     }
 
     #[test]

@@ -83,8 +83,14 @@ pub fn set(text: &str, size: f64, bold: bool) -> Line {
 
 /// Width and height [px] of `text` as plotters asks for them (advance width, one em).
 pub fn measure(text: &str, size: f64, bold: bool) -> (u32, u32) {
+    let (w, h) = measure_f(text, size, bold);
+    (w.ceil() as u32, h.ceil() as u32)
+}
+
+/// [`measure`] before rounding up.
+pub fn measure_f(text: &str, size: f64, bold: bool) -> (f32, f32) {
     let line = set(text, size, bold);
-    (line.width.ceil() as u32, line.em.ceil() as u32)
+    (line.width, line.em)
 }
 
 /// Where the pen starts relative to the anchor point, in the text's own frame: SVG's

@@ -130,7 +130,7 @@ fn style(size: f64) -> TextStyle<'static> {
 fn report_raster(text: &str, size: f64) -> Vec<u8> {
     let mut rgb = vec![255u8; (W * H * 3) as usize];
     {
-        let area = Raster::white(&mut rgb, (W, H)).into_drawing_area();
+        let area = Raster::white(&mut rgb, (W, H), 1).into_drawing_area();
         area.draw_text(text, &style(size), TOP).unwrap();
     }
     rgb
