@@ -57,12 +57,17 @@ impl Numbering {
         }
     }
 
-    /// "Case 1", "Case 2", or the run's own name.
+    /// "Case 1", "Case 2", or the run's own name (`case3` written "Case 3").
     pub fn case_name(self, run_name: &str) -> String {
         match self {
             Numbering::Case1 => "Case 1".into(),
             Numbering::Case2 => "Case 2".into(),
-            Numbering::Other => run_name.to_string(),
+            Numbering::Other => match run_name.strip_prefix("case") {
+                Some(n) if !n.is_empty() && n.chars().all(|c| c.is_ascii_digit()) => {
+                    format!("Case {n}")
+                }
+                _ => run_name.to_string(),
+            },
         }
     }
 
@@ -180,5 +185,7 @@ mod tests {
             "Case 1's first change"
         );
         assert_eq!(Numbering::Other.name(Kind::Friction(2)).0, "friction-2");
+        assert_eq!(Numbering::Other.case_name("case3"), "Case 3");
+        assert_eq!(Numbering::Other.case_name("custom"), "custom");
     }
 }
