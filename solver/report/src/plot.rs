@@ -202,10 +202,21 @@ pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
     Ok(svg::finish(out, (w, h)))
 }
 
-thread_local! {
-    /// The RGB buffer of the last PNG drawn on this thread, kept for the next one (the pages of
-    /// a fresh buffer of tens of MB cost as much to map as to fill).
-    static PIXELS: std::cell::RefCell<Vec<u8>> = const { std::cell::RefCell::new(Vec::new()) };
+/// RGB buffers of PNGs drawn before, for the next ones: mapping the pages of a fresh buffer of
+/// tens of MB costs as much as filling it. At most one per thread drawing at a time.
+static PIXELS: std::sync::Mutex<Vec<Vec<u8>>> = std::sync::Mutex::new(Vec::new());
+
+fn pixels() -> Vec<u8> {
+    let mut pool = PIXELS.lock().unwrap_or_else(|p| p.into_inner());
+    pool.pop().unwrap_or_default()
+}
+
+fn give_back(buffer: Vec<u8>) {
+    let mut pool = PIXELS.lock().unwrap_or_else(|p| p.into_inner());
+    pool.push(buffer);
+    // The largest ones, as many as there are cores.
+    pool.sort_by_key(|b| std::cmp::Reverse(b.capacity()));
+    pool.truncate(std::thread::available_parallelism().map_or(2, |n| n.get()));
 }
 
 /// The figure as a PNG file's bytes, `scale` pixels per figure pixel ([`PNG_SCALE`] by default).
@@ -214,7 +225,7 @@ pub fn render_png(fig: &Figure, scale: u32) -> Result<Vec<u8>, PlotError> {
     let scale = scale.max(1);
     let (w, h) = fig.size();
     let (w, h) = (w * scale, h * scale);
-    let mut rgb = PIXELS.with(|p| std::mem::take(&mut *p.borrow_mut()));
+    let mut rgb = pixels();
     rgb.clear();
     rgb.resize(w as usize * h as usize * 3, 255);
     let root = Raster::white(&mut rgb, (w, h), SUBPIXEL).into_drawing_area();
@@ -233,6 +244,6 @@ pub fn render_png(fig: &Figure, scale: u32) -> Result<Vec<u8>, PlotError> {
         .write_image(&rgb, w, h, image::ColorType::Rgb8)
         .map_err(|e| PlotError(format!("{}: PNG encoding: {e}", fig.id)))
     });
-    PIXELS.with(|p| *p.borrow_mut() = rgb);
+    give_back(rgb);
     encoded.map(|()| png)
 }

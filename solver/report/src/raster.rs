@@ -9,8 +9,8 @@
 //! report's thousands of short grid lines and dense curves. Strokes here are round-capped
 //! capsules, so joins are round by construction and the SVG (drawn with round joins too) matches.
 
-use std::cell::RefCell;
 use std::convert::Infallible;
+use std::sync::Mutex;
 
 use plotters_backend::{
     BackendColor, BackendCoord, BackendStyle, BackendTextStyle, DrawingBackend, DrawingErrorKind,
@@ -22,17 +22,16 @@ use crate::text;
 type Result = std::result::Result<(), DrawingErrorKind<Infallible>>;
 
 /// The coverage of the stroke being drawn, one byte per pixel, and the runs of cells it touched.
-/// All zero (and empty) between strokes, so it is kept per thread instead of being cleared for
-/// every image.
+/// All zero (and empty) between strokes, so it is kept for the next image instead of being
+/// allocated and cleared for every one.
 #[derive(Default)]
 struct Scratch {
     mask: Vec<u8>,
     runs: Vec<(u32, u32)>,
 }
 
-thread_local! {
-    static SCRATCH: RefCell<Scratch> = RefCell::new(Scratch::default());
-}
+/// Scratch of canvases drawn before, one per canvas drawing at a time.
+static SCRATCH: Mutex<Vec<Scratch>> = Mutex::new(Vec::new());
 
 /// An RGB image being drawn.
 pub struct Raster<'a> {
@@ -56,7 +55,11 @@ impl<'a> Raster<'a> {
             "buffer of w x h RGB"
         );
         debug_assert!(rgb.iter().all(|&v| v == 255), "a white buffer");
-        let mut scratch = SCRATCH.with(|s| std::mem::take(&mut *s.borrow_mut()));
+        let mut scratch = SCRATCH
+            .lock()
+            .unwrap_or_else(|p| p.into_inner())
+            .pop()
+            .unwrap_or_default();
         let n = w as usize * h as usize;
         if scratch.mask.len() < n {
             scratch.mask.resize(n, 0);
@@ -233,7 +236,10 @@ impl<'a> Raster<'a> {
 impl Drop for Raster<'_> {
     fn drop(&mut self) {
         let scratch = std::mem::take(&mut self.scratch);
-        SCRATCH.with(|s| *s.borrow_mut() = scratch);
+        let mut pool = SCRATCH.lock().unwrap_or_else(|p| p.into_inner());
+        pool.push(scratch);
+        pool.sort_by_key(|s| std::cmp::Reverse(s.mask.len()));
+        pool.truncate(std::thread::available_parallelism().map_or(2, |n| n.get()));
     }
 }
 
