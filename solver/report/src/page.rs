@@ -339,10 +339,9 @@ pub fn page(rec: &RunFolder, design: &Design, figs: &[Figure]) -> String {
     }
     let _ = writeln!(
         out,
-        "<hr><p>Written by pilc {} from {}/summary.json and the per-trial CSV files; \
-         <code>pilc report DIR</code> rebuilds it.</p></body></html>",
+        "<hr><p>Written by pilc {} from the summary.json and the per-trial CSV files beside \
+         this page; <code>pilc report DIR</code> rebuilds it.</p></body></html>",
         env!("CARGO_PKG_VERSION"),
-        esc(&rec.dir.display().to_string())
     );
     out
 }
