@@ -573,11 +573,19 @@ fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<()
     );
     let (t_csv, t_parquet, t_none) = (t[0], t[1], t[2]);
     let mut err = err.into_inner();
-    let t_report = time_median(5, || {
-        if let Err(e) = pilc_report::write_report(&out_dir) {
-            err = Some(e.into());
-        }
-    });
+    let mut report = |threads| {
+        let opts = pilc_report::ReportOptions {
+            threads,
+            ..Default::default()
+        };
+        time_median(5, || {
+            if let Err(e) = pilc_report::write_report_with(&out_dir, &opts) {
+                err = Some(e.into());
+            }
+        })
+    };
+    // The anchor: the same report drawn on one thread.
+    let (t_report, t_report_1) = (report(0), report(1));
     if let Some(e) = err {
         return Err(e);
     }
@@ -598,10 +606,14 @@ fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<()
     row(
         out,
         [
-            "Case 1 report (8 figures as SVG and PNG, and the page)",
+            "Case 1 report (its figures as SVG and 2x PNG, and the page)",
             &ms(t_report),
-            &format!("the run's outputs {}", ms(t_csv)),
-            &format!("{:.2}x", t_report / t_csv),
+            &format!(
+                "on one thread {}; the run's outputs {}",
+                ms(t_report_1),
+                ms(t_csv)
+            ),
+            &format!("{:.2}x one thread", t_report / t_report_1),
             "<= 30 ms",
         ],
     );

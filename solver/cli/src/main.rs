@@ -61,6 +61,8 @@ type Failure = Box<dyn std::error::Error>;
 
 fn write_report(dir: &std::path::Path) -> Result<(), Failure> {
     interrupt::stop_at_once();
+    // A stop at once leaves the old figures or the new ones, never the scratch folders.
+    interrupt::guard(pilc_report::scratch_paths(dir));
     let files = pilc_report::write_report(dir)?;
     println!(
         "wrote {} and {} figure files in {:.2} s",

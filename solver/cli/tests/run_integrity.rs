@@ -383,3 +383,51 @@ fn an_interrupt_leaves_an_existing_run_as_it_was() {
     assert!(after == before, "the old run is intact");
     assert_eq!(leftovers(d.path()), Vec::<PathBuf>::new());
 }
+
+/// `pilc report DIR` stopped at any moment leaves DIR with a whole figures folder (the old one
+/// or the new one) and no scratch folder.
+#[test]
+fn an_interrupted_report_rebuild_leaves_whole_figures() {
+    let d = tempfile::tempdir().unwrap();
+    let o = run(
+        d.path(),
+        &["run", "--plant", "embedded", "-q", "--out", "r"],
+    );
+    assert!(o.status.success(), "{}", stderr(&o));
+    let dir = d.path().join("r");
+    let names = |p: &Path| {
+        let mut v: Vec<String> = std::fs::read_dir(p)
+            .unwrap()
+            .map(|e| e.unwrap().file_name().to_string_lossy().to_string())
+            .collect();
+        v.sort();
+        v
+    };
+    let figures = names(&dir.join("figures"));
+    let mut stopped = 0;
+    for ms in [5, 20, 40, 60, 80, 120] {
+        let child = pilc(d.path())
+            .args(["report", "r"])
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(Duration::from_millis(ms));
+        signal(&child, libc::SIGINT);
+        let o = finish(child);
+        if o.status.code() == Some(130) {
+            stopped += 1;
+        } else {
+            assert!(o.status.success(), "{}", stderr(&o));
+        }
+        assert_eq!(leftovers(&dir), Vec::<PathBuf>::new(), "after {ms} ms");
+        assert_eq!(names(&dir.join("figures")), figures, "after {ms} ms");
+        for f in &figures {
+            let len = std::fs::metadata(dir.join("figures").join(f))
+                .unwrap()
+                .len();
+            assert!(len > 0, "{f} after {ms} ms");
+        }
+    }
+    eprintln!("{stopped} of 6 rebuilds were stopped by the signal");
+}
