@@ -3,6 +3,7 @@
 //! terminal table and the benchmark live here.
 
 mod bench;
+mod identify;
 mod interrupt;
 mod out;
 mod run;
@@ -43,6 +44,9 @@ enum Command {
         #[arg(long)]
         fmu: Option<PathBuf>,
     },
+    /// Identify the axis (the paper's Section 2): frequency response and rigid model (Fig. 4),
+    /// rolling friction (Fig. 5); writes identified.json and nominal.toml into --out.
+    Identify(identify::IdentifyArgs),
     /// Print the design: controller, P_n(z), S_n P_n(z) with its zeros, L, Q and eq. (12).
     Design {
         /// TOML file overriding the defaults.
@@ -83,6 +87,7 @@ fn main() -> ExitCode {
     let cli = Cli::parse();
     let result = match &cli.command {
         Command::Run(args) => run::cmd_run(args),
+        Command::Identify(args) => identify::cmd_identify(args),
         Command::Report { dir } => write_report(dir),
         Command::Design { config } => cmd_design(config.as_deref()),
         Command::Bench { fmu } => bench::cmd_bench(fmu.as_deref()),

@@ -22,6 +22,7 @@ pub mod config;
 pub mod design;
 pub mod error;
 pub mod estimator;
+pub mod identify;
 pub mod learner;
 pub mod lsq;
 pub mod plant;

@@ -4,6 +4,7 @@
 
 pub mod figures;
 pub mod html;
+pub mod identify;
 pub mod plot;
 
 pub use html::{write_report, ReportFiles, FIGURES_DIR};

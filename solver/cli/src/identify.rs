@@ -1,0 +1,122 @@
+//! `pilc identify`: the paper's Section 2 on the plant (frequency response and rigid model,
+//! rolling friction), written whole into `--out` like a run folder: `identified.json`,
+//! `nominal.toml`, the CSVs, Fig. 4 and Fig. 5 and `report.html`.
+
+use std::path::PathBuf;
+
+use clap::Args;
+
+use pilc::config::{Config, ConfigError};
+use pilc::identify::{identify, longest_experiment, write_identification, IdentifySettings};
+use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
+use pilc::run_folder::{Staging, StopReason};
+
+use crate::out::Out;
+use crate::run::{packaged_fmu, Interrupted, PlantKind};
+use crate::{interrupt, Failure};
+
+#[derive(Args)]
+pub struct IdentifyArgs {
+    /// Plant FMU (FMI 2.0 co-simulation); its variables are mapped by the config's [plant].
+    #[arg(long)]
+    fmu: Option<PathBuf>,
+    /// TOML file: [nominal] is the prior model the identification controller is designed on,
+    /// [plant] maps and sets the FMU's variables, [design] ts the sample time.
+    #[arg(long)]
+    config: Option<PathBuf>,
+    /// Which plant to use; by default the FMU (--fmu, or the one packaged beside this pilc)
+    /// when there is one, else the embedded model.
+    #[arg(long, value_enum)]
+    plant: Option<PlantKind>,
+    /// Output folder. It must not exist yet, unless --overwrite.
+    #[arg(long)]
+    out: PathBuf,
+    /// Replace an existing output folder (whole, once the new one is written).
+    #[arg(long)]
+    overwrite: bool,
+    /// Print nothing but errors.
+    #[arg(long, short)]
+    quiet: bool,
+}
+
+fn open_plant(
+    args: &IdentifyArgs,
+    config: &Config,
+    stop_time: f64,
+) -> Result<Box<dyn Plant>, Failure> {
+    let fmu = match (args.plant, &args.fmu) {
+        (Some(PlantKind::Embedded), Some(_)) => {
+            return Err(ConfigError::invalid(
+                "--plant embedded and --fmu contradict each other: the embedded model uses no FMU",
+            )
+            .into());
+        }
+        (Some(PlantKind::Embedded), None) => None,
+        (_, Some(path)) => Some(path.clone()),
+        (kind, None) => match packaged_fmu().filter(|p| p.is_file()) {
+            Some(p) => Some(p),
+            None if kind == Some(PlantKind::Fmu) => {
+                return Err(ConfigError::invalid(format!(
+                    "--plant fmu: no --fmu given and no FMU packaged at {}",
+                    packaged_fmu().unwrap_or_default().display()
+                ))
+                .into());
+            }
+            None => {
+                eprintln!("note: no --fmu given and no FMU packaged: using the embedded model");
+                None
+            }
+        },
+    };
+    Ok(match fmu {
+        Some(path) => Box::new(FmuPlant::load(&path, &config.plant, stop_time)?),
+        None => Box::new(EmbeddedPlant::new(&config.plant)?),
+    })
+}
+
+pub fn cmd_identify(args: &IdentifyArgs) -> Result<(), Failure> {
+    let out = Out::default();
+    let say = |line: &str| {
+        if !args.quiet {
+            out.line(line)
+        }
+    };
+    let config = match &args.config {
+        Some(p) => Config::from_file(p)?,
+        None => Config::default(),
+    };
+    let settings = IdentifySettings::default();
+    settings
+        .validate(config.design.ts)
+        .map_err(ConfigError::invalid)?;
+    let staging = Staging::begin(&args.out, args.overwrite)?;
+    interrupt::guard(staging.cleanup_paths());
+    let mut plant = open_plant(
+        args,
+        &config,
+        longest_experiment(&settings, config.design.ts),
+    )?;
+    say(&format!("== identify: plant {}", plant.describe()));
+    let run = identify(plant.as_mut(), &config, &settings, &interrupt::STOP, say)?;
+    for w in &run.summary.warnings {
+        eprintln!("warning: {w}");
+    }
+    write_identification(staging.dir(), &run)?;
+    pilc_report::identify::write_identify_report(staging.dir(), &run)?;
+    let dir = staging.commit()?;
+    interrupt::release();
+    say(&format!("wrote {}", dir.display()));
+    match (&run.summary.stopped, &run.summary.error) {
+        (Some(StopReason::Interrupted), Some(e)) => Err(Interrupted(format!(
+            "identify: {e}; what was measured is in {}",
+            dir.display()
+        ))
+        .into()),
+        (_, Some(e)) => Err(format!(
+            "identification stopped early: {e}; what was measured and identified is in {}",
+            dir.display()
+        )
+        .into()),
+        _ => Ok(()),
+    }
+}
