@@ -1,7 +1,8 @@
 #!/usr/bin/env bash
 # The project's test command:  bash scripts/test.sh
 #   0. system packages (scripts/deps.sh)
-#   1. package the FMU (cargo xtask fmu) and the test-only fixture FMUs (cargo xtask fixtures)
+#   1. package the FMU (cargo xtask fmu), the test-only fixture FMUs (cargo xtask fixtures) and
+#      the C test FMUs (tests/c-axis-fmu/build.sh, with the FMI headers of fmpy in .venv)
 #   2. build the `trajectory` example (the plant on its own, for the fmpy comparison), write the
 #      FMI Cross-Check kit (cargo xtask cross-check) and install fmi-sim (scripts/fmi-sim.sh)
 #   3. cargo test --workspace (Rust unit tests, the cross-tool tests in tests/tests/, the fuzz
@@ -10,8 +11,9 @@
 #   5. valgrind memcheck of VALGRIND_CYCLES FMU life cycles (default 2000; the full check is
 #      `bash scripts/valgrind.sh 10000`)
 #   Stages 3, 4 and 5 all run; the script exits non-zero if any failed.
-# Honours CARGO_TARGET_DIR. BALLSCREW_FMU, BALLSCREW_FAULTY_FMU, BALLSCREW_TRAJECTORY,
-# BALLSCREW_CROSS_CHECK and BALLSCREW_FMI_SIM override the artefacts tested.
+# Honours CARGO_TARGET_DIR. BALLSCREW_FMU, BALLSCREW_FAULTY_FMU, FEED_AXIS_FMU,
+# FEED_AXIS_NO_RESET_FMU, BALLSCREW_TRAJECTORY, BALLSCREW_CROSS_CHECK and BALLSCREW_FMI_SIM
+# override the artefacts tested.
 set -euo pipefail
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
@@ -42,6 +44,10 @@ echo "FMU: $BALLSCREW_FMU"
 cargo xtask fixtures
 export BALLSCREW_FAULTY_FMU="${BALLSCREW_FAULTY_FMU:-$TARGET_DIR/fmu/fixtures/FaultyStage.fmu}"
 echo "fixture: $BALLSCREW_FAULTY_FMU"
+c_fmus="$(bash tests/c-axis-fmu/build.sh)"
+export FEED_AXIS_FMU="${FEED_AXIS_FMU:-$(sed -n 1p <<<"$c_fmus")}"
+export FEED_AXIS_NO_RESET_FMU="${FEED_AXIS_NO_RESET_FMU:-$(sed -n 2p <<<"$c_fmus")}"
+echo "C fixtures: $FEED_AXIS_FMU $FEED_AXIS_NO_RESET_FMU"
 
 banner "2/5 trajectory example, cross-check kit, fmi-sim"
 cargo build -p ballscrew-model --example trajectory
