@@ -70,6 +70,15 @@ pub fn ramp(v: f64, ramp: f64, ts: f64, n: usize) -> Vec<f64> {
         .collect()
 }
 
+/// Direction of stroke `j` (0-based) of the friction test: forward first, then alternating.
+pub fn stroke_sign(j: usize) -> f64 {
+    if j.is_multiple_of(2) {
+        1.0
+    } else {
+        -1.0
+    }
+}
+
 /// The back-and-forth reference of the friction test, sampled at `ts`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BackAndForth {
@@ -95,7 +104,7 @@ pub fn back_and_forth(s: &FrictionSettings, ts: f64) -> BackAndForth {
     let n = (total / ts).ceil() as usize + 1;
     let velocity = |t: f64| -> f64 {
         let stroke = ((t / stroke_time).floor() as usize).min(s.strokes - 1);
-        let sign = if stroke % 2 == 0 { 1.0 } else { -1.0 };
+        let sign = stroke_sign(stroke);
         if t <= 0.5 * tt {
             return s.speed * (PI * t / tt).sin();
         }
@@ -103,8 +112,7 @@ pub fn back_and_forth(s: &FrictionSettings, ts: f64) -> BackAndForth {
             return 0.0;
         }
         if t >= end - 0.5 * tt {
-            let last = if (s.strokes - 1) % 2 == 0 { 1.0 } else { -1.0 };
-            return last * s.speed * (PI * (t - end + 0.5 * tt) / tt).cos();
+            return stroke_sign(s.strokes - 1) * s.speed * (PI * (t - end + 0.5 * tt) / tt).cos();
         }
         // Distance to the nearest inner reversal.
         let nearest = (t / stroke_time).round();
@@ -112,11 +120,7 @@ pub fn back_and_forth(s: &FrictionSettings, ts: f64) -> BackAndForth {
             let d = t - nearest * stroke_time;
             if d.abs() < 0.5 * tt {
                 // From the sign before the reversal to the one after.
-                let before = if (nearest as usize - 1) % 2 == 0 {
-                    1.0
-                } else {
-                    -1.0
-                };
+                let before = stroke_sign(nearest as usize - 1);
                 return before * s.speed * (PI * (d + 0.5 * tt) / tt).cos();
             }
         }

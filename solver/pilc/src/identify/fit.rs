@@ -160,7 +160,7 @@ pub fn fit_rigid(frf: &Frf, ts: f64, max_hz: Option<f64>) -> Result<RigidFit, Fi
                 continue;
             };
             let trial = p + step;
-            if !(trial[0] > 0.0) {
+            if trial[0].is_nan() || trial[0] <= 0.0 {
                 lambda *= 10.0;
                 continue;
             }

@@ -6,7 +6,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::excitation::BackAndForth;
+use super::excitation::{stroke_sign, BackAndForth};
 use super::settings::FrictionSettings;
 
 /// Share of the Coulomb level that ends region 1 (docs/protocol.md: the Dahl truth reaches
@@ -123,7 +123,7 @@ pub fn analyse(
     }
     let d = friction_estimate(x, i, ts, m, c);
     let sample = |t: f64| ((t / ts).round() as usize).min(n - 1);
-    let direction = |stroke: usize| if stroke % 2 == 0 { 1.0 } else { -1.0 };
+    let direction = stroke_sign;
     // Reversals: the extremum of x within half a stroke of each reference reversal.
     let half = 0.5 * test.stroke_time;
     let mut reversal_samples = Vec::new();
@@ -185,7 +185,7 @@ pub fn analyse(
     let (forward, backward) = (level_of(1.0), level_of(-1.0));
     let coulomb = 0.5 * (forward - backward);
     let offset = 0.5 * (forward + backward);
-    if !(coulomb > 0.0) {
+    if coulomb.is_nan() || coulomb <= 0.0 {
         return Err(FrictionError::NoCoulomb { forward, backward });
     }
     let per_stroke: Vec<f64> = strokes

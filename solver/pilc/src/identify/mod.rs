@@ -170,19 +170,27 @@ fn design(
     Design::new(model, &settings)
 }
 
-/// Where an experiment stopped: the record kept and the reason.
+/// Why the identification ended early.
 struct Failure {
-    record: TrialSeries,
     reason: String,
     interrupted: bool,
 }
 
-impl From<Box<experiment::Stopped>> for Failure {
-    fn from(s: Box<experiment::Stopped>) -> Self {
+impl Failure {
+    fn new(reason: String) -> Self {
+        Failure {
+            reason,
+            interrupted: false,
+        }
+    }
+
+    /// An experiment that stopped: its samples go into `slot`.
+    fn keeping(slot: &mut Option<TrialSeries>, s: Box<experiment::Stopped>) -> Self {
+        let s = *s;
+        *slot = Some(s.record);
         Failure {
             interrupted: matches!(s.reason, StopCause::Interrupted(_)),
             reason: crate::error::chain(&s.reason),
-            record: s.record,
         }
     }
 }
@@ -276,10 +284,6 @@ fn run_experiments(
 ) -> Result<(), Failure> {
     let ts = config.design.ts;
     let bound = config.divergence_bound;
-    let keep = |record: &mut Option<TrialSeries>, f: Failure| -> Failure {
-        *record = Some(f.record.clone());
-        f
-    };
     // 1. Frequency response.
     let s = &settings.frf;
     let m_samples = (s.period / ts).round() as usize;
@@ -312,7 +316,7 @@ fn run_experiments(
         attempt += 1;
         let f: Vec<f64> = unit.iter().map(|u| amplitude * u).collect();
         let rec = experiment::run(plant, prior_design, &r, &f, bound, stop)
-            .map_err(|e| keep(&mut run.frf_record, e.into()))?;
+            .map_err(|e| Failure::keeping(&mut run.frf_record, e))?;
         // The first period fades in; from then on the motion must go forward at every sample.
         let reversed = (m_samples..rec.x.len() - 1).find(|&k| rec.x[k + 1] <= rec.x[k]);
         match reversed {
@@ -326,19 +330,15 @@ fn run_experiments(
                 amplitude *= 0.5;
             }
             Some(k) => {
-                return Err(keep(
-                    &mut run.frf_record,
-                    Failure {
-                        record: rec,
-                        reason: format!(
-                            "the frequency-response experiment reversed the motion at t = {:.3} s \
-                             even at {amplitude:.4e} A per line ({attempt} attempts): raise \
-                             identify.frf.bias_velocity or lower velocity_share",
-                            k as f64 * ts
-                        ),
-                        interrupted: false,
-                    },
-                ));
+                run.frf_record = Some(rec);
+                return Err(Failure::new(format!(
+                    "the frequency-response experiment reversed the motion at t = {:.3} s \
+                             even at {amplitude:.4e} A per line ({attempt} attempts): if the loop \
+                             itself oscillates, [nominal] (the prior its controller is designed \
+                             on) is far from the plant or identify.frf.bandwidth_hz too high; \
+                             else raise identify.frf.bias_velocity or lower velocity_share",
+                    k as f64 * ts
+                )));
             }
         }
     };
@@ -361,11 +361,7 @@ fn run_experiments(
         response,
         fit: fitted.as_ref().ok().cloned(),
     });
-    let rigid = fitted.map_err(|e| Failure {
-        record: TrialSeries::default(),
-        reason: format!("fitting the rigid model: {e}"),
-        interrupted: false,
-    })?;
+    let rigid = fitted.map_err(|e| Failure::new(format!("fitting the rigid model: {e}")))?;
     if rigid.rms_relative_misfit > 0.05 {
         run.summary.warnings.push(format!(
             "the rigid model fits the frequency response to {:.1} % RMS only (a resonance in \
@@ -390,14 +386,11 @@ fn run_experiments(
         k_t: 1.0,
         r: 1.0,
     };
-    let test_design =
-        design(&identified, &config.design, fs.bandwidth_hz).map_err(|e| Failure {
-            record: TrialSeries::default(),
-            reason: format!(
-                "the friction test's controller cannot be designed on the fitted model: {e}"
-            ),
-            interrupted: false,
-        })?;
+    let test_design = design(&identified, &config.design, fs.bandwidth_hz).map_err(|e| {
+        Failure::new(format!(
+            "the friction test's controller cannot be designed on the fitted model: {e}"
+        ))
+    })?;
     let test = excitation::back_and_forth(fs, ts);
     say(&format!(
         "rolling friction: {} strokes of {} m at {} m/s, controller at {} Hz on the fitted model",
@@ -405,17 +398,13 @@ fn run_experiments(
     ));
     let zeros = vec![0.0; test.r.len()];
     let record = experiment::run(plant, &test_design, &test.r, &zeros, bound, stop)
-        .map_err(|e| keep(&mut run.friction_record, e.into()))?;
+        .map_err(|e| Failure::keeping(&mut run.friction_record, e))?;
     let analysis = friction::analyse(&record.x, &record.i, ts, rigid.m, rigid.c, &test, fs);
     run.friction_estimate = Some(friction::friction_estimate(
         &record.x, &record.i, ts, rigid.m, rigid.c,
     ));
     run.friction_record = Some(record);
-    let analysis = analysis.map_err(|e| Failure {
-        record: TrialSeries::default(),
-        reason: format!("the friction test: {e}"),
-        interrupted: false,
-    })?;
+    let analysis = analysis.map_err(|e| Failure::new(format!("the friction test: {e}")))?;
     run.summary.coulomb = Some(analysis.coulomb_a);
     run.summary.coulomb_std = Some(analysis.coulomb_std_a);
     run.summary.x_region_m = Some(analysis.x_region_m);

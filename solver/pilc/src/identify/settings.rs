@@ -5,7 +5,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 /// How to identify the axis. Any field left out keeps its default.
-#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct IdentifySettings {
     /// Torque constant K_T [N m/A] written to `nominal.toml` (1 when not given: only
@@ -88,17 +88,6 @@ impl Default for FrictionSettings {
             strokes: 4,
             turn_time: 0.2,
             bandwidth_hz: 30.0,
-        }
-    }
-}
-
-impl Default for IdentifySettings {
-    fn default() -> Self {
-        Self {
-            k_t: None,
-            r: None,
-            frf: FrfSettings::default(),
-            friction: FrictionSettings::default(),
         }
     }
 }
