@@ -184,13 +184,13 @@ impl Failure {
         }
     }
 
-    /// An experiment that stopped: its samples go into `slot`.
-    fn keeping(slot: &mut Option<TrialSeries>, s: Box<experiment::Stopped>) -> Self {
+    /// Experiment `name` stopped: its samples go into `slot`.
+    fn keeping(name: &str, slot: &mut Option<TrialSeries>, s: Box<experiment::Stopped>) -> Self {
         let s = *s;
         *slot = Some(s.record);
         Failure {
             interrupted: matches!(s.reason, StopCause::Interrupted(_)),
-            reason: crate::error::chain(&s.reason),
+            reason: format!("{name}: {}", crate::error::chain(&s.reason)),
         }
     }
 }
@@ -315,8 +315,9 @@ fn run_experiments(
     let record = loop {
         attempt += 1;
         let f: Vec<f64> = unit.iter().map(|u| amplitude * u).collect();
-        let rec = experiment::run(plant, prior_design, &r, &f, bound, stop)
-            .map_err(|e| Failure::keeping(&mut run.frf_record, e))?;
+        let rec = experiment::run(plant, prior_design, &r, &f, bound, stop).map_err(|e| {
+            Failure::keeping("the frequency-response experiment", &mut run.frf_record, e)
+        })?;
         // The first period fades in; from then on the motion must go forward at every sample.
         let reversed = (m_samples..rec.x.len() - 1).find(|&k| rec.x[k + 1] <= rec.x[k]);
         match reversed {
@@ -398,7 +399,7 @@ fn run_experiments(
     ));
     let zeros = vec![0.0; test.r.len()];
     let record = experiment::run(plant, &test_design, &test.r, &zeros, bound, stop)
-        .map_err(|e| Failure::keeping(&mut run.friction_record, e))?;
+        .map_err(|e| Failure::keeping("the friction test", &mut run.friction_record, e))?;
     let analysis = friction::analyse(&record.x, &record.i, ts, rigid.m, rigid.c, &test, fs);
     run.friction_estimate = Some(friction::friction_estimate(
         &record.x, &record.i, ts, rigid.m, rigid.c,

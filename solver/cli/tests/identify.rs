@@ -1,0 +1,155 @@
+//! `pilc identify` as a user runs it: the folder it writes, `pilc run --config` on the
+//! nominal model it wrote, and what a failure leaves. Needs `cargo xtask fmu` first.
+
+use std::path::Path;
+use std::process::{Command, Output};
+
+#[path = "../../pilc/tests/common/mod.rs"]
+mod common;
+
+fn pilc(args: &[&str], dir: &Path) -> Output {
+    Command::new(env!("CARGO_BIN_EXE_pilc"))
+        .args(args)
+        .current_dir(dir)
+        .output()
+        .expect("pilc runs")
+}
+
+fn json(path: &Path) -> serde_json::Value {
+    serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
+}
+
+fn first_line(path: &Path) -> String {
+    std::fs::read_to_string(path)
+        .unwrap()
+        .lines()
+        .next()
+        .unwrap()
+        .to_string()
+}
+
+#[test]
+fn identify_then_run_with_the_written_nominal_model() {
+    let d = tempfile::tempdir().unwrap();
+    let fmu = common::packaged_fmu();
+    let fmu = fmu.to_str().unwrap();
+    let out = pilc(&["identify", "--fmu", fmu, "--out", "id"], d.path());
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let dir = d.path().join("id");
+    for f in [
+        "identified.json",
+        "nominal.toml",
+        "frf.csv",
+        "friction.csv",
+        "frf_experiment.csv",
+        "friction_experiment.csv",
+        "fig04.svg",
+        "fig04.png",
+        "fig05.svg",
+        "fig05.png",
+        "report.html",
+    ] {
+        assert!(dir.join(f).is_file(), "{f} missing");
+    }
+    let id = json(&dir.join("identified.json"));
+    for key in ["m_A_s2_per_m", "c_A_s_per_m", "coulomb_A", "x_region_m"] {
+        assert!(id[key].is_f64(), "{key} is {}", id[key]);
+    }
+    for key in [
+        "m_std_A_s2_per_m",
+        "c_std_A_s_per_m",
+        "coulomb_std_A",
+        "x_region_std_m",
+    ] {
+        assert!(id[key].is_f64(), "{key} is {}", id[key]);
+    }
+    assert_eq!(id["completed"], true);
+    assert!(first_line(&dir.join("frf.csv")).starts_with("f_Hz,magnitude_m_per_A,phase_deg"));
+    assert_eq!(
+        first_line(&dir.join("friction.csv")),
+        "t_s,x_m,i_A,friction_A,T_f_Nm"
+    );
+    let page = std::fs::read_to_string(dir.join("report.html")).unwrap();
+    assert!(page.contains("fig04.svg") && page.contains("fig05.svg"));
+    // The second command of "Your own axis": a run on the identified model.
+    let run = pilc(
+        &[
+            "run",
+            "--fmu",
+            fmu,
+            "--config",
+            "id/nominal.toml",
+            "--trials",
+            "2",
+            "--no-report",
+            "--out",
+            "run",
+        ],
+        d.path(),
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let summary = json(&d.path().join("run/summary.json"));
+    let nominal = &summary["settings"]["nominal"];
+    let m = id["m_A_s2_per_m"].as_f64().unwrap();
+    // K_T = R = 1 (not given): J is m itself, to the last digit written.
+    assert_eq!(nominal["J"].as_f64().unwrap(), m);
+    assert_eq!(nominal["K_T"].as_f64().unwrap(), 1.0);
+    assert_eq!(
+        summary["settings"]["x_mu"].as_f64().unwrap(),
+        id["x_mu_m"].as_f64().unwrap()
+    );
+    // The output folder holds one identification: a second one is refused, --overwrite
+    // replaces it whole.
+    let again = pilc(&["identify", "--fmu", fmu, "--out", "id"], d.path());
+    assert!(!again.status.success());
+    assert!(String::from_utf8_lossy(&again.stderr).contains("already exists"));
+}
+
+#[test]
+fn a_diverging_identification_keeps_what_was_measured() {
+    let d = tempfile::tempdir().unwrap();
+    // 1000 times the plant's inertia and viscosity: the FRF controller gets 1000 times the
+    // gain the plant needs.
+    std::fs::write(
+        d.path().join("bad.toml"),
+        "[nominal]\nJ = 15.0\nD = 100.0\n",
+    )
+    .unwrap();
+    let fmu = common::packaged_fmu();
+    let out = pilc(
+        &[
+            "identify",
+            "--fmu",
+            fmu.to_str().unwrap(),
+            "--config",
+            "bad.toml",
+            "--out",
+            "id",
+        ],
+        d.path(),
+    );
+    let stderr = String::from_utf8_lossy(&out.stderr);
+    assert!(!out.status.success());
+    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
+    assert_eq!(errors.len(), 1, "{stderr}");
+    assert!(errors[0].contains("divergence bound"), "{}", errors[0]);
+    let dir = d.path().join("id");
+    let id = json(&dir.join("identified.json"));
+    assert_eq!(id["completed"], false);
+    assert!(id["error"].as_str().unwrap().contains("divergence bound"));
+    assert!(id["m_A_s2_per_m"].is_null());
+    assert!(
+        dir.join("frf_experiment.csv").is_file(),
+        "the samples are kept"
+    );
+    assert!(!dir.join("nominal.toml").exists(), "no model to write");
+    assert!(dir.join("report.html").is_file());
+}
