@@ -7,7 +7,7 @@ use std::path::PathBuf;
 use clap::Args;
 
 use pilc::config::{Config, ConfigError};
-use pilc::identify::{identify, longest_experiment, write_identification, IdentifySettings};
+use pilc::identify::{identify, longest_experiment, write_identification};
 use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
 use pilc::run_folder::{Staging, StopReason};
 
@@ -21,7 +21,8 @@ pub struct IdentifyArgs {
     #[arg(long)]
     fmu: Option<PathBuf>,
     /// TOML file: [nominal] is the prior model the identification controller is designed on,
-    /// [plant] maps and sets the FMU's variables, [design] ts the sample time.
+    /// [plant] maps and sets the FMU's variables, [design] ts the sample time, [identify] the
+    /// experiments.
     #[arg(long)]
     config: Option<PathBuf>,
     /// Which plant to use; by default the FMU (--fmu, or the one packaged beside this pilc)
@@ -85,7 +86,7 @@ pub fn cmd_identify(args: &IdentifyArgs) -> Result<(), Failure> {
         Some(p) => Config::from_file(p)?,
         None => Config::default(),
     };
-    let settings = IdentifySettings::default();
+    let settings = config.identify.clone();
     settings
         .validate(config.design.ts)
         .map_err(ConfigError::invalid)?;

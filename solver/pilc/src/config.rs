@@ -10,8 +10,10 @@ use serde::{Deserialize, Serialize};
 
 use crate::design::{DesignSettings, NominalPlant};
 use crate::estimator::EstimatorSettings;
+use crate::identify::IdentifySettings;
 use crate::plant::PlantOverrides;
 use crate::reference::Reference;
+use crate::truth::TruthSettings;
 
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
@@ -141,12 +143,24 @@ pub struct Config {
     pub design: DesignSettings,
     /// How P-ILC estimates theta (default: the paper's least squares, eq. 23b).
     pub estimator: EstimatorSettings,
-    /// Parameters written to the plant (FMU or embedded) before initialisation.
+    /// The plant's variables, the parameters written to it before initialisation, its steps
+    /// per sample.
     pub plant: PlantOverrides,
+    /// The plant's true parameters, for a plant that does not report them (`theta_true` and
+    /// the true-value lines are absent without either).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub truth: Option<TruthSettings>,
+    /// How `pilc identify` identifies the plant (checked by it, not by `pilc run`).
+    #[serde(skip_serializing_if = "is_default")]
+    pub identify: IdentifySettings,
     /// User-defined references by name.
     pub references: BTreeMap<String, Reference>,
     /// Which reference in which trials.
     pub schedule: Vec<Phase>,
+}
+
+fn is_default<T: Default + PartialEq>(v: &T) -> bool {
+    *v == T::default()
 }
 
 impl Default for Config {
@@ -187,6 +201,8 @@ impl Config {
             design: DesignSettings::default(),
             estimator: EstimatorSettings::default(),
             plant: PlantOverrides::default(),
+            truth: None,
+            identify: IdentifySettings::default(),
             references: BTreeMap::new(),
             schedule: phases(a, b),
         })
@@ -330,6 +346,10 @@ impl Config {
             ));
         }
         self.estimator.validate(&self.nominal)?;
+        self.plant.validate().map_err(ConfigError::invalid)?;
+        if let Some(t) = &self.truth {
+            t.validate().map_err(ConfigError::invalid)?;
+        }
         if self.methods.is_empty() {
             return Err(ConfigError::invalid("methods is empty"));
         }

@@ -120,7 +120,7 @@ pub fn run_schedule_until(
                 unit: unit.to_string(),
             })
             .collect(),
-        theta_true: truth::theta_true(&parameters),
+        theta_true: truth::theta_true_of(&parameters, config.truth.as_ref()),
         plant_parameters: parameters,
         completed: stopped.is_none(),
         stopped,

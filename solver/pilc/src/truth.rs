@@ -2,10 +2,78 @@
 //! `f = J/(R K_T) r_ddot + D/(R K_T) r_dot + T_c/K_T b_rf`. The one place where plant
 //! parameters become the true theta.
 
+//!
+//! The truth exists only where it is known: the plant reports J, D, K_T, R and T_c (as
+//! BallScrewStage does), or the config gives `[truth]`. Otherwise every function here says
+//! None, and nothing downstream invents it.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
 use crate::plant::Parameters;
 
 /// The plant parameters the true theta is made of, by their FMU names.
 pub const PARAMETERS: [&str; 5] = ["J", "D", "K_T", "R", "T_c"];
+
+/// `[truth]`: the plant's physical parameters when it does not report them under
+/// BallScrewStage's names (any other FMU), spelled as in `[nominal]`. When given, it is the
+/// truth of the run (`theta_true`, the true-value lines of the figures).
+#[derive(Clone, Copy, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(deny_unknown_fields)]
+pub struct TruthSettings {
+    /// Inertia [kg m^2].
+    #[serde(rename = "J")]
+    pub j: f64,
+    /// Viscous friction [N m s/rad].
+    #[serde(rename = "D")]
+    pub d: f64,
+    /// Torque constant [N m/A].
+    #[serde(rename = "K_T")]
+    pub k_t: f64,
+    /// Lead [m/rad].
+    #[serde(rename = "R")]
+    pub r: f64,
+    /// Coulomb friction [N m].
+    #[serde(rename = "T_c")]
+    pub t_c: f64,
+}
+
+impl TruthSettings {
+    pub fn validate(&self) -> Result<(), String> {
+        for (k, v) in [("J", self.j), ("K_T", self.k_t), ("R", self.r)] {
+            if !(v.is_finite() && v > 0.0) {
+                return Err(format!("truth.{k} must be a positive number, got {v}"));
+            }
+        }
+        for (k, v) in [("D", self.d), ("T_c", self.t_c)] {
+            if !(v.is_finite() && v >= 0.0) {
+                return Err(format!("truth.{k} must be a number >= 0, got {v}"));
+            }
+        }
+        Ok(())
+    }
+}
+
+/// The truth of a run: `[truth]` when given, else the plant's own parameters when it reports
+/// all five, else None.
+pub fn truth_of(parameters: &Parameters, given: Option<&TruthSettings>) -> Option<TruthSettings> {
+    if let Some(t) = given {
+        return Some(*t);
+    }
+    let [j, d, k_t, r, t_c] = PARAMETERS.map(|name| parameters.get(name).copied());
+    Some(TruthSettings {
+        j: j?,
+        d: d?,
+        k_t: k_t?,
+        r: r?,
+        t_c: t_c?,
+    })
+}
+
+/// The true theta of a run (see [`truth_of`]).
+pub fn theta_true_of(parameters: &Parameters, given: Option<&TruthSettings>) -> Option<[f64; 3]> {
+    truth_of(parameters, given).map(|t| theta(t.j, t.d, t.k_t, t.r, t.t_c))
+}
 
 /// `[J/(R K_T), D/(R K_T), T_c/K_T]` [A s^2/m, A s/m, A].
 pub fn theta(j: f64, d: f64, k_t: f64, r: f64, t_c: f64) -> [f64; 3] {
@@ -21,6 +89,23 @@ pub fn theta_true(parameters: &Parameters) -> Option<[f64; 3]> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn the_config_truth_is_the_truth_of_a_plant_without_its_names() {
+        let given = TruthSettings {
+            j: 0.012,
+            d: 0.15,
+            k_t: 0.9,
+            r: 1e-2 / (2.0 * std::f64::consts::PI),
+            t_c: 2.5,
+        };
+        let other: Parameters = [("inertia".to_string(), 0.012)].into_iter().collect();
+        assert_eq!(theta_true_of(&other, None), None, "never invented");
+        let th = theta_true_of(&other, Some(&given)).unwrap();
+        assert_eq!(th, theta(0.012, 0.15, 0.9, given.r, 2.5));
+        assert!(given.validate().is_ok());
+        assert!(TruthSettings { k_t: 0.0, ..given }.validate().is_err());
+    }
 
     #[test]
     fn protocol_defaults_and_missing_parameters() {

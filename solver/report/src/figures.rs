@@ -1,13 +1,12 @@
 //! The paper's figures (Fig. 9 to 12) of one run folder, as [`Figure`] data.
 
-use ballscrew_model::Params;
-
 use crate::plot::{Colour, Figure, Panel, Rule, Series};
 use pilc::basis::{b_rf, Basis};
 use pilc::config::Method;
 use pilc::design::Design;
 use pilc::reference::RefSignal;
 use pilc::run_folder::{RunFolder, TrialSeries};
+use pilc::truth;
 
 use crate::ReportError;
 
@@ -405,21 +404,23 @@ fn fig12_theta(rec: &RunFolder) -> Figure {
 }
 
 fn fig12_friction(rec: &RunFolder, (before, after): (usize, usize), pairs: &[Pair]) -> Figure {
-    let k_t = rec
-        .summary
-        .plant_parameters
-        .get("K_T")
-        .copied()
-        .unwrap_or_else(|| rec.summary.settings.plant.apply_to(Params::default()).k_t);
+    // The plant's friction in A needs its K_T: only where the truth is known.
+    let k_t = truth::truth_of(
+        &rec.summary.plant_parameters,
+        rec.summary.settings.truth.as_ref(),
+    )
+    .map(|t| t.k_t);
     let prop = pairs.iter().find(|(m, _, _)| *m == Method::PropPilc);
     let panel = |tag: &str, j: usize, s: Option<&TrialSeries>| {
         let mut series = Vec::new();
         if let Some(s) = s {
-            series.push(Series::line(
-                "rolling friction T_f / K_T (plant)",
-                BLACK,
-                zip(&s.t, &s.t_f, 1.0 / k_t),
-            ));
+            if let Some(k_t) = k_t {
+                series.push(Series::line(
+                    "rolling friction T_f / K_T (plant)",
+                    BLACK,
+                    zip(&s.t, &s.t_f, 1.0 / k_t),
+                ));
+            }
             if let Some(c) = &s.compensation {
                 series.push(Series::line(
                     "compensation theta_3 b_rf",
@@ -439,10 +440,16 @@ fn fig12_friction(rec: &RunFolder, (before, after): (usize, usize), pairs: &[Pai
     figure(
         "fig12j-k",
         "Fig. 12(j), (k): rolling friction and its compensation by proposed P-ILC".into(),
-        format!(
-            "The friction the plant produced (T_f / K_T, K_T = {k_t} N m/A) and the proposed \
-             P-ILC's compensation theta_3 b_rf, before and after the reference change."
-        ),
+        match k_t {
+            Some(k_t) => format!(
+                "The friction the plant produced (T_f / K_T, K_T = {k_t} N m/A) and the proposed \
+                 P-ILC's compensation theta_3 b_rf, before and after the reference change."
+            ),
+            None => "The proposed P-ILC's compensation theta_3 b_rf, before and after the \
+                     reference change (the plant's own friction is not drawn: its K_T is not \
+                     known; [truth] gives it)."
+                .into(),
+        },
         vec![
             panel("(j)", before, prop.and_then(|p| p.1.as_ref())),
             panel("(k)", after, prop.and_then(|p| p.2.as_ref())),

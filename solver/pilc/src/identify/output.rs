@@ -57,8 +57,9 @@ fn csv_bytes(header: &[&str], rows: impl Iterator<Item = Vec<f64>>) -> Vec<u8> {
     w.into_inner().expect("in memory")
 }
 
-/// `nominal.toml`: `x_mu` and `[nominal]` identified, and the `[plant]` and `[design]` tables
-/// of the identification's config where it set them (the same plant at the same Ts). `pilc run
+/// `nominal.toml`: `x_mu` and `[nominal]` identified, and the `[plant]`, `[truth]` and
+/// `[design]` tables of the identification's config where it set them (the same plant at the
+/// same Ts). `pilc run
 /// --config` reads it; everything else keeps its Case 1 default. None until both experiments
 /// have given their numbers.
 pub fn nominal_toml(run: &IdentifyRun) -> Option<String> {
@@ -74,6 +75,12 @@ pub fn nominal_toml(run: &IdentifyRun) -> Option<String> {
         table.insert(
             "plant".into(),
             toml::Value::try_from(&config.plant).expect("plant settings serialise"),
+        );
+    }
+    if let Some(truth) = &config.truth {
+        table.insert(
+            "truth".into(),
+            toml::Value::try_from(truth).expect("numbers serialise"),
         );
     }
     if config.design != DesignSettings::default() {

@@ -1,24 +1,139 @@
-//! The `ballscrew-model` crate in-process, without FMI.
+//! The `ballscrew-model` crate in-process, without FMI. Its variables are BallScrewStage.fmu's,
+//! so `[plant]` settings are checked against the same names and types as for the FMU.
 
-use ballscrew_model::{Params, Plant as ModelPlant};
+use std::collections::BTreeMap;
 
+use ballscrew_model::{FrictionModel, Params, Plant as ModelPlant};
+
+use super::model_description::{BaseUnit, Causality, Kind, ModelDescription, Variable};
+use super::parameters::{self, Typed};
+use super::variables;
 use super::{Outputs, Parameters, Plant, PlantError, PlantInfo, PlantOverrides};
+
+/// The embedded model's Real parameters (BallScrewStage's names).
+const REALS: [&str; 8] = [
+    "J",
+    "D",
+    "K_T",
+    "R",
+    "T_c",
+    "x_region",
+    "x_mu",
+    "max_substep",
+];
+
+/// The embedded model's variables as a model description: BallScrewStage's names, types and
+/// (SI) units.
+fn model_description() -> ModelDescription {
+    let real = |name: &str, vr: u32, causality: Causality, unit: &str| Variable {
+        name: name.into(),
+        value_reference: vr,
+        causality,
+        variability: "continuous".into(),
+        kind: Kind::Real {
+            unit: Some(unit.into()),
+        },
+    };
+    let mut variables = vec![
+        real("i", 0, Causality::Input, "A"),
+        real("T_ext", 1, Causality::Input, "N.m"),
+        real("x", 2, Causality::Output, "m"),
+        real("T_f", 4, Causality::Output, "N.m"),
+    ];
+    for (k, name) in REALS.iter().enumerate() {
+        variables.push(Variable {
+            variability: "fixed".into(),
+            ..real(name, 5 + k as u32, Causality::Parameter, "1")
+        });
+    }
+    variables.push(Variable {
+        name: "friction_model".into(),
+        value_reference: 0,
+        causality: Causality::Parameter,
+        variability: "fixed".into(),
+        kind: Kind::Enumeration {
+            items: [
+                FrictionModel::None,
+                FrictionModel::Dahl,
+                FrictionModel::Approx,
+            ]
+            .map(|f| (f.name().to_string(), f as i32))
+            .to_vec(),
+        },
+    });
+    let si = |exponents: [i32; 8]| BaseUnit {
+        exponents,
+        factor: 1.0,
+        offset: 0.0,
+    };
+    ModelDescription {
+        owner: "the embedded model",
+        variables,
+        units: BTreeMap::from([
+            ("A".into(), si([0, 0, 0, 1, 0, 0, 0, 0])),
+            ("m".into(), si([0, 1, 0, 0, 0, 0, 0, 0])),
+            ("N.m".into(), si([1, 2, -2, 0, 0, 0, 0, 0])),
+            ("1".into(), si([0; 8])),
+        ]),
+        can_get_and_set_fmu_state: true,
+        default_step: None,
+    }
+}
 
 /// The ball-screw stage of the model crate, parameterised as the FMU would be.
 pub struct EmbeddedPlant {
     plant: ModelPlant,
+    /// `T_ext` [N m] when `[plant]` sets it, held over the whole trial.
+    t_ext: f64,
+    substeps: usize,
 }
 
 impl EmbeddedPlant {
     pub fn new(overrides: &PlantOverrides) -> Result<Self, PlantError> {
-        if let Some(name) = overrides.fmu_parameters.keys().next() {
-            return Err(PlantError::Setting(format!(
-                "[plant.fmu_parameters] ({name}, ...) needs an FMU plant, not the embedded model"
-            )));
+        let md = model_description();
+        // Only BallScrewStage's own variables: anything else is an error naming it.
+        variables::resolve(&md, &overrides.variables).map_err(PlantError::Setting)?;
+        let entries = overrides.settings().map_err(PlantError::Setting)?;
+        let settings = parameters::resolve(&md, &entries, Some(("i", 0))).map_err(|e| {
+            if e.ends_with("has no such variable") {
+                PlantError::Setting(format!(
+                    "{e}: it needs an FMU plant, not the embedded model"
+                ))
+            } else {
+                PlantError::Setting(e)
+            }
+        })?;
+        let mut p = Params::default();
+        let mut t_ext = 0.0;
+        for s in settings {
+            match (s.name.as_str(), s.value) {
+                ("friction_model", Typed::Integer(v)) => {
+                    p.friction = FrictionModel::from_index(i64::from(v))
+                        .expect("an item of the enumeration");
+                }
+                (name, Typed::Real(v)) => {
+                    let field = match name {
+                        "J" => &mut p.j,
+                        "D" => &mut p.d,
+                        "K_T" => &mut p.k_t,
+                        "R" => &mut p.r,
+                        "T_c" => &mut p.t_c,
+                        "x_region" => &mut p.x_region,
+                        "x_mu" => &mut p.x_mu,
+                        "max_substep" => &mut p.max_substep,
+                        _ => &mut t_ext,
+                    };
+                    *field = v;
+                }
+                _ => unreachable!("every variable of the description is handled"),
+            }
         }
-        let params = overrides.apply_to(Params::default());
-        let plant = ModelPlant::new(params).map_err(|e| PlantError::InvalidParameters(e.0))?;
-        Ok(Self { plant })
+        let plant = ModelPlant::new(p).map_err(|e| PlantError::InvalidParameters(e.0))?;
+        Ok(Self {
+            plant,
+            t_ext,
+            substeps: overrides.substeps(),
+        })
     }
 }
 
@@ -46,12 +161,16 @@ impl Plant for EmbeddedPlant {
     }
 
     fn step(&mut self, t: f64, h: f64, i: f64) -> Result<(), PlantError> {
-        self.plant
-            .advance(i, 0.0, h)
-            .map_err(|e| PlantError::Model {
-                time: t,
-                detail: e.0,
-            })
+        let sub = h / self.substeps as f64;
+        for k in 0..self.substeps {
+            self.plant
+                .advance(i, self.t_ext, sub)
+                .map_err(|e| PlantError::Model {
+                    time: t + k as f64 * sub,
+                    detail: e.0,
+                })?;
+        }
+        Ok(())
     }
 
     /// The parameters under the names BallScrewStage.fmu gives them.

@@ -4,7 +4,10 @@
 
 mod embedded;
 mod fmu;
+pub mod model_description;
 mod overrides;
+pub mod parameters;
+pub mod variables;
 
 use std::collections::BTreeMap;
 use std::path::PathBuf;
@@ -14,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 pub use embedded::EmbeddedPlant;
 pub use fmu::FmuPlant;
-pub use overrides::{FrictionName, PlantOverrides};
+pub use overrides::{Entry, FrictionName, PlantOverrides};
 
 /// A plant's parameters by name (its FMU variable names), as it uses them.
 pub type Parameters = BTreeMap<String, f64>;
@@ -28,6 +31,18 @@ pub struct PlantInfo {
     pub fmu: Option<FmuIdentity>,
 }
 
+/// How an FMU is put back to its initial state before each trial.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "kebab-case")]
+pub enum ResetStrategy {
+    /// It can get and set its state: the state taken after initialisation is restored.
+    FmuState,
+    /// fmi2Reset, then setup, parameters and initialisation again.
+    Reset,
+    /// Its fmi2Reset failed: the instance is freed, instantiated again and initialised.
+    Reinstantiate,
+}
+
 /// Which FMU a run used.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct FmuIdentity {
@@ -37,6 +52,9 @@ pub struct FmuIdentity {
     pub model_identifier: String,
     /// `generationTool` of its model description, when it names one.
     pub generation_tool: Option<String>,
+    /// How it was put back to its initial state before each trial (the last way that ran).
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub reset: Option<ResetStrategy>,
 }
 
 impl std::fmt::Display for PlantInfo {
@@ -72,6 +90,8 @@ pub trait Plant {
 pub enum PlantError {
     #[error("FMU file {} does not exist", .0.display())]
     NotFound(PathBuf),
+    #[error("{}: cannot read its modelDescription.xml: {detail}", path.display())]
+    ModelDescription { path: PathBuf, detail: String },
     #[error("{} is not a loadable FMU", path.display())]
     Import {
         path: PathBuf,
@@ -84,11 +104,8 @@ pub enum PlantError {
         #[source]
         source: fmi::Error,
     },
-    #[error(
-        "the FMU has no variable `{0}` (a plant needs an input `i` [A] and an output `x` [m])"
-    )]
-    MissingVariable(String),
-    /// A setting the plant cannot take (checked before it is instantiated).
+    /// A setting the plant cannot take, or a variable it does not have (checked before it is
+    /// instantiated).
     #[error("{0}")]
     Setting(String),
     /// The model rejects the parameters.
@@ -115,9 +132,5 @@ pub enum PlantError {
     Model { time: f64, detail: String },
     /// fmi2GetReal gave a NaN or infinite value of an output the learner reads.
     #[error("fmi2GetReal returned {name} = {value} at t = {time:.6} s")]
-    NonFiniteOutput {
-        name: &'static str,
-        value: f64,
-        time: f64,
-    },
+    NonFiniteOutput { name: String, value: f64, time: f64 },
 }

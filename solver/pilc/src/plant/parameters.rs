@@ -1,0 +1,241 @@
+//! `[plant.parameters]`: any Real, Integer, Boolean or Enumeration variable of the plant set by
+//! name before it is initialised, typed and checked against its model description first (an
+//! enumeration by item name). `[plant] J = ...` and the other keys of BallScrewStage arrive
+//! here too, under the FMU's names.
+
+use schemars::JsonSchema;
+use serde::{Deserialize, Serialize};
+
+use super::model_description::{Causality, Kind, ModelDescription};
+use super::overrides::Entry;
+
+/// A value as the config writes it.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[serde(
+    untagged,
+    expecting = "a number, true or false, or the name of an enumeration item"
+)]
+pub enum ParamValue {
+    Boolean(bool),
+    Integer(i64),
+    Real(f64),
+    Name(String),
+}
+
+impl std::fmt::Display for ParamValue {
+    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
+        match self {
+            ParamValue::Boolean(b) => write!(f, "{b}"),
+            ParamValue::Integer(i) => write!(f, "{i}"),
+            ParamValue::Real(r) => write!(f, "{r}"),
+            ParamValue::Name(n) => write!(f, "\"{n}\""),
+        }
+    }
+}
+
+/// A value typed for its FMI setter.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Typed {
+    Real(f64),
+    Integer(i32),
+    Boolean(bool),
+}
+
+/// A parameter ready to be written: (name, value reference, value).
+#[derive(Clone, Debug, PartialEq)]
+pub struct Setting {
+    pub name: String,
+    pub value_reference: u32,
+    pub value: Typed,
+}
+
+fn integer(v: &ParamValue) -> Option<i32> {
+    match *v {
+        ParamValue::Integer(i) => i32::try_from(i).ok(),
+        ParamValue::Real(r) if r.fract() == 0.0 && r.abs() <= f64::from(i32::MAX) => Some(r as i32),
+        _ => None,
+    }
+}
+
+fn item_names(items: &[(String, i32)]) -> String {
+    items
+        .iter()
+        .map(|(n, v)| format!("{n} ({v})"))
+        .collect::<Vec<_>>()
+        .join(", ")
+}
+
+/// The value of item `name` of an Enumeration variable that shares the value reference of the
+/// Integer variable `vr` (an Integer with an Enumeration alias).
+fn alias_item(md: &ModelDescription, vr: u32, name: &str) -> Option<i32> {
+    md.variables.iter().find_map(|v| match &v.kind {
+        Kind::Enumeration { items } if v.value_reference == vr => items
+            .iter()
+            .find(|(n, _)| n == name)
+            .map(|(_, value)| *value),
+        _ => None,
+    })
+}
+
+fn typed(md: &ModelDescription, name: &str, value: &ParamValue) -> Result<Setting, String> {
+    let var = md
+        .variable(name)
+        .ok_or_else(|| format!("{} has no such variable", md.owner))?;
+    if !matches!(var.causality, Causality::Parameter | Causality::Input) {
+        return Err(format!(
+            "`{name}` has causality {}: only parameters and inputs can be set",
+            var.causality.name()
+        ));
+    }
+    if var.variability == "constant" {
+        return Err(format!("`{name}` is a constant"));
+    }
+    let wrong = |want: &str| {
+        format!(
+            "{value} is not {want} (`{name}` is {} {})",
+            if matches!(var.kind, Kind::Integer | Kind::Enumeration { .. }) {
+                "an"
+            } else {
+                "a"
+            },
+            var.kind.name()
+        )
+    };
+    let value = match (&var.kind, value) {
+        (Kind::Real { .. }, ParamValue::Real(r)) if r.is_finite() => Typed::Real(*r),
+        (Kind::Real { .. }, ParamValue::Integer(i)) => Typed::Real(*i as f64),
+        (Kind::Real { .. }, _) => return Err(wrong("a finite number")),
+        (Kind::Integer, ParamValue::Name(item)) => Typed::Integer(
+            alias_item(md, var.value_reference, item)
+                .ok_or_else(|| wrong("an integer, nor an item of an enumeration alias"))?,
+        ),
+        (Kind::Integer, v) => Typed::Integer(integer(v).ok_or_else(|| wrong("an integer"))?),
+        (Kind::Boolean, ParamValue::Boolean(b)) => Typed::Boolean(*b),
+        (Kind::Boolean, _) => return Err(wrong("true or false")),
+        (Kind::Enumeration { items }, v) => {
+            let found = match v {
+                ParamValue::Name(n) => items.iter().find(|(item, _)| item == n),
+                v => {
+                    let i = integer(v).ok_or_else(|| wrong("an integer or an item's name"))?;
+                    items.iter().find(|(_, value)| *value == i)
+                }
+            };
+            match found {
+                Some((_, value)) => Typed::Integer(*value),
+                None => {
+                    return Err(format!(
+                        "`{name}` has no item {v}; its items: {}",
+                        item_names(items)
+                    ))
+                }
+            }
+        }
+        (Kind::String, _) => return Err(format!("`{name}` is a String, which pilc does not set")),
+    };
+    Ok(Setting {
+        name: name.to_string(),
+        value_reference: var.value_reference,
+        value,
+    })
+}
+
+/// Types every entry by its variable in `md`; the first problem is the error, prefixed with
+/// the table and the name (`[plant.parameters] steps: ...`). `reserved` is the value reference
+/// of the current the learner drives, which no parameter may set.
+pub fn resolve(
+    md: &ModelDescription,
+    entries: &[Entry],
+    reserved: Option<(&str, u32)>,
+) -> Result<Vec<Setting>, String> {
+    entries
+        .iter()
+        .map(|e| {
+            let s = typed(md, &e.name, &e.value);
+            let s = s.and_then(|s| match reserved {
+                Some((current, vr))
+                    if matches!(s.value, Typed::Real(_)) && s.value_reference == vr =>
+                {
+                    Err(format!("`{current}` is the current the learner drives"))
+                }
+                _ => Ok(s),
+            });
+            s.map_err(|why| format!("{} {}: {why}", e.table, e.name))
+        })
+        .collect()
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    const XML: &str = r#"<fmiModelDescription fmiVersion="2.0" modelName="T" guid="g">
+<TypeDefinitions><SimpleType name="Law"><Enumeration><Item name="tanh" value="1"/><Item name="exponential" value="2"/></Enumeration></SimpleType></TypeDefinitions>
+<ModelVariables>
+<ScalarVariable name="inertia" valueReference="4" causality="parameter" variability="fixed"><Real start="1"/></ScalarVariable>
+<ScalarVariable name="law" valueReference="0" causality="parameter" variability="fixed"><Enumeration declaredType="Law" start="1"/></ScalarVariable>
+<ScalarVariable name="on" valueReference="0" causality="parameter" variability="fixed"><Boolean start="true"/></ScalarVariable>
+<ScalarVariable name="steps" valueReference="1" causality="parameter" variability="fixed"><Integer start="3"/></ScalarVariable>
+<ScalarVariable name="mode" valueReference="7" causality="parameter" variability="fixed"><Integer start="1"/></ScalarVariable>
+<ScalarVariable name="mode_name" valueReference="7" causality="calculatedParameter" variability="fixed"><Enumeration declaredType="Law"/></ScalarVariable>
+<ScalarVariable name="pos" valueReference="5" causality="output"><Real/></ScalarVariable>
+</ModelVariables></fmiModelDescription>"#;
+
+    fn one(name: &str, v: ParamValue) -> Result<Typed, String> {
+        let md = ModelDescription::parse(XML).unwrap();
+        let e = Entry {
+            table: "[plant.parameters]",
+            name: name.into(),
+            value: v,
+        };
+        resolve(&md, &[e], None).map(|s| s[0].value)
+    }
+
+    #[test]
+    fn every_type_by_its_declaration() {
+        assert_eq!(one("inertia", ParamValue::Real(0.5)), Ok(Typed::Real(0.5)));
+        assert_eq!(one("inertia", ParamValue::Integer(2)), Ok(Typed::Real(2.0)));
+        assert_eq!(one("steps", ParamValue::Integer(4)), Ok(Typed::Integer(4)));
+        assert_eq!(one("steps", ParamValue::Real(4.0)), Ok(Typed::Integer(4)));
+        assert_eq!(
+            one("on", ParamValue::Boolean(false)),
+            Ok(Typed::Boolean(false))
+        );
+        assert_eq!(
+            one("law", ParamValue::Name("exponential".into())),
+            Ok(Typed::Integer(2))
+        );
+        assert_eq!(one("law", ParamValue::Integer(1)), Ok(Typed::Integer(1)));
+        // An Integer with an Enumeration alias on its value reference takes the item's name.
+        assert_eq!(
+            one("mode", ParamValue::Name("exponential".into())),
+            Ok(Typed::Integer(2))
+        );
+    }
+
+    #[test]
+    fn each_mistake_names_the_parameter() {
+        let e = one("nope", ParamValue::Real(1.0)).unwrap_err();
+        assert_eq!(e, "[plant.parameters] nope: the FMU has no such variable");
+        let e = one("steps", ParamValue::Real(2.5)).unwrap_err();
+        assert!(
+            e.contains("steps: 2.5 is not an integer (`steps` is an Integer)"),
+            "{e}"
+        );
+        let e = one("law", ParamValue::Name("dahl".into())).unwrap_err();
+        assert!(
+            e.contains("`law` has no item \"dahl\"; its items: tanh (1), exponential (2)"),
+            "{e}"
+        );
+        let e = one("on", ParamValue::Integer(1)).unwrap_err();
+        assert!(e.contains("1 is not true or false"), "{e}");
+        let e = one("inertia", ParamValue::Name("big".into())).unwrap_err();
+        assert!(
+            e.contains("\"big\" is not a finite number (`inertia` is a Real)"),
+            "{e}"
+        );
+        let e = one("pos", ParamValue::Real(1.0)).unwrap_err();
+        assert!(e.contains("causality output"), "{e}");
+        let e = one("steps", ParamValue::Integer(1 << 40)).unwrap_err();
+        assert!(e.contains("is not an integer"), "{e}");
+    }
+}
