@@ -153,3 +153,103 @@ fn a_diverging_identification_keeps_what_was_measured() {
     assert!(!dir.join("nominal.toml").exists(), "no model to write");
     assert!(dir.join("report.html").is_file());
 }
+
+/// Item 6 of issue 11 end to end, as the README's "Your own axis" does it: FeedAxis.fmu (C,
+/// other names, mm, no FMU state, steps of at most 0.5 ms) identified through the packaged
+/// FMU, then Case 1 on the nominal model it wrote. Identification: the issue's goals (2 %, and
+/// 10 % for region 1) and, because the simulation is noise-free and the fitted model is the
+/// exact ZOH of the axis between reversals, 1e-6 for m, c and T_c/K_T and 0.5 % for region 1
+/// (its tanh law reaches 95 % after `presliding` = 8 um by construction). The run: claims 1-3
+/// with the protocol's thresholds, and no true theta (the FMU does not report one).
+#[test]
+fn own_axis_from_identify_to_the_claims() {
+    let d = tempfile::tempdir().unwrap();
+    let fmu = common::artefact(
+        "FEED_AXIS_FMU",
+        "fmu/fixtures/FeedAxis.fmu",
+        "run `bash tests/c-axis-fmu/build.sh` first",
+    );
+    let fmu = fmu.to_str().unwrap();
+    std::fs::write(
+        d.path().join("axis.toml"),
+        "[plant]\nsubsteps = 2\n\n[plant.variables]\ncurrent = \"drive.iq\"\n\
+         position = \"table.position\"\nfriction = \"table.friction\"\n",
+    )
+    .unwrap();
+    let out = pilc(
+        &[
+            "identify",
+            "--fmu",
+            fmu,
+            "--config",
+            "axis.toml",
+            "--out",
+            "id",
+        ],
+        d.path(),
+    );
+    assert!(
+        out.status.success(),
+        "{}",
+        String::from_utf8_lossy(&out.stderr)
+    );
+    let id = json(&d.path().join("id/identified.json"));
+    let r = 10e-3 / (2.0 * std::f64::consts::PI);
+    for (key, want, goal, tight) in [
+        ("m_A_s2_per_m", 0.012 / (r * 0.9), 0.02, 1e-6),
+        ("c_A_s_per_m", 0.15 / (r * 0.9), 0.02, 1e-6),
+        ("coulomb_A", 2.5 / 0.9, 0.02, 1e-6),
+        ("x_region_m", 8e-6, 0.10, 5e-3),
+    ] {
+        let e = (id[key].as_f64().unwrap() - want) / want;
+        assert!(e.abs() <= goal && e.abs() <= tight, "{key}: {e:+.3e}");
+    }
+    let run = pilc(
+        &[
+            "run",
+            "--fmu",
+            fmu,
+            "--config",
+            "id/nominal.toml",
+            "--out",
+            "run",
+            "--quiet",
+        ],
+        d.path(),
+    );
+    assert!(
+        run.status.success(),
+        "{}",
+        String::from_utf8_lossy(&run.stderr)
+    );
+    let text = std::fs::read_to_string(d.path().join("run/summary.json")).unwrap();
+    let summary: pilc::run_folder::Summary = serde_json::from_str(&text).unwrap();
+    assert!(summary.completed, "{:?}", summary.error);
+    assert_eq!(summary.theta_true, None);
+    assert_eq!(
+        summary.plant.fmu.as_ref().unwrap().reset,
+        Some(pilc::plant::ResetStrategy::Reset)
+    );
+    let trials = pilc::claims::ClaimTrials::of(&summary);
+    assert_eq!(
+        (trials.before, trials.after, trials.last),
+        (5, 6, 10),
+        "Case 1"
+    );
+    assert_eq!(
+        pilc::claims::claim_1(&summary, trials),
+        Some(true),
+        "claim 1"
+    );
+    assert_eq!(
+        pilc::claims::claim_2(&summary, trials),
+        Some(true),
+        "claim 2"
+    );
+    assert_eq!(
+        pilc::claims::claim_3(&summary, trials),
+        Some(true),
+        "claim 3"
+    );
+    assert!(d.path().join("run/report.html").is_file());
+}

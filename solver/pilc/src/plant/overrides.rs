@@ -142,6 +142,18 @@ impl PlantOverrides {
         Ok(out)
     }
 
+    /// Where a plant parameter `name` goes in a config's TOML (for a sweep): `plant.<name>`
+    /// for the stage's own Real keys, `plant.parameters.<name>` for any other variable
+    /// (`friction_model` too, so that a number selects its item by value).
+    pub fn parameter_path(name: &str) -> Vec<String> {
+        const OWN: [&str; 7] = ["J", "D", "K_T", "R", "T_c", "x_region", "x_mu"];
+        if OWN.contains(&name) {
+            vec!["plant".into(), name.into()]
+        } else {
+            vec!["plant".into(), "parameters".into(), name.into()]
+        }
+    }
+
     /// What can be checked without the plant.
     pub fn validate(&self) -> Result<(), String> {
         if self.substeps == Some(0) {
