@@ -292,3 +292,14 @@ fn an_explicit_scale_gives_the_same_position() {
     };
     assert_eq!(run(&a), run(&b));
 }
+
+/// examples/feed_axis.toml is the config of the README's "Your own axis": it loads FeedAxis.
+#[test]
+fn the_example_config_drives_feed_axis() {
+    let path =
+        std::path::Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/feed_axis.toml");
+    let c = Config::from_file(&path).unwrap();
+    assert_eq!(c.plant.substeps(), 2);
+    let mut plant = load(&c, &feed_axis()).unwrap();
+    assert_eq!(plant.parameters().unwrap()["solver.steps"], 10.0);
+}
