@@ -16,7 +16,7 @@ use std::time::{Instant, SystemTime};
 use crate::basis::Basis;
 use crate::config::{Config, Method};
 use crate::learner::{LearnError, Learner, MethodState};
-use crate::plant::{Parameters, Plant, PlantError, PlantInfo, PlantSource};
+use crate::plant::{Parameters, Plant, PlantError, PlantInfo, PlantSource, ResetStrategy};
 use crate::run_folder::{
     self, Convergence, MethodTrials, Parameter, RunFolderError, SignalFormat, StopReason, Summary,
     Trial, TrialRecord, TrialSeries, SCHEMA_VERSION,
@@ -139,12 +139,15 @@ pub fn run_parallel(
         let mut failures: Vec<(usize, usize, LearnError)> = Vec::new();
         let mut opened: Option<(PlantInfo, Parameters)> = None;
         let mut open_error: Option<PlantError> = None;
+        let mut last_reset: Option<ResetStrategy> = None;
         let mut emit = 1;
         for message in rx {
             match message {
                 Message::Opened(describe, parameters) => {
                     opened = opened.or(Some((describe, parameters)))
                 }
+                // Any worker's instance may have fallen back to a later reset strategy.
+                Message::Closed(reset) => last_reset = last_reset.max(reset),
                 Message::OpenFailed(e) => {
                     open_error.get_or_insert(e);
                     board.stop(0);
@@ -179,7 +182,10 @@ pub fn run_parallel(
             None if emit <= total => End::Interrupted(emit),
             None => End::Completed,
         };
-        let (describe, parameters) = opened.expect("a worker opened its plant");
+        let (mut describe, parameters) = opened.expect("a worker opened its plant");
+        if let Some(fmu) = describe.fmu.as_mut() {
+            fmu.reset = fmu.reset.max(last_reset);
+        }
         Ok(collected.finish(config, &learner, describe, parameters, end))
     })
 }
@@ -189,6 +195,8 @@ enum Message {
     /// The first plant opened: its description and parameters (as `run_schedule` records).
     Opened(PlantInfo, Parameters),
     OpenFailed(PlantError),
+    /// A worker is done: how its FMU instance was last reset.
+    Closed(Option<ResetStrategy>),
     /// Trial j of method k (its index in `config.methods`); boxed, as a trial is large.
     Done(usize, usize, Box<Result<Trial, LearnError>>),
 }
@@ -314,6 +322,9 @@ fn worker(
             }
         }
     }
+    let _ = tx.send(Message::Closed(
+        plant.describe().fmu.and_then(|identity| identity.reset),
+    ));
 }
 
 /// How a run ended.
@@ -407,7 +418,7 @@ impl Collected {
                     unit: unit.to_string(),
                 })
                 .collect(),
-            theta_true: truth::theta_true(&parameters),
+            theta_true: truth::theta_true_of(&parameters, config.truth.as_ref()),
             plant_parameters: parameters,
             completed: stopped.is_none(),
             stopped,

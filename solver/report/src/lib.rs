@@ -8,6 +8,7 @@ pub mod axis;
 pub mod chart;
 pub mod curve;
 pub mod figures;
+pub mod identify;
 pub mod page;
 pub mod plot;
 pub mod raster;

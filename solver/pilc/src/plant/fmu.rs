@@ -1,9 +1,17 @@
-//! An FMI 2.0 co-simulation FMU as the plant, loaded with the `fmi` crate. Put back to its initial
-//! state before every trial: by restoring an FMU state taken after initialisation when the FMU
-//! can, otherwise by fmi2Reset and a new initialisation.
+//! An FMI 2.0 co-simulation FMU as the plant, loaded with the `fmi` crate.
 //!
 //! [`FmuFile`] is the unpacked and checked FMU, shared between threads; each [`FmuPlant`] is one
 //! instance of it (an FMI instance is not `Send`: each worker thread opens its own).
+//!
+//! Before an instance exists, the model description (read again here for what the `fmi`
+//! crate's schema drops: units and enumeration items) is checked for the variables
+//! `[plant.variables]` names, and every `[plant]` parameter is typed against it. Each sample
+//! writes the current in the FMU's unit and reads the position and friction back in m and N m.
+//!
+//! Before every trial an instance is put back to its initial state in the first way that
+//! works: restoring the FMU state taken after initialisation (when it declares
+//! `canGetAndSetFMUstate`), else fmi2Reset and a new initialisation with the parameters set
+//! again, else (its reset failed) freeing the instance and instantiating it again.
 //!
 //! Logging: by default pilc asks only for the FMU's categories of messages that report a
 //! problem (declared names containing "warning", "discard", "error" or "fatal", such as the
@@ -14,14 +22,17 @@
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
-use ballscrew_model::FrictionModel;
 use fmi::fmi2::import::Fmi2Import;
 use fmi::fmi2::instance::{CoSimulation, Common, FmuState, InstanceCS};
-use fmi::fmi2::schema::{Causality, ScalarVariableElement};
 use fmi::fmi2::{Fmi2Error, Fmi2Res};
 use fmi::traits::{FmiImport, FmiStatus};
 
-use super::{FmuIdentity, Outputs, Parameters, Plant, PlantError, PlantInfo, PlantOverrides};
+use super::model_description::{Causality, Kind, ModelDescription};
+use super::parameters::{self, Setting, Typed};
+use super::variables::{self, Mapping};
+use super::{
+    FmuIdentity, Outputs, Parameters, Plant, PlantError, PlantInfo, PlantOverrides, ResetStrategy,
+};
 
 /// The instance name pilc gives an FMU, also the `log` target of its messages.
 pub const INSTANCE_NAME: &str = "pilc";
@@ -54,78 +65,29 @@ fn problem_categories(import: &Fmi2Import) -> Vec<String> {
         .collect()
 }
 
-/// Value references the learner uses.
-#[derive(Clone, Copy)]
-struct Refs {
-    i: u32,
-    x: u32,
-    t_f: Option<u32>,
-}
-
-/// A value of `[plant.fmu_parameters]`, typed as the FMU declares the variable.
-#[derive(Clone, Copy, Debug)]
-enum Value {
-    Real(f64),
-    Integer(i32),
-}
-
-/// `[plant.fmu_parameters]` checked against the model description: (name, vr, value).
-fn check_fmu_parameters(
-    import: &Fmi2Import,
-    overrides: &PlantOverrides,
-) -> Result<Vec<(String, u32, Value)>, PlantError> {
-    let md = import.model_description();
-    let named: Vec<&str> = overrides.reals().into_iter().map(|(n, _)| n).collect();
-    let mut out = Vec::new();
-    for (name, &v) in &overrides.fmu_parameters {
-        let bad =
-            |why: String| PlantError::Setting(format!("[plant.fmu_parameters] {name}: {why}"));
-        if named.contains(&name.as_str())
-            || (name == "friction_model" && overrides.friction_model.is_some())
-        {
-            return Err(bad("also set under [plant]".into()));
-        }
-        let var = md
-            .model_variable_by_name(name)
-            .map_err(|_| bad("the FMU has no such variable".into()))?;
-        let value = match var.elem {
-            ScalarVariableElement::Real(_) => Value::Real(v),
-            ScalarVariableElement::Integer(_) | ScalarVariableElement::Enumeration => {
-                if v.fract() != 0.0 || v.abs() > f64::from(i32::MAX) {
-                    return Err(bad(format!("{v} is not an integer")));
-                }
-                Value::Integer(v as i32)
-            }
-            _ => return Err(bad("only Real, Integer and Enumeration variables".into())),
-        };
-        out.push((name.clone(), var.value_reference, value));
-    }
-    Ok(out)
-}
-
 /// What every instance of an FMU shares: the unpacked FMU and what was checked in it.
 struct Shared {
     import: Fmi2Import,
+    md: ModelDescription,
     path: PathBuf,
-    refs: Refs,
-    overrides: PlantOverrides,
-    extra: Vec<(String, u32, Value)>,
-    can_snapshot: bool,
+    mapping: Mapping,
+    settings: Vec<Setting>,
+    substeps: usize,
     once_per_process: bool,
     problem_categories: Vec<String>,
 }
 
-/// An FMI 2.0 co-simulation FMU unpacked once and checked for the variables the learner needs
-/// and the `[plant]` settings: it opens any number of [`FmuPlant`]s. Cheap to clone, `Send`
-/// and `Sync`.
+/// An FMI 2.0 co-simulation FMU unpacked once and checked for the variables `[plant.variables]`
+/// names and the `[plant]` settings: it opens any number of [`FmuPlant`]s. Cheap to clone,
+/// `Send` and `Sync`.
 #[derive(Clone)]
 pub struct FmuFile {
     shared: Arc<Shared>,
 }
 
 impl FmuFile {
-    /// Unpacks `path` and checks that it has an input `i`, an output `x` and every variable
-    /// `overrides` sets.
+    /// Unpacks `path` and checks its variables and the `[plant]` settings against its model
+    /// description.
     pub fn open(path: &Path, overrides: &PlantOverrides) -> Result<Self, PlantError> {
         if !path.is_file() {
             return Err(PlantError::NotFound(path.to_path_buf()));
@@ -135,40 +97,36 @@ impl FmuFile {
                 path: path.to_path_buf(),
                 source,
             })?;
-        let md = import.model_description();
-        let vr = |name: &str| {
-            md.model_variable_by_name(name)
-                .map(|v| v.value_reference)
-                .map_err(|_| PlantError::MissingVariable(name.to_string()))
+        let md_err = |detail: String| PlantError::ModelDescription {
+            path: path.to_path_buf(),
+            detail,
         };
-        let refs = Refs {
-            i: vr("i")?,
-            x: vr("x")?,
-            t_f: vr("T_f").ok(),
-        };
-        for (name, _) in overrides.reals() {
-            vr(name)?;
-        }
-        if overrides.friction_model.is_some() {
-            vr("friction_model")?;
-        }
-        let extra = check_fmu_parameters(&import, overrides)?;
-        let cs = md.co_simulation.as_ref();
-        let can_snapshot = cs
-            .and_then(|cs| cs.can_get_and_set_fmu_state)
-            .unwrap_or(false);
-        let once_per_process = cs
+        let xml = std::fs::read_to_string(import.archive_path().join("modelDescription.xml"))
+            .map_err(|e| md_err(e.to_string()))?;
+        let md = ModelDescription::parse(&xml).map_err(md_err)?;
+        let mapping = variables::resolve(&md, &overrides.variables).map_err(PlantError::Setting)?;
+        let entries = overrides.settings().map_err(PlantError::Setting)?;
+        let current = (
+            mapping.current.name.as_str(),
+            mapping.current.value_reference,
+        );
+        let settings =
+            parameters::resolve(&md, &entries, Some(current)).map_err(PlantError::Setting)?;
+        let once_per_process = import
+            .model_description()
+            .co_simulation
+            .as_ref()
             .and_then(|cs| cs.can_be_instantiated_only_once_per_process)
             .unwrap_or(false);
         let problem_categories = problem_categories(&import);
         Ok(Self {
             shared: Arc::new(Shared {
                 import,
+                md,
                 path: path.to_path_buf(),
-                refs,
-                overrides: overrides.clone(),
-                extra,
-                can_snapshot,
+                mapping,
+                settings,
+                substeps: overrides.substeps(),
                 once_per_process,
                 problem_categories,
             }),
@@ -189,13 +147,92 @@ impl FmuFile {
     /// A new instance, initialised for trials of `stop_time` seconds, with the log categories
     /// `log` asks for.
     pub fn instantiate(&self, stop_time: f64, log: FmuLog) -> Result<FmuPlant, PlantError> {
+        let strategy = if self.shared.md.can_get_and_set_fmu_state {
+            ResetStrategy::FmuState
+        } else {
+            ResetStrategy::Reset
+        };
+        let mut plant = FmuPlant {
+            initial: None,
+            instance: None,
+            shared: Arc::clone(&self.shared),
+            log,
+            strategy,
+            stop_time,
+            time: 0.0,
+        };
+        plant.instantiate()?;
+        plant.initialise()?;
+        if plant.strategy == ResetStrategy::FmuState {
+            let s = plant
+                .instance()
+                .get_fmu_state()
+                .map_err(init_err("fmi2GetFMUstate"))?;
+            plant.initial = Some(s);
+        }
+        Ok(plant)
+    }
+}
+
+/// One instance of an FMI 2.0 co-simulation FMU, driven through the `fmi` crate.
+pub struct FmuPlant {
+    // Field order matters: the snapshot and the instance are dropped before the shared import
+    // (which owns the unpacked folder).
+    /// Snapshot of the initialised state, restored before each trial while the strategy is
+    /// [`ResetStrategy::FmuState`].
+    initial: Option<FmuState>,
+    /// None only while it is instantiated again.
+    instance: Option<InstanceCS>,
+    shared: Arc<Shared>,
+    log: FmuLog,
+    strategy: ResetStrategy,
+    stop_time: f64,
+    /// End of the last completed step (the time of the outputs).
+    time: f64,
+}
+
+fn call_err(call: &'static str, time: f64, detail: String, source: Fmi2Error) -> PlantError {
+    PlantError::Call {
+        call,
+        time,
+        detail,
+        source,
+    }
+}
+
+/// `call` at t = 0 with nothing more to say.
+fn init_err(call: &'static str) -> impl FnOnce(Fmi2Error) -> PlantError {
+    move |e| call_err(call, 0.0, String::new(), e)
+}
+
+impl FmuPlant {
+    /// Loads `path`, checks it (see [`FmuFile::open`]), instantiates it for co-simulation
+    /// (problem log categories only) and initialises it. `stop_time` is the trial length passed
+    /// to `fmi2SetupExperiment`. To open several instances, use [`FmuFile`].
+    pub fn load(
+        path: &Path,
+        overrides: &PlantOverrides,
+        stop_time: f64,
+    ) -> Result<Self, PlantError> {
+        FmuFile::open(path, overrides)?.instantiate(stop_time, FmuLog::default())
+    }
+
+    fn instance(&mut self) -> &mut InstanceCS {
+        self.instance.as_mut().expect("instantiated")
+    }
+
+    fn instantiate(&mut self) -> Result<(), PlantError> {
+        // The old instance (and any state it owns) goes before the new one exists: an FMU may
+        // allow only one instance per process.
+        self.initial = None;
+        self.instance = None;
         let sh = &self.shared;
         let instantiate_err = |source| PlantError::Instantiate {
             path: sh.path.clone(),
             source,
         };
         let log_err = |e| call_err("fmi2SetDebugLogging", 0.0, String::new(), e);
-        let instance = match log {
+        let instance = match self.log {
             FmuLog::All => {
                 let mut inst = sh
                     .import
@@ -223,114 +260,40 @@ impl FmuFile {
                 inst
             }
         };
-        let mut plant = FmuPlant {
-            instance,
-            shared: Arc::clone(&self.shared),
-            initial: None,
-            stop_time,
-            time: 0.0,
-        };
-        plant.initialise()?;
-        if sh.can_snapshot {
-            let s = plant
-                .instance
-                .get_fmu_state()
-                .map_err(init_err("fmi2GetFMUstate"))?;
-            plant.initial = Some(s);
-        }
-        Ok(plant)
-    }
-}
-
-/// One instance of an FMI 2.0 co-simulation FMU, driven through the `fmi` crate.
-pub struct FmuPlant {
-    // Field order matters: the instance is dropped before the shared import (which owns the
-    // unpacked folder).
-    instance: InstanceCS,
-    shared: Arc<Shared>,
-    /// Snapshot of the initialised state, restored before each trial when the FMU can do it.
-    initial: Option<FmuState>,
-    stop_time: f64,
-    /// End of the last completed step (the time of the outputs).
-    time: f64,
-}
-
-fn call_err(call: &'static str, time: f64, detail: String, source: Fmi2Error) -> PlantError {
-    PlantError::Call {
-        call,
-        time,
-        detail,
-        source,
-    }
-}
-
-/// `call` at t = 0 with nothing more to say.
-fn init_err(call: &'static str) -> impl FnOnce(Fmi2Error) -> PlantError {
-    move |e| call_err(call, 0.0, String::new(), e)
-}
-
-impl FmuPlant {
-    /// Loads `path`, instantiates it for co-simulation (problem log categories only) and checks
-    /// it has the variables needed. `stop_time` is the trial length passed to
-    /// `fmi2SetupExperiment`. To open several instances, use [`FmuFile`].
-    pub fn load(
-        path: &Path,
-        overrides: &PlantOverrides,
-        stop_time: f64,
-    ) -> Result<Self, PlantError> {
-        FmuFile::open(path, overrides)?.instantiate(stop_time, FmuLog::default())
-    }
-
-    fn vr(&self, name: &str) -> Result<u32, PlantError> {
-        self.shared
-            .import
-            .model_description()
-            .model_variable_by_name(name)
-            .map(|v| v.value_reference)
-            .map_err(|_| PlantError::MissingVariable(name.to_string()))
+        self.instance = Some(instance);
+        Ok(())
     }
 
     /// Setup, parameters, initialisation: from the instantiated state to step-complete at t = 0.
     fn initialise(&mut self) -> Result<(), PlantError> {
-        self.instance
-            .setup_experiment(None, 0.0, Some(self.stop_time))
-            .map_err(init_err("fmi2SetupExperiment"))?;
+        let stop = self.stop_time;
         let shared = Arc::clone(&self.shared);
-        for (name, value) in shared.overrides.reals() {
-            let vr = self.vr(name)?;
-            self.instance
-                .set_real(&[vr], &[value])
-                .map_err(|e| call_err("fmi2SetReal", 0.0, format!(": {name} = {value}"), e))?;
-        }
-        if let Some(f) = shared.overrides.friction_model {
-            let vr = self.vr("friction_model")?;
-            let v = FrictionModel::from(f) as i32;
-            self.instance
-                .set_integer(&[vr], &[v])
-                .map_err(|e| call_err("fmi2SetInteger", 0.0, ": friction_model".into(), e))?;
-        }
-        for (name, vr, value) in &shared.extra {
-            let (call, result) = match *value {
-                Value::Real(v) => ("fmi2SetReal", self.instance.set_real(&[*vr], &[v])),
-                Value::Integer(v) => ("fmi2SetInteger", self.instance.set_integer(&[*vr], &[v])),
+        let inst = self.instance();
+        inst.setup_experiment(None, 0.0, Some(stop))
+            .map_err(init_err("fmi2SetupExperiment"))?;
+        for s in &shared.settings {
+            let vr = [s.value_reference];
+            let (call, result) = match s.value {
+                Typed::Real(v) => ("fmi2SetReal", inst.set_real(&vr, &[v])),
+                Typed::Integer(v) => ("fmi2SetInteger", inst.set_integer(&vr, &[v])),
+                Typed::Boolean(v) => ("fmi2SetBoolean", inst.set_boolean(&vr, &[i32::from(v)])),
             };
-            result.map_err(|e| call_err(call, 0.0, format!(": {name}"), e))?;
+            result.map_err(|e| call_err(call, 0.0, format!(": {} = {:?}", s.name, s.value), e))?;
         }
-        Common::enter_initialization_mode(&mut self.instance)
-            .map_err(init_err("fmi2EnterInitializationMode"))?;
-        self.instance
-            .exit_initialization_mode()
+        Common::enter_initialization_mode(inst).map_err(init_err("fmi2EnterInitializationMode"))?;
+        inst.exit_initialization_mode()
             .map_err(init_err("fmi2ExitInitializationMode"))?;
         Ok(())
     }
 
     /// The error for an fmi2Discard of the step from `t`, with what the status queries say.
     fn discarded(&mut self, t: f64) -> PlantError {
-        let reached = match self.instance.last_successful_time() {
+        let inst = self.instance();
+        let reached = match inst.last_successful_time() {
             Ok(last) => format!("; the FMU got to t = {last:.6} s (fmi2LastSuccessfulTime)"),
             Err(e) => format!("; fmi2GetRealStatus(fmi2LastSuccessfulTime) returned {e}"),
         };
-        let ends = match self.instance.terminated() {
+        let ends = match inst.terminated() {
             Ok(true) => " and cannot continue (fmi2Terminated)".to_string(),
             Ok(false) => " and could continue with a smaller step, which pilc does not try".into(),
             Err(e) => format!(", fmi2GetBooleanStatus(fmi2Terminated) returned {e}"),
@@ -339,6 +302,23 @@ impl FmuPlant {
             time: t,
             status: "fmi2Discard",
             detail: reached + &ends,
+        }
+    }
+
+    /// How the FMU is put back to its initial state now.
+    pub fn reset_strategy(&self) -> ResetStrategy {
+        self.strategy
+    }
+
+    /// A hint for a failed step when the FMU's default step is shorter than pilc's.
+    fn step_hint(&self, h: f64) -> String {
+        match self.shared.md.default_step {
+            Some(d) if d < h * (1.0 - 1e-9) => format!(
+                " (the FMU's default step is {d} s, shorter than the {h} s pilc took: if it \
+                 needs steps that short, set [plant] substeps = {})",
+                (h * self.shared.substeps as f64 / d).ceil()
+            ),
+            _ => String::new(),
         }
     }
 }
@@ -356,6 +336,7 @@ impl Plant for FmuPlant {
             guid: md.guid.clone(),
             model_identifier,
             generation_tool: md.generation_tool.clone(),
+            reset: Some(self.strategy),
         };
         PlantInfo {
             description: format!(
@@ -370,89 +351,128 @@ impl Plant for FmuPlant {
 
     fn reset(&mut self) -> Result<(), PlantError> {
         self.time = 0.0;
-        if let Some(s) = &self.initial {
-            self.instance
-                .set_fmu_state(s)
-                .ok()
-                .map_err(init_err("fmi2SetFMUstate"))?;
-            return Ok(());
+        if self.strategy == ResetStrategy::FmuState {
+            let restored = match &self.initial {
+                Some(s) => self
+                    .instance
+                    .as_mut()
+                    .expect("instantiated")
+                    .set_fmu_state(s)
+                    .ok(),
+                None => Err(Fmi2Error::Error),
+            };
+            if restored.is_ok() {
+                return Ok(());
+            }
+            // From now on, and in summary.json, the next way.
+            self.initial = None;
+            self.strategy = ResetStrategy::Reset;
         }
-        self.instance.reset().map_err(init_err("fmi2Reset"))?;
+        if self.strategy == ResetStrategy::Reset {
+            if self.instance().reset().is_ok() {
+                return self.initialise();
+            }
+            self.strategy = ResetStrategy::Reinstantiate;
+        }
+        self.instantiate()?;
         self.initialise()
     }
 
     fn outputs(&mut self) -> Result<Outputs, PlantError> {
+        let (time, shared) = (self.time, Arc::clone(&self.shared));
+        let m = &shared.mapping;
         let mut v = [0.0, f64::NAN];
-        match self.shared.refs.t_f {
-            Some(tf) => self.instance.get_real(&[self.shared.refs.x, tf], &mut v),
-            None => self.instance.get_real(&[self.shared.refs.x], &mut v[..1]),
+        let inst = self.instance();
+        match &m.friction {
+            Some(f) => inst.get_real(&[m.position.value_reference, f.value_reference], &mut v),
+            None => inst.get_real(&[m.position.value_reference], &mut v[..1]),
         }
-        .map_err(|e| call_err("fmi2GetReal", self.time, String::new(), e))?;
+        .map_err(|e| call_err("fmi2GetReal", time, String::new(), e))?;
         if !v[0].is_finite() {
             return Err(PlantError::NonFiniteOutput {
-                name: "x",
+                name: m.position.name.clone(),
                 value: v[0],
-                time: self.time,
+                time,
             });
         }
-        Ok(Outputs { x: v[0], t_f: v[1] })
-    }
-
-    fn step(&mut self, t: f64, h: f64, i: f64) -> Result<(), PlantError> {
-        self.instance
-            .set_real(&[self.shared.refs.i], &[i])
-            .map_err(|e| call_err("fmi2SetReal", t, format!(": i = {i}"), e))?;
-        let status = match self.instance.do_step(t, h, true) {
-            Ok(Fmi2Res::OK | Fmi2Res::Warning) => {
-                self.time = t + h;
-                return Ok(());
-            }
-            Err(Fmi2Error::Discard) => return Err(self.discarded(t)),
-            Ok(Fmi2Res::Pending) => "fmi2Pending (asynchronous steps are not supported)",
-            Err(Fmi2Error::Error) => "fmi2Error",
-            Err(Fmi2Error::Fatal) => "fmi2Fatal",
-            Err(Fmi2Error::TypesPlatformMismatch(_)) => "a types-platform mismatch",
-        };
-        Err(PlantError::Step {
-            time: t,
-            status,
-            detail: String::new(),
+        Ok(Outputs {
+            x: m.position.to_si(v[0]),
+            t_f: m.friction.as_ref().map_or(f64::NAN, |f| f.to_si(v[1])),
         })
     }
 
-    /// Every parameter (causality `parameter`) the FMU declares as Real, Integer or
-    /// Enumeration, read back with fmi2GetReal / fmi2GetInteger.
+    fn step(&mut self, t: f64, h: f64, i: f64) -> Result<(), PlantError> {
+        let current = &self.shared.mapping.current;
+        let (vr, raw) = (current.value_reference, current.from_si(i));
+        let substeps = self.shared.substeps;
+        if let Err(e) = self.instance().set_real(&[vr], &[raw]) {
+            let name = &self.shared.mapping.current.name;
+            return Err(call_err("fmi2SetReal", t, format!(": {name} = {raw}"), e));
+        }
+        let sub = h / substeps as f64;
+        for k in 0..substeps {
+            let start = t + k as f64 * sub;
+            let status = match self.instance().do_step(start, sub, true) {
+                Ok(Fmi2Res::OK | Fmi2Res::Warning) => continue,
+                Err(Fmi2Error::Discard) => return Err(self.discarded(start)),
+                Ok(Fmi2Res::Pending) => "fmi2Pending (asynchronous steps are not supported)",
+                Err(Fmi2Error::Error) => "fmi2Error",
+                Err(Fmi2Error::Fatal) => "fmi2Fatal",
+                Err(Fmi2Error::TypesPlatformMismatch(_)) => "a types-platform mismatch",
+            };
+            return Err(PlantError::Step {
+                time: start,
+                status,
+                detail: self.step_hint(sub),
+            });
+        }
+        self.time = t + h;
+        Ok(())
+    }
+
+    /// Every parameter (causality `parameter`) the FMU declares as Real, Integer, Boolean (as
+    /// 0 or 1) or Enumeration, read back with fmi2GetReal / GetInteger / GetBoolean.
     fn parameters(&mut self) -> Result<Parameters, PlantError> {
-        let mut reals = Vec::new();
-        let mut integers = Vec::new();
-        for v in self.shared.import.model_description().get_model_variables() {
-            if !matches!(v.causality, Causality::Parameter) {
+        let (mut reals, mut integers, mut booleans) = (Vec::new(), Vec::new(), Vec::new());
+        for v in &self.shared.md.variables {
+            if v.causality != Causality::Parameter {
                 continue;
             }
-            match v.elem {
-                ScalarVariableElement::Real(_) => reals.push((v.name.clone(), v.value_reference)),
-                ScalarVariableElement::Integer(_) | ScalarVariableElement::Enumeration => {
-                    integers.push((v.name.clone(), v.value_reference))
-                }
-                _ => {}
+            let entry = (v.name.clone(), v.value_reference);
+            match v.kind {
+                Kind::Real { .. } => reals.push(entry),
+                Kind::Integer | Kind::Enumeration { .. } => integers.push(entry),
+                Kind::Boolean => booleans.push(entry),
+                Kind::String => {}
             }
         }
+        let time = self.time;
+        let inst = self.instance.as_mut().expect("instantiated");
         let mut out = Parameters::new();
-        let read = |e| call_err("fmi2GetReal", self.time, ": parameters".into(), e);
         let vrs: Vec<u32> = reals.iter().map(|(_, vr)| *vr).collect();
         let mut values = vec![0.0; vrs.len()];
-        self.instance.get_real(&vrs, &mut values).map_err(read)?;
+        inst.get_real(&vrs, &mut values)
+            .map_err(|e| call_err("fmi2GetReal", time, ": parameters".into(), e))?;
         out.extend(reals.into_iter().map(|(n, _)| n).zip(values));
         let vrs: Vec<u32> = integers.iter().map(|(_, vr)| *vr).collect();
         let mut values = vec![0; vrs.len()];
-        self.instance
-            .get_integer(&vrs, &mut values)
-            .map_err(|e| call_err("fmi2GetInteger", self.time, ": parameters".into(), e))?;
+        inst.get_integer(&vrs, &mut values)
+            .map_err(|e| call_err("fmi2GetInteger", time, ": parameters".into(), e))?;
         out.extend(
             integers
                 .into_iter()
                 .map(|(n, _)| n)
                 .zip(values.into_iter().map(f64::from)),
+        );
+        let vrs: Vec<u32> = booleans.iter().map(|(_, vr)| *vr).collect();
+        let mut values = vec![0; vrs.len()];
+        inst.get_boolean(&vrs, &mut values)
+            .map_err(|e| call_err("fmi2GetBoolean", time, ": parameters".into(), e))?;
+        out.extend(
+            booleans
+                .into_iter()
+                .map(|(n, _)| n)
+                .zip(values.into_iter().map(|b| f64::from(u8::from(b != 0)))),
         );
         Ok(out)
     }

@@ -75,7 +75,7 @@ mod tests {
         assert_eq!(c.x_mu, 4e-6);
         assert_eq!(c.design.n_q, 8);
         assert_eq!(c.nominal.j, 0.02);
-        assert_eq!(c.plant.apply_to(Default::default()).t_c, 2.5);
+        assert_eq!(c.plant.t_c, Some(2.5));
         let e = apply(&base, &[("design.n_q".into(), 8.5)]).unwrap_err();
         assert!(e.to_string().contains("integer"), "{e}");
         let e = apply(&base, &[("design.nq".into(), 8.0)]).unwrap_err();

@@ -1,12 +1,11 @@
 //! The figures of one trial before and one after a reference change: tracking error and
 //! feedforward (Fig. 12(c)-(f)), friction and its compensation (Fig. 12(j), (k)).
 
-use ballscrew_model::Params;
-
 use super::{method_colour, method_label, Context, Kind, BLACK};
 use crate::plot::{Axis, Figure, Panel, Series};
 use pilc::config::Method;
 use pilc::run_folder::TrialSeries;
+use pilc::truth;
 
 fn zip(t: &[f64], v: &[f64], scale: f64) -> Vec<(f64, f64)> {
     t.iter().zip(v).map(|(t, v)| (*t, v * scale)).collect()
@@ -80,19 +79,19 @@ pub(super) fn signals(ctx: &Context, k: usize) -> Figure {
 pub(super) fn friction(ctx: &Context, k: usize) -> Figure {
     let (before, after, text) = pair_text(ctx, k);
     let summary = &ctx.rec.summary;
-    let k_t = summary
-        .plant_parameters
-        .get("K_T")
-        .copied()
-        .unwrap_or_else(|| summary.settings.plant.apply_to(Params::default()).k_t);
+    // The plant's friction in A needs its K_T: only where the truth is known.
+    let k_t =
+        truth::truth_of(&summary.plant_parameters, summary.settings.truth.as_ref()).map(|t| t.k_t);
     let panel = |tag: &str, j: usize| {
         let mut series = Vec::new();
         if let Some(s) = ctx.series(Method::PropPilc, j) {
-            series.push(Series::line(
-                "rolling friction T_f/K_T (plant)",
-                BLACK,
-                zip(&s.t, &s.t_f, 1.0 / k_t),
-            ));
+            if let Some(k_t) = k_t {
+                series.push(Series::line(
+                    "rolling friction T_f/K_T (plant)",
+                    BLACK,
+                    zip(&s.t, &s.t_f, 1.0 / k_t),
+                ));
+            }
             if let Some(c) = &s.compensation {
                 series.push(
                     Series::line(
@@ -117,8 +116,16 @@ pub(super) fn friction(ctx: &Context, k: usize) -> Figure {
         Kind::Friction(k + 1),
         &format!("rolling friction and its compensation, trials {before} and {after}"),
         format!(
-            "The friction the plant produced (T_f/K_T, K_T = {k_t} N m/A) and proposed P-ILC's \
-             compensation θ₃ b_rf in {text}.{}",
+            "{} in {text}.{}",
+            match k_t {
+                Some(k_t) => format!(
+                    "The friction the plant produced (T_f/K_T, K_T = {k_t} N m/A) and proposed \
+                     P-ILC's compensation θ₃ b_rf"
+                ),
+                None => "Proposed P-ILC's compensation θ₃ b_rf (the plant's own friction is not \
+                         drawn: its K_T is not known; [truth] gives it)"
+                    .into(),
+            },
             if prop {
                 ""
             } else {
