@@ -17,7 +17,7 @@ use crate::design::{Design, DesignError};
 use crate::lsq::{self, Bounds, Estimate, EstimateError, LsOptions};
 use crate::plant::{Plant, PlantError};
 use crate::reference::{RefError, RefSignal};
-use crate::run_folder::{Trial, TrialRecord};
+use crate::run_folder::{Trial, TrialRecord, TrialSeries};
 
 #[derive(Debug, thiserror::Error)]
 pub enum LearnError {
@@ -55,6 +55,10 @@ pub enum LearnError {
         #[source]
         source: TrialError,
     },
+    /// A learning state handed to [`Learner::resume`] or a trial handed to
+    /// [`Learner::learn_from`] that does not fit the configuration.
+    #[error("{0}")]
+    State(String),
     #[error("trial {trial} ({method}): cannot estimate theta on reference `{reference}`")]
     Estimate {
         trial: usize,
@@ -65,13 +69,13 @@ pub enum LearnError {
     },
 }
 
-/// Learning state of one method between trials.
-#[derive(Clone, Debug)]
-struct MethodState {
-    /// S-ILC: the feedforward of the next trial.
-    f_next: Vec<f64>,
-    /// P-ILC: theta of the next trial.
-    theta_next: Vec<f64>,
+/// Learning state of one method between trials: what it carries into the next trial.
+#[derive(Clone, Debug, PartialEq)]
+pub struct MethodState {
+    /// S-ILC: the feedforward of the next trial (N+1 samples; empty for P-ILC).
+    pub f_next: Vec<f64>,
+    /// P-ILC: theta of the next trial (empty for S-ILC).
+    pub theta_next: Vec<f64>,
 }
 
 /// Share of the fitted signal below which a column's parameter is flagged as not excited.
@@ -88,7 +92,8 @@ pub struct Learner {
     bounds: BTreeMap<Basis, Bounds>,
 }
 
-fn basis_of(m: Method) -> Option<Basis> {
+/// The basis functions of a P-ILC method; None for S-ILC.
+pub fn basis_of(m: Method) -> Option<Basis> {
     match m {
         Method::SIlc => None,
         Method::ConvPilc => Some(Basis::Conventional),
@@ -200,8 +205,13 @@ impl Learner {
         for m in methods {
             out.push(self.run_method_trial(plant, m)?);
         }
-        self.next_trial += 1;
+        self.end_trial();
         Ok(out)
+    }
+
+    /// Moves on to the next trial, once every method has learned from this one.
+    pub fn end_trial(&mut self) {
+        self.next_trial += 1;
     }
 
     fn run_method_trial(
@@ -209,29 +219,117 @@ impl Learner {
         plant: &mut dyn Plant,
         method: Method,
     ) -> Result<Trial, LearnError> {
+        let (ref_name, f) = self.feedforward(method)?;
+        let series = run_closed_loop(
+            plant,
+            &self.design,
+            &self.signals[&ref_name].r,
+            f,
+            self.config.divergence_bound,
+        )
+        .map_err(|source| LearnError::Trial {
+            trial: self.next_trial,
+            method: method.name(),
+            source,
+        })?;
+        self.learn_from(method, series)
+    }
+
+    /// The reference of the next trial: its name and its samples.
+    fn next_reference(&self) -> Result<(String, &RefSignal), LearnError> {
         let j = self.next_trial;
-        let (ref_name, _) = self
+        let (name, _) = self
             .config
             .reference_of_trial(j)
             .ok_or(ConfigError::NoSuchTrial(j))?;
-        let ref_name = ref_name.to_string();
-        let sig = &self.signals[&ref_name];
-        let x_mu = self.config.x_mu;
-        let state = self.states[&method].clone();
-        let psi = basis_of(method).map(|b| basis::regressor(b, sig, x_mu));
-        let f = match &psi {
-            None => state.f_next.clone(),
-            Some(cols) => basis::feedforward(cols, &state.theta_next),
-        };
-        let mut series =
-            run_closed_loop(plant, &self.design, &sig.r, f, self.config.divergence_bound).map_err(
-                |source| LearnError::Trial {
-                    trial: j,
-                    method: method.name(),
-                    source,
-                },
-            )?;
+        let sig = self
+            .signals
+            .get(name)
+            .ok_or_else(|| ConfigError::UnknownReference(name.to_string()))?;
+        Ok((name.to_string(), sig))
+    }
 
+    /// What `method` applies in the next trial: the name of its reference and the feedforward
+    /// (S-ILC's learned signal, or Psi(r) theta for P-ILC).
+    pub fn feedforward(&self, method: Method) -> Result<(String, Vec<f64>), LearnError> {
+        let (ref_name, sig) = self.next_reference()?;
+        let state = self.states.get(&method).ok_or_else(|| {
+            LearnError::State(format!("method {} is not configured", method.name()))
+        })?;
+        let f = match basis_of(method) {
+            None => state.f_next.clone(),
+            Some(b) => basis::feedforward(
+                &basis::regressor(b, sig, self.config.x_mu),
+                &state.theta_next,
+            ),
+        };
+        Ok((ref_name, f))
+    }
+
+    /// What `method` carries into the next trial.
+    pub fn method_state(&self, method: Method) -> Option<&MethodState> {
+        self.states.get(&method)
+    }
+
+    /// Continues a learning that was stopped before trial `next_trial` (a session on disk):
+    /// `states` are what each configured method carries into that trial.
+    pub fn resume(
+        &mut self,
+        next_trial: usize,
+        states: BTreeMap<Method, MethodState>,
+    ) -> Result<(), LearnError> {
+        let n1 = self.config.n_samples() + 1;
+        if next_trial == 0 {
+            return Err(LearnError::State("trials count from 1".into()));
+        }
+        for &m in &self.config.methods {
+            let s = states
+                .get(&m)
+                .ok_or_else(|| LearnError::State(format!("no state for {}", m.name())))?;
+            let (f_len, theta_len) = basis_of(m).map_or((n1, 0), |b| (0, b.len()));
+            if s.f_next.len() != f_len || s.theta_next.len() != theta_len {
+                return Err(LearnError::State(format!(
+                    "the state of {} has {} feedforward samples and {} parameters, expected {f_len} and {theta_len}",
+                    m.name(),
+                    s.f_next.len(),
+                    s.theta_next.len()
+                )));
+            }
+        }
+        if let Some(m) = states.keys().find(|m| !self.config.methods.contains(m)) {
+            return Err(LearnError::State(format!(
+                "a state for {}, which is not configured",
+                m.name()
+            )));
+        }
+        self.states = states;
+        self.next_trial = next_trial;
+        Ok(())
+    }
+
+    /// Learns from the next trial of `method` run elsewhere (a machine): `series` holds its
+    /// signals, with `r` and `f` as [`Learner::feedforward`] gave them and `x`, `e` measured.
+    /// Updates the method's state and returns the trial's row and signals as `run_trial` does.
+    /// Call it once per configured method, then [`Learner::end_trial`].
+    pub fn learn_from(
+        &mut self,
+        method: Method,
+        mut series: TrialSeries,
+    ) -> Result<Trial, LearnError> {
+        let j = self.next_trial;
+        let (ref_name, sig) = self.next_reference()?;
+        let state = self.states.get(&method).cloned().ok_or_else(|| {
+            LearnError::State(format!("method {} is not configured", method.name()))
+        })?;
+        let n1 = sig.len();
+        if [series.r.len(), series.e.len(), series.f.len()] != [n1; 3] {
+            return Err(LearnError::State(format!(
+                "trial {j} ({}): the signals do not have the trial's {n1} samples",
+                method.name()
+            )));
+        }
+        let x_mu = self.config.x_mu;
+        let psi = basis_of(method).map(|b| basis::regressor(b, sig, x_mu));
         // f~ = Q(f_j + L e_j)
         let le = self.design.apply_l(&series.e);
         let sum: Vec<f64> = series.f.iter().zip(&le).map(|(a, b)| a + b).collect();
