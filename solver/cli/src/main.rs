@@ -3,9 +3,13 @@
 //! terminal table and the benchmark live here.
 
 mod bench;
+mod export;
+mod feedforward;
+mod init;
 mod interrupt;
 mod out;
 mod run;
+mod step;
 mod table;
 
 use std::path::PathBuf;
@@ -49,6 +53,16 @@ enum Command {
         #[arg(long)]
         config: Option<PathBuf>,
     },
+    /// Start a learning session for a machine: trial01/<method>.csv (t_s,r_m,f_A),
+    /// controller.json and the learner's state.
+    Init(init::InitArgs),
+    /// Learn from the measured trial of every method of a session; write the next trial's
+    /// feedforward files, summary.json and the report.
+    Step(step::StepArgs),
+    /// Write a session's learned P-ILC feedforward for any reference (t_s,r_m,f_A).
+    Feedforward(feedforward::FeedforwardArgs),
+    /// Export a session's learned P-ILC feedforward: C99 source (--c).
+    Export(export::ExportArgs),
 }
 
 /// What a command failed with: the error and its causes, for one `error:` line.
@@ -86,6 +100,10 @@ fn main() -> ExitCode {
         Command::Report { dir } => write_report(dir),
         Command::Design { config } => cmd_design(config.as_deref()),
         Command::Bench { fmu } => bench::cmd_bench(fmu.as_deref()),
+        Command::Init(args) => init::cmd_init(args),
+        Command::Step(args) => step::cmd_step(args),
+        Command::Feedforward(args) => feedforward::cmd_feedforward(args),
+        Command::Export(args) => export::cmd_export(args),
     };
     match result {
         Ok(()) => ExitCode::SUCCESS,

@@ -28,4 +28,5 @@ pub mod plant;
 pub mod reference;
 pub mod run_folder;
 pub mod schedule;
+pub mod session;
 pub mod truth;

@@ -135,6 +135,19 @@ impl Reference {
         }
     }
 
+    /// The time [s] of a table (CSV) reference's last row, the end of the motion it describes;
+    /// None for the analytic kinds, which are defined for every t.
+    pub fn table_end(&self) -> Result<Option<f64>, RefError> {
+        let Reference::Csv { path } = self else {
+            return Ok(None);
+        };
+        let text = std::fs::read_to_string(path).map_err(|source| RefError::Io {
+            path: path.clone(),
+            source,
+        })?;
+        Ok(parse_csv(&text, path)?.t.last().copied())
+    }
+
     /// Samples t = k*ts, k = 0..=n.
     pub fn sample(&self, ts: f64, n: usize) -> Result<RefSignal, RefError> {
         if !(ts.is_finite() && ts > 0.0) {

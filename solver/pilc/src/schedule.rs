@@ -6,13 +6,12 @@ use std::path::Path;
 use std::sync::atomic::{AtomicBool, Ordering};
 use std::time::{Instant, SystemTime};
 
-use crate::basis::Basis;
 use crate::config::{Config, Method};
 use crate::learner::{LearnError, Learner};
 use crate::plant::Plant;
 use crate::run_folder::{
-    self, Convergence, MethodTrials, Parameter, RunFolderError, StopReason, Summary, Trial,
-    TrialRecord, TrialSeries, SCHEMA_VERSION,
+    self, Convergence, MethodTrials, RunFolderError, StopReason, Summary, Trial, TrialRecord,
+    TrialSeries, SCHEMA_VERSION,
 };
 use crate::{checks, error, truth};
 
@@ -111,15 +110,7 @@ pub fn run_schedule_until(
             max_gain: learner.design().max_gain,
             n_q: config.design.n_q,
         },
-        theta_parameters: Basis::Proposed
-            .parameter_names()
-            .iter()
-            .zip(Basis::Proposed.parameter_units())
-            .map(|(name, unit)| Parameter {
-                name: name.to_string(),
-                unit: unit.to_string(),
-            })
-            .collect(),
+        theta_parameters: run_folder::theta_parameters(),
         theta_true: truth::theta_true(&parameters),
         plant_parameters: parameters,
         completed: stopped.is_none(),
@@ -136,7 +127,7 @@ pub fn run_schedule_until(
 
 /// S-ILC's warning when its RMS grew three trials in a row on the reference of `new`, once per
 /// stretch of trials on that reference.
-fn growth_on_reference(rows: &[TrialRecord], new: &TrialRecord) -> Option<String> {
+pub fn growth_on_reference(rows: &[TrialRecord], new: &TrialRecord) -> Option<String> {
     if new.method != Method::SIlc {
         return None;
     }

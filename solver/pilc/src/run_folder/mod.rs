@@ -12,10 +12,11 @@ use std::path::PathBuf;
 
 pub use read::{parse_trial_csv, CsvError, RunFolder};
 pub use schema::{
-    trial_csv_path, Convergence, MethodTrials, Parameter, StopReason, Summary, Trial, TrialRecord,
-    TrialSeries, SCHEMA_VERSION, TRIAL_CSV_HEADER,
+    theta_parameters, trial_csv_path, Convergence, MethodTrials, Parameter, StopReason, Summary,
+    Trial, TrialRecord, TrialSeries, REPORT_FIGURES_DIR, REPORT_PAGE, SCHEMA_VERSION,
+    TRIAL_CSV_HEADER,
 };
-pub use staging::{Staging, WRITE_GATE};
+pub use staging::{link_tree, Staging, WRITE_GATE};
 pub use write::{summary_json, trial_csv, write_atomic, write_run};
 
 #[derive(Debug, thiserror::Error)]

@@ -21,11 +21,29 @@ pub const SCHEMA_VERSION: u32 = 1;
 pub const TRIAL_CSV_HEADER: [&str; 8] =
     ["t_s", "r_m", "x_m", "e_m", "f_A", "i_A", "T_f_Nm", "comp_A"];
 
+/// The report's page in a run folder (written by `pilc-report`).
+pub const REPORT_PAGE: &str = "report.html";
+/// The report's figure folder in a run folder (`pilc_report::FIGURES_DIR`).
+pub const REPORT_FIGURES_DIR: &str = "figures";
+
 /// A component of theta: its name and unit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Parameter {
     pub name: String,
     pub unit: String,
+}
+
+/// The names and units of theta's components (`Summary::theta_parameters`).
+pub fn theta_parameters() -> Vec<Parameter> {
+    let b = crate::basis::Basis::Proposed;
+    b.parameter_names()
+        .iter()
+        .zip(b.parameter_units())
+        .map(|(name, unit)| Parameter {
+            name: name.to_string(),
+            unit: unit.to_string(),
+        })
+        .collect()
 }
 
 /// Why a run ended before its schedule did.

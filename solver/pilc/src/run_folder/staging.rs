@@ -124,10 +124,31 @@ impl Staging {
         &self.dest
     }
 
+    /// Starts a new version of the existing folder `dest` (a learning session): the same checks
+    /// and lock as [`Staging::begin`], with an empty staging folder for the caller to fill
+    /// (with links to what stays, see [`link_tree`]). [`Staging::commit`] then swaps the two
+    /// in one step, so `dest` is at every instant either the old or the new version.
+    pub fn begin_update(dest: &Path) -> Result<Self, RunFolderError> {
+        if !dest.is_dir() {
+            return Err(RunFolderError::Io {
+                path: dest.to_path_buf(),
+                source: std::io::Error::new(std::io::ErrorKind::NotFound, "no such folder"),
+            });
+        }
+        Self::begin(dest, true)
+    }
+
     /// Puts the written run in place of `dest` (replacing a previous run whole) and releases
-    /// the lock. Returns `dest`.
+    /// the lock. Returns `dest`. Where the system can exchange two paths atomically (Linux),
+    /// a previous `dest` is swapped with the new one in one step.
     pub fn commit(mut self) -> Result<PathBuf, RunFolderError> {
         let _gate = WRITE_GATE.lock().unwrap_or_else(|e| e.into_inner());
+        if self.dest.exists() && exchange(&self.tmp, &self.dest).is_ok() {
+            // The old version is now at the staging path.
+            self.committed = true;
+            let _ = std::fs::remove_dir_all(&self.tmp);
+            return Ok(self.dest.clone());
+        }
         if self.dest.exists() {
             let old = self.dest.with_file_name(format!(
                 ".{}.old-{}",
@@ -163,6 +184,63 @@ impl Drop for Staging {
         }
         let _ = std::fs::remove_file(&self.lock_path);
     }
+}
+
+/// Swaps the paths `a` and `b` atomically (renameat2 with RENAME_EXCHANGE).
+#[cfg(target_os = "linux")]
+fn exchange(a: &Path, b: &Path) -> std::io::Result<()> {
+    use std::ffi::CString;
+    use std::os::unix::ffi::OsStrExt;
+    let c = |p: &Path| {
+        CString::new(p.as_os_str().as_bytes()).map_err(|e| std::io::Error::other(e.to_string()))
+    };
+    let (a, b) = (c(a)?, c(b)?);
+    // SAFETY: two valid NUL-terminated paths; renameat2 reads them and touches no memory of ours.
+    let rc = unsafe {
+        libc::renameat2(
+            libc::AT_FDCWD,
+            a.as_ptr(),
+            libc::AT_FDCWD,
+            b.as_ptr(),
+            libc::RENAME_EXCHANGE,
+        )
+    };
+    if rc == 0 {
+        Ok(())
+    } else {
+        Err(std::io::Error::last_os_error())
+    }
+}
+
+#[cfg(not(target_os = "linux"))]
+fn exchange(_: &Path, _: &Path) -> std::io::Result<()> {
+    Err(std::io::Error::other("no atomic exchange on this system"))
+}
+
+/// Recreates the tree under `from` in `to` (which exists) with hard links to its files (a copy
+/// where links are impossible), skipping the entries of `from` whose names `skip` accepts.
+/// Files of a run folder are only ever replaced by a rename, never changed in place, so a link
+/// is as good as a copy.
+pub fn link_tree(
+    from: &Path,
+    to: &Path,
+    skip: &dyn Fn(&Path) -> bool,
+) -> Result<(), RunFolderError> {
+    for entry in std::fs::read_dir(from).map_err(io_err(from))? {
+        let entry = entry.map_err(io_err(from))?;
+        let src = entry.path();
+        if skip(&src) {
+            continue;
+        }
+        let dst = to.join(entry.file_name());
+        if entry.file_type().map_err(io_err(&src))?.is_dir() {
+            std::fs::create_dir(&dst).map_err(io_err(&dst))?;
+            link_tree(&src, &dst, skip)?;
+        } else if std::fs::hard_link(&src, &dst).is_err() {
+            std::fs::copy(&src, &dst).map_err(io_err(&dst))?;
+        }
+    }
+    Ok(())
 }
 
 /// Removes `.<name>.tmp-*` and `.<name>.old-*` folders in `parent`.

@@ -1,0 +1,82 @@
+//! `pilc feedforward`: the feedforward a session's P-ILC has learned, for any reference:
+//! `t_s,r_m,f_A` with the theta of the last trial.
+
+use std::io::Write as _;
+use std::path::PathBuf;
+
+use clap::Args;
+
+use pilc::config::Method;
+use pilc::run_folder::write_atomic;
+use pilc::session::{feedforward_csv, Session};
+
+use crate::Failure;
+
+#[derive(Args)]
+pub struct FeedforwardArgs {
+    /// The session folder.
+    dir: PathBuf,
+    /// A P-ILC method of the session: prop-pilc or conv-pilc.
+    #[arg(long, default_value = "prop-pilc")]
+    method: String,
+    /// A reference by name (ref1 .. ref6, or of the session's config) or a CSV file with header
+    /// `t,r` (s, m; sampled at Ts over its own span). Default: the next trial's.
+    #[arg(long)]
+    reference: Option<String>,
+    /// Output CSV (`t_s,r_m,f_A`); `-` writes to standard output.
+    #[arg(long)]
+    out: PathBuf,
+    /// Replace an existing output file.
+    #[arg(long)]
+    overwrite: bool,
+}
+
+pub fn cmd_feedforward(args: &FeedforwardArgs) -> Result<(), Failure> {
+    let method = Method::parse(&args.method)?;
+    let session = Session::open(&args.dir)?;
+    let name = match &args.reference {
+        Some(r) => r.clone(),
+        None => session
+            .config()
+            .reference_of_trial(session.state.next_trial)
+            .map(|(n, _)| n.to_string())
+            .ok_or("the session plans no next trial")?,
+    };
+    let (label, reference) = session.reference(&name)?;
+    let (sig, f) = session.feedforward_for(method, &label, &reference)?;
+    let bytes = feedforward_csv(session.config().design.ts, &sig.r, &f);
+    let to_stdout = args.out.as_os_str() == "-";
+    if !to_stdout {
+        if args.out.exists() && !args.overwrite {
+            return Err(format!(
+                "{} already exists: choose another --out, or pass --overwrite to replace it",
+                args.out.display()
+            )
+            .into());
+        }
+        write_atomic(&args.out, &bytes)
+            .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
+    } else {
+        let mut out = std::io::stdout().lock();
+        // A closed pipe (`| head`) is not an error of ours.
+        let _ = out.write_all(&bytes).and_then(|()| out.flush());
+    }
+    let peak = f.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let limit = session.config().current_limit;
+    if peak > limit {
+        eprintln!("warning: the feedforward reaches {peak:.3} A, above current_limit = {limit} A");
+    }
+    let learned = session.state.learned_trials();
+    if learned == 0 {
+        eprintln!("note: the session has not learned a trial yet: theta is zero, so is f");
+    }
+    if !to_stdout {
+        eprintln!(
+            "wrote {}: {} feedforward for {label}, {} samples, theta from trial {learned}, peak |f| = {peak:.4} A",
+            args.out.display(),
+            method.name(),
+            sig.len()
+        );
+    }
+    Ok(())
+}
