@@ -463,7 +463,7 @@ impl Session {
                 path: path.clone(),
                 source,
             })?;
-            if let Some(old) = self.state.learned_with_digest(&m.sha256) {
+            if let Some(old) = self.state.learned_with_digest(&m.sha256, *method) {
                 return Err(SessionError::Request(format!(
                     "--measured {}={}: this is the content of the file learned as trial {} of \
                      {} ({}): every measured trial is learned once",

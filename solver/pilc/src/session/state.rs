@@ -60,8 +60,11 @@ impl SessionState {
         self.next_trial - 1
     }
 
-    /// The learned file with this content, if any.
-    pub fn learned_with_digest(&self, sha256: &str) -> Option<&LearnedFile> {
-        self.learned.iter().find(|l| l.sha256 == sha256)
+    /// The learned file with this content, if any: `method`'s if it learned it (the same
+    /// content may be every method's in a trial that applied the same feedforward to all).
+    pub fn learned_with_digest(&self, sha256: &str, method: Method) -> Option<&LearnedFile> {
+        let mut same = self.learned.iter().filter(|l| l.sha256 == sha256);
+        let first = same.clone().next();
+        same.find(|l| l.method == method).or(first)
     }
 }
