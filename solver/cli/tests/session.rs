@@ -2,7 +2,8 @@
 //! input one `error:` line, a non-zero exit and the session exactly as it was.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
+use std::process::{Command, Output, Stdio};
+use std::time::{Duration, Instant};
 
 use pilc::closed_loop::run_closed_loop;
 use pilc::config::Method;
@@ -455,4 +456,122 @@ fn the_figures_folder_is_the_reports() {
         pilc::run_folder::REPORT_FIGURES_DIR,
         pilc_report::FIGURES_DIR
     );
+}
+
+/// A step stopped by a real signal at any moment leaves the session as it was or as the step
+/// made it, never between; SIGINT and SIGTERM leave no temporary file, and after SIGKILL the
+/// next step clears what the killed one left.
+#[test]
+fn a_signal_during_a_step_leaves_the_old_or_the_new_session() {
+    let d = tempfile::tempdir().unwrap();
+    let root = d.path();
+    let dir = session(root, "s-ilc,prop-pilc", 1);
+    let measured: Vec<String> = [Method::SIlc, Method::PropPilc]
+        .iter()
+        .map(|&m| {
+            let file = root.join(format!("t2-{}.csv", m.name()));
+            measure(&dir, 2, m, &file);
+            format!("{}={}", m.name(), file.display())
+        })
+        .collect();
+    let before = snapshot(&dir);
+    // How long a whole step (with its report) takes here.
+    let copy = root.join("copy");
+    std::fs::create_dir(&copy).unwrap();
+    for (rel, bytes) in &before {
+        let p = copy.join(rel);
+        match bytes {
+            None => std::fs::create_dir_all(&p).unwrap(),
+            Some(b) => std::fs::write(&p, b).unwrap(),
+        }
+    }
+    let args = |folder: &str| {
+        let mut a = vec!["step".to_string(), folder.to_string()];
+        for m in &measured {
+            a.extend(["--measured".to_string(), m.clone()]);
+        }
+        a
+    };
+    let clock = Instant::now();
+    assert_ok(&pilc(
+        root,
+        &args("copy").iter().map(String::as_str).collect::<Vec<_>>(),
+    ));
+    let whole = clock.elapsed();
+    let after = snapshot(&copy);
+    let state = |snap: &[(PathBuf, Option<Vec<u8>>)]| -> Vec<u8> {
+        snap.iter()
+            .find(|(p, _)| p == Path::new("session.json"))
+            .and_then(|(_, b)| b.clone())
+            .unwrap()
+    };
+    let (mut saw_old, mut saw_new) = (false, false);
+    for (k, sig) in [libc::SIGINT, libc::SIGTERM, libc::SIGKILL]
+        .into_iter()
+        .cycle()
+        .take(12)
+        .enumerate()
+    {
+        let delay = whole.mul_f64(k as f64 / 10.0);
+        let mut child = Command::new(env!("CARGO_BIN_EXE_pilc"))
+            .args(args("s"))
+            .current_dir(root)
+            .stdout(Stdio::null())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        std::thread::sleep(delay);
+        // SAFETY: kill(2) on our own child with a valid signal number.
+        unsafe { libc::kill(child.id() as libc::pid_t, sig) };
+        let status = child.wait().unwrap();
+        let now = snapshot(&dir);
+        let old = now == before;
+        let new = state(&now) != state(&before);
+        assert!(
+            old || new,
+            "{delay:?} signal {sig}: neither the old nor a new session"
+        );
+        // Whichever it is, it is whole: it opens, and its files match its summary.
+        let s = Session::open(&dir).unwrap();
+        if new {
+            assert_eq!(s.state.next_trial, 3, "{delay:?}");
+            pilc::run_folder::RunFolder::open(&dir).unwrap();
+            let paths = |snap: &[(PathBuf, Option<Vec<u8>>)]| -> Vec<PathBuf> {
+                snap.iter().map(|(p, _)| p.clone()).collect()
+            };
+            assert_eq!(
+                paths(&now),
+                paths(&after),
+                "{delay:?}: the files of a whole step"
+            );
+            saw_new = true;
+            // Back to the old session for the next round.
+            let _ = std::fs::remove_dir_all(&dir);
+            std::fs::create_dir(&dir).unwrap();
+            for (rel, bytes) in &before {
+                let p = dir.join(rel);
+                match bytes {
+                    None => std::fs::create_dir_all(&p).unwrap(),
+                    Some(b) => std::fs::write(&p, b).unwrap(),
+                }
+            }
+        } else {
+            saw_old = true;
+        }
+        if sig != libc::SIGKILL {
+            assert!(
+                leftovers(root).is_empty(),
+                "{delay:?} signal {sig} ({status}): {:?}",
+                leftovers(root)
+            );
+        }
+    }
+    assert!(saw_old, "no signal came early enough to stop a step");
+    // The next step clears what a killed one left, and learns.
+    assert_ok(&pilc(
+        root,
+        &args("s").iter().map(String::as_str).collect::<Vec<_>>(),
+    ));
+    assert!(leftovers(root).is_empty(), "{:?}", leftovers(root));
+    eprintln!("signals found the old session: {saw_old}, a new one: {saw_new}");
 }
