@@ -71,9 +71,9 @@ mod tests {
             let rest = REST_REL_TOL * sig.r_dot.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
             let want = b_rf(&sig.r, &sig.r_dot, x_mu);
             let mut s = BrfState::default();
-            for k in 0..sig.len() {
+            for (k, w) in want.iter().enumerate() {
                 let (b, next) = s.at(sig.r[k], sig.r_dot[k], x_mu, rest);
-                assert_eq!(b.to_bits(), want[k].to_bits(), "ref{n} sample {k}");
+                assert_eq!(b.to_bits(), w.to_bits(), "ref{n} sample {k}");
                 s = next;
             }
             assert!(s.reversed, "ref{n} reverses");

@@ -38,14 +38,14 @@ fn closes_pilcs_loop_bit_for_bit() {
         };
         ctrl.exit_initialization().unwrap();
         plant.reset().unwrap();
-        for k in 0..sig.len() {
+        for (k, f_k) in f.iter().enumerate() {
             let x = plant.outputs().unwrap().x;
             ctrl.inputs.r = sig.r[k];
             ctrl.inputs.r_dot = sig.r_dot[k];
             ctrl.inputs.r_ddot = sig.r_ddot[k];
             ctrl.inputs.x = x;
             assert_eq!(x.to_bits(), want.x[k].to_bits(), "ref{n} sample {k}: x");
-            assert_eq!(ctrl.f().to_bits(), f[k].to_bits(), "ref{n} sample {k}: f");
+            assert_eq!(ctrl.f().to_bits(), f_k.to_bits(), "ref{n} sample {k}: f");
             assert_eq!(
                 ctrl.i().to_bits(),
                 want.i[k].to_bits(),
