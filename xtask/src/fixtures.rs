@@ -16,5 +16,6 @@ fn faulty_stage() -> FmuSpec {
         files_bin: "faulty-stage-files",
         model_identifier: "FaultyStage",
         out_folder: "fmu/fixtures",
+        extra: &[],
     }
 }

@@ -1,5 +1,6 @@
 //! Project tasks:
-//! - `cargo xtask fmu`: builds ballscrew-stage in release and packages `<target>/fmu/BallScrewStage.fmu`.
+//! - `cargo xtask fmu`: builds ballscrew-stage and pilc-controller in release and packages
+//!   `<target>/fmu/BallScrewStage.fmu` and `<target>/fmu/PilcController.fmu`.
 //! - `cargo xtask fixtures`: packages the test-only FMUs into `<target>/fmu/fixtures/`.
 //! - `cargo xtask cross-check`: writes the FMI Cross-Check kit under `<target>/cross-check/`.
 
@@ -16,7 +17,8 @@ use package::FmuSpec;
 type Result<T> = std::result::Result<T, String>;
 
 const USAGE: &str = "usage: cargo xtask <task>
-  fmu          build ballscrew-stage (release) and write <target>/fmu/BallScrewStage.fmu
+  fmu          build ballscrew-stage and pilc-controller (release) and write
+               <target>/fmu/BallScrewStage.fmu and <target>/fmu/PilcController.fmu
   fixtures     package the test-only FMUs into <target>/fmu/fixtures/
   cross-check  write the FMI Cross-Check kit under <target>/cross-check/";
 
@@ -28,6 +30,23 @@ pub fn stage_spec() -> FmuSpec {
         files_bin: "ballscrew-stage-files",
         model_identifier: "BallScrewStage",
         out_folder: "fmu",
+        extra: &[],
+    }
+}
+
+/// The generic controller FMU that `pilc export --fmu` copies with a session's start values.
+pub fn controller_spec() -> FmuSpec {
+    FmuSpec {
+        package: "pilc-controller",
+        lib_stem: "pilc_controller",
+        files_bin: "pilc-controller-files",
+        model_identifier: "PilcController",
+        out_folder: "fmu",
+        extra: &[(
+            "resources/README.txt",
+            "PilcController takes its start values from ../modelDescription.xml at \
+             fmi2Instantiate; `pilc export DIR --fmu OUT.fmu` writes a session's there.\n",
+        )],
     }
 }
 
@@ -53,7 +72,12 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     match (task.as_str(), rest.is_empty()) {
-        ("fmu", true) => print_paths(package::package(&stage_spec()).map(|p| vec![p])),
+        ("fmu", true) => print_paths(
+            [stage_spec(), controller_spec()]
+                .iter()
+                .map(package::package)
+                .collect::<Result<Vec<_>>>(),
+        ),
         ("fixtures", true) => print_paths(
             fixtures::specs()
                 .iter()

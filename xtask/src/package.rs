@@ -24,6 +24,8 @@ pub struct FmuSpec {
     pub model_identifier: &'static str,
     /// Folder under the target directory (`fmu`).
     pub out_folder: &'static str,
+    /// Further files of the archive: (path inside the FMU, contents).
+    pub extra: &'static [(&'static str, &'static str)],
 }
 
 /// What the files binary wrote.
@@ -175,6 +177,9 @@ pub fn package(spec: &FmuSpec) -> Result<PathBuf> {
     ];
     if let Some(html) = &files.documentation {
         entries.push(("documentation/index.html", html, 0o644));
+    }
+    for (name, text) in spec.extra {
+        entries.push((name, text.as_bytes(), 0o644));
     }
 
     let out_dir = target.join(spec.out_folder);

@@ -56,8 +56,14 @@ pub fn guid_of_sources(
             hasher.update(part);
         }
     }
+    uuid_v8(&hasher.finalize())
+}
+
+/// `{xxxxxxxx-xxxx-8xxx-yxxx-xxxxxxxxxxxx}`: a UUID (version 8, RFC 4122 variant) of the first
+/// 16 bytes of a SHA-256 digest.
+pub fn uuid_v8(digest: &[u8]) -> String {
     let mut b = [0u8; 16];
-    b.copy_from_slice(&hasher.finalize()[..16]);
+    b.copy_from_slice(&digest[..16]);
     b[6] = (b[6] & 0x0f) | 0x80; // UUID version 8 (custom, name-based on SHA-256)
     b[8] = (b[8] & 0x3f) | 0x80; // RFC 4122 variant
     let h: String = b.iter().map(|x| format!("{x:02x}")).collect();

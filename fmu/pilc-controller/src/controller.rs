@@ -384,6 +384,12 @@ impl Model for Controller {
         &VARIABLES
     }
 
+    /// The start values are those of the FMU's modelDescription.xml (a session's, written by
+    /// `pilc export --fmu`), whatever the master sets.
+    fn instantiate(guid: &str, resources: Option<&std::path::Path>) -> Result<Self, String> {
+        fmu_export::fmi2::starts::model_from_description::<Self>(guid, resources)
+    }
+
     fn exit_initialization(&mut self) -> Result<(), String> {
         let p = &self.params;
         check_x_mu(p)?;

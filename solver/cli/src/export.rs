@@ -1,13 +1,22 @@
 //! `pilc export`: what a session's P-ILC learned, for deployment: dependency-free C99 for a
-//! real-time controller (`--c OUTDIR`).
+//! real-time controller (`--c OUTDIR`), and the controller with the learned feedforward as an
+//! FMI 2.0 co-simulation FMU (`--fmu OUT.fmu`): a copy of the packaged generic
+//! PilcController.fmu whose modelDescription.xml carries the session's values as start values
+//! (and a GUID derived from them), which its library reads at fmi2Instantiate.
 
+use std::collections::BTreeMap;
+use std::io::{Read, Write};
 use std::path::{Path, PathBuf};
 
 use clap::Args;
 
+use fmu_export::fmi2::starts;
+use pilc::basis::REST_REL_TOL;
 use pilc::config::Method;
 use pilc::run_folder::write_atomic;
-use pilc::session::{c_header, c_source, CExport, Session, C_HEADER_FILE, C_SOURCE_FILE};
+use pilc::session::{
+    c_header, c_source, CExport, ControllerFile, Session, C_HEADER_FILE, C_SOURCE_FILE,
+};
 
 use crate::{interrupt, Failure};
 
@@ -21,6 +30,13 @@ pub struct ExportArgs {
     /// Write pilc_feedforward.h and pilc_feedforward.c into this folder (made if missing).
     #[arg(long, value_name = "OUTDIR")]
     c: Option<PathBuf>,
+    /// Write the controller and the learned feedforward as an FMI 2.0 co-simulation FMU.
+    #[arg(long, value_name = "OUT.fmu")]
+    fmu: Option<PathBuf>,
+    /// The generic controller FMU to copy (default: the PilcController.fmu that `cargo xtask
+    /// fmu` packaged beside this pilc).
+    #[arg(long)]
+    template: Option<PathBuf>,
     /// Replace existing output files.
     #[arg(long)]
     overwrite: bool,
@@ -71,12 +87,141 @@ fn export_c(session: &Session, method: Method, dir: &Path, overwrite: bool) -> R
     Ok(())
 }
 
+/// The start values of the session's controller FMU: theta (Conv. P-ILC: theta_3 = 0), x_mu,
+/// the rest speed of the next trial's reference (pilc's rule, 1e-12 of its peak |r_dot|), Ts
+/// and C(z).
+fn fmu_values(session: &Session, method: Method) -> Result<BTreeMap<String, f64>, Failure> {
+    let theta = session.theta(method)?;
+    let config = session.config();
+    let next = session
+        .config()
+        .reference_of_trial(session.state.next_trial)
+        .map(|(n, _)| n.to_string())
+        .ok_or("the session plans no next trial")?;
+    let (label, reference) = session.reference(&next)?;
+    let (sig, _) = session.feedforward_for(method, &label, &reference)?;
+    let peak = sig.r_dot.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
+    let c = ControllerFile::of(session.design());
+    if c.num.len() != 3 || c.den.len() != 3 {
+        return Err(format!(
+            "the controller has order {}; PilcController.fmu runs a second-order C(z)",
+            c.den.len() - 1
+        )
+        .into());
+    }
+    let mut v = BTreeMap::new();
+    for (k, name) in ["theta_1", "theta_2", "theta_3"].iter().enumerate() {
+        v.insert(name.to_string(), theta.get(k).copied().unwrap_or(0.0));
+    }
+    v.insert("x_mu".into(), config.x_mu);
+    v.insert("rest_speed".into(), REST_REL_TOL * peak);
+    v.insert("ts".into(), c.ts_s);
+    for (k, b) in c.num.iter().enumerate() {
+        v.insert(format!("pid_b{k}"), *b);
+    }
+    v.insert("pid_a1".into(), c.den[1]);
+    v.insert("pid_a2".into(), c.den[2]);
+    Ok(v)
+}
+
+/// Where `cargo xtask fmu` puts the generic controller FMU for this pilc.
+fn packaged_template() -> Option<PathBuf> {
+    crate::run::packaged_fmu().map(|p| p.with_file_name("PilcController.fmu"))
+}
+
+fn export_fmu(
+    session: &Session,
+    method: Method,
+    out: &Path,
+    template: Option<&Path>,
+    overwrite: bool,
+) -> Result<(), Failure> {
+    check_free(out, overwrite)?;
+    let template = match template {
+        Some(t) => t.to_path_buf(),
+        None => packaged_template().filter(|p| p.is_file()).ok_or_else(|| {
+            format!(
+                "no PilcController.fmu packaged at {} (`cargo xtask fmu` packages it); or \
+                     give --template",
+                packaged_template().unwrap_or_default().display()
+            )
+        })?,
+    };
+    let values = fmu_values(session, method)?;
+    let bad = |e: &dyn std::fmt::Display| format!("{}: {e}", template.display());
+    let file = std::fs::File::open(&template).map_err(|e| bad(&e))?;
+    let mut zip = zip::ZipArchive::new(file).map_err(|e| bad(&e))?;
+    let mut entries = Vec::new();
+    for k in 0..zip.len() {
+        let mut f = zip.by_index(k).map_err(|e| bad(&e))?;
+        let mut bytes = Vec::new();
+        f.read_to_end(&mut bytes).map_err(|e| bad(&e))?;
+        let name = f.name().map_err(|e| bad(&e))?.to_string();
+        entries.push((name, f.unix_mode().unwrap_or(0o644), bytes));
+    }
+    let md = entries
+        .iter_mut()
+        .find(|(n, _, _)| n == "modelDescription.xml")
+        .ok_or_else(|| bad(&"no modelDescription.xml"))?;
+    let xml = String::from_utf8(std::mem::take(&mut md.2)).map_err(|e| bad(&e))?;
+    if !xml.contains("modelName=\"PilcController\"") {
+        return Err(bad(&"not a PilcController FMU").into());
+    }
+    let new = starts::with_starts(&xml, &values).map_err(|e| bad(&e))?;
+    let (guid, _) = starts::read_starts(&new).map_err(|e| bad(&e))?;
+    md.2 = new.into_bytes();
+    let mut buf = std::io::Cursor::new(Vec::new());
+    {
+        let mut w = zip::ZipWriter::new(&mut buf);
+        for (name, mode, bytes) in &entries {
+            let options = zip::write::SimpleFileOptions::default()
+                .compression_method(zip::CompressionMethod::Deflated)
+                .unix_permissions(*mode);
+            w.start_file(name.as_str(), options)
+                .and_then(|()| w.write_all(bytes).map_err(Into::into))
+                .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+        }
+        w.finish()
+            .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+    }
+    write_atomic(out, &buf.into_inner())
+        .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
+    println!(
+        "wrote {} ({} theta of trial {}, rest_speed for {}; GUID {guid})",
+        out.display(),
+        method.name(),
+        session.state.learned_trials(),
+        session
+            .config()
+            .reference_of_trial(session.state.next_trial)
+            .map_or("?", |(n, _)| n)
+    );
+    Ok(())
+}
+
 pub fn cmd_export(args: &ExportArgs) -> Result<(), Failure> {
     interrupt::stop_at_once();
     let method = Method::parse(&args.method)?;
-    let Some(c_dir) = &args.c else {
-        return Err("nothing to export: give --c OUTDIR".into());
-    };
+    if args.c.is_none() && args.fmu.is_none() {
+        return Err("nothing to export: give --c OUTDIR and/or --fmu OUT.fmu".into());
+    }
     let session = Session::open(&args.dir)?;
-    export_c(&session, method, c_dir, args.overwrite)
+    // Every check before anything is written.
+    session.theta(method)?;
+    for path in args.fmu.iter() {
+        check_free(path, args.overwrite)?;
+    }
+    if let Some(dir) = &args.c {
+        export_c(&session, method, dir, args.overwrite)?;
+    }
+    if let Some(out) = &args.fmu {
+        export_fmu(
+            &session,
+            method,
+            out,
+            args.template.as_deref(),
+            args.overwrite,
+        )?;
+    }
+    Ok(())
 }

@@ -8,7 +8,7 @@ use clap::Args;
 
 use pilc::config::Method;
 use pilc::run_folder::write_atomic;
-use pilc::session::{feedforward_csv, Session};
+use pilc::session::{feedforward_csv, table_csv, Session};
 
 use crate::Failure;
 
@@ -29,6 +29,10 @@ pub struct FeedforwardArgs {
     /// Replace an existing output file.
     #[arg(long)]
     overwrite: bool,
+    /// Also write the reference's derivatives, `r_dot_mps` and `r_ddot_mps2` (the inputs of
+    /// the C function and of the controller FMU).
+    #[arg(long)]
+    derivatives: bool,
 }
 
 pub fn cmd_feedforward(args: &FeedforwardArgs) -> Result<(), Failure> {
@@ -44,7 +48,20 @@ pub fn cmd_feedforward(args: &FeedforwardArgs) -> Result<(), Failure> {
     };
     let (label, reference) = session.reference(&name)?;
     let (sig, f) = session.feedforward_for(method, &label, &reference)?;
-    let bytes = feedforward_csv(session.config().design.ts, &sig.r, &f);
+    let ts = session.config().design.ts;
+    let bytes = if args.derivatives {
+        table_csv(
+            ts,
+            &[
+                ("r_m", &sig.r),
+                ("f_A", &f),
+                ("r_dot_mps", &sig.r_dot),
+                ("r_ddot_mps2", &sig.r_ddot),
+            ],
+        )
+    } else {
+        feedforward_csv(ts, &sig.r, &f)
+    };
     let to_stdout = args.out.as_os_str() == "-";
     if !to_stdout {
         if args.out.exists() && !args.overwrite {

@@ -61,7 +61,8 @@ enum Command {
     Step(step::StepArgs),
     /// Write a session's learned P-ILC feedforward for any reference (t_s,r_m,f_A).
     Feedforward(feedforward::FeedforwardArgs),
-    /// Export a session's learned P-ILC feedforward: C99 source (--c).
+    /// Export a session's learned P-ILC feedforward: C99 source (--c), and the controller with
+    /// it as an FMI 2.0 co-simulation FMU (--fmu).
     Export(export::ExportArgs),
 }
 

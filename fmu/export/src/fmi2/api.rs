@@ -204,7 +204,7 @@ pub unsafe fn instantiate<M: Model>(
     name: fmi2String,
     fmu_type: fmi2Type,
     guid: fmi2String,
-    _resource_location: fmi2String,
+    resource_location: fmi2String,
     functions: *const fmi2CallbackFunctions,
     _visible: fmi2Boolean,
     logging_on: fmi2Boolean,
@@ -250,15 +250,23 @@ pub unsafe fn instantiate<M: Model>(
         }
         // SAFETY: NUL-terminated string from the master.
         let guid = unsafe { CStr::from_ptr(guid) }.to_string_lossy();
-        if guid != M::GUID {
-            return fail(format!(
-                "wrong GUID \"{guid}\", this FMU has \"{}\"",
-                M::GUID
-            ));
-        }
-        let inst = Box::new(Instance::<M>::new(name, env, logger, logging_on != 0));
+        // SAFETY: NUL-terminated string from the master (or NULL).
+        let resources = (!resource_location.is_null())
+            .then(|| unsafe { CStr::from_ptr(resource_location) }.to_string_lossy())
+            .and_then(|uri| super::starts::resources_dir(&uri));
+        let model = match M::instantiate(&guid, resources.as_deref()) {
+            Ok(m) => m,
+            Err(msg) => return fail(msg),
+        };
+        let inst = Box::new(Instance::<M>::new(
+            name,
+            env,
+            logger,
+            logging_on != 0,
+            model,
+        ));
         log_event(&inst, || {
-            format!("fmi2Instantiate: {} ({})", M::MODEL_IDENTIFIER, M::GUID)
+            format!("fmi2Instantiate: {} ({guid})", M::MODEL_IDENTIFIER)
         });
         Box::into_raw(inst) as fmi2Component
     });

@@ -98,10 +98,19 @@ pub struct Instance<M: Model> {
     /// fmi2Terminated status: the last fmi2DoStep discarded and the model cannot continue.
     pub terminate_requested: bool,
     pub model: M,
+    /// The model as fmi2Instantiate made it.
+    pub initial: M::Snapshot,
 }
 
 impl<M: Model> Instance<M> {
-    pub fn new(name: CString, env: fmi2ComponentEnvironment, logger: Logger, on: bool) -> Self {
+    /// An instance of `model` (from [`Model::instantiate`]; fmi2Reset returns to it).
+    pub fn new(
+        name: CString,
+        env: fmi2ComponentEnvironment,
+        logger: Logger,
+        on: bool,
+        model: M,
+    ) -> Self {
         Instance {
             magic: INSTANCE_MAGIC,
             name,
@@ -114,7 +123,8 @@ impl<M: Model> Instance<M> {
             start_time: 0.0,
             stop_time: None,
             terminate_requested: false,
-            model: M::new(),
+            initial: model.snapshot(),
+            model,
         }
     }
 
@@ -125,7 +135,10 @@ impl<M: Model> Instance<M> {
         self.start_time = 0.0;
         self.stop_time = None;
         self.terminate_requested = false;
-        self.model = M::new();
+        if self.model.restore(&self.initial).is_err() {
+            // A snapshot of the model itself always restores; never leave it half-reset.
+            self.model = M::new();
+        }
     }
 
     /// Whether a message of this category would be passed to the logger.

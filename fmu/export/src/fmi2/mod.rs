@@ -5,6 +5,7 @@
 pub mod api;
 pub mod instance;
 pub mod model;
+pub mod starts;
 pub mod state;
 pub mod types;
 pub mod vars;

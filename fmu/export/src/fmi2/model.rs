@@ -1,5 +1,7 @@
 //! What a model binding implements for the glue.
 
+use std::path::Path;
+
 use super::vars::{ModelInfo, Variable};
 
 /// How [`Model::step`] ended.
@@ -38,6 +40,21 @@ pub trait Model: Sized + 'static {
 
     /// A fresh model with every variable at its start value.
     fn new() -> Self;
+    /// The model fmi2Instantiate starts from, and fmi2Reset returns to: `guid` as the master
+    /// passed it, `resources` the FMU's resources folder (from a `file:` fmuResourceLocation).
+    /// `Err` makes fmi2Instantiate fail with that message. The default accepts [`Model::GUID`]
+    /// only and gives [`Model::new`]; a model whose start values live in its FMU's
+    /// modelDescription.xml gives [`super::starts::model_from_description`].
+    fn instantiate(guid: &str, resources: Option<&Path>) -> Result<Self, String> {
+        let _ = resources;
+        if guid != Self::GUID {
+            return Err(format!(
+                "wrong GUID \"{guid}\", this FMU has \"{}\"",
+                Self::GUID
+            ));
+        }
+        Ok(Self::new())
+    }
     /// The variable table (value references unique; best with `vr` = position).
     fn variables() -> &'static [Variable<Self>];
     /// Checks the parameters and prepares the integration (at fmi2ExitInitializationMode).

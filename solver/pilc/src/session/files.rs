@@ -33,17 +33,29 @@ pub fn feedforward_rel(j: usize, method: Method) -> PathBuf {
 /// The feedforward file as bytes: header [`FEEDFORWARD_HEADER`], one row per sample, numbers in
 /// their shortest round-trip form (a reader gets the very doubles back).
 pub fn feedforward_csv(ts: f64, r: &[f64], f: &[f64]) -> Vec<u8> {
-    assert_eq!(r.len(), f.len(), "reference and feedforward lengths differ");
-    let mut out = Vec::with_capacity(r.len() * 48);
-    out.extend_from_slice(FEEDFORWARD_HEADER.join(",").as_bytes());
+    table_csv(ts, &[("r_m", r), ("f_A", f)])
+}
+
+/// A CSV of `t_s` (k ts) and the named columns, numbers in their shortest round-trip form.
+pub fn table_csv(ts: f64, columns: &[(&str, &[f64])]) -> Vec<u8> {
+    let n = columns.first().map_or(0, |c| c.1.len());
+    assert!(
+        columns.iter().all(|c| c.1.len() == n),
+        "columns differ in length"
+    );
+    let mut out = Vec::with_capacity(n * 24 * (columns.len() + 1));
+    out.extend_from_slice(b"t_s");
+    for (name, _) in columns {
+        out.push(b',');
+        out.extend_from_slice(name.as_bytes());
+    }
     out.push(b'\n');
     let mut buf = ryu::Buffer::new();
-    for (k, (r, f)) in r.iter().zip(f).enumerate() {
-        for (i, v) in [k as f64 * ts, *r, *f].into_iter().enumerate() {
-            if i > 0 {
-                out.push(b',');
-            }
-            out.extend_from_slice(buf.format(v).as_bytes());
+    for k in 0..n {
+        out.extend_from_slice(buf.format(k as f64 * ts).as_bytes());
+        for (_, c) in columns {
+            out.push(b',');
+            out.extend_from_slice(buf.format(c[k]).as_bytes());
         }
         out.push(b'\n');
     }

@@ -25,8 +25,9 @@ use std::time::SystemTime;
 
 pub use export_c::{c_header, c_source, CExport, C_HEADER_FILE, C_SOURCE_FILE};
 pub use files::{
-    feedforward_csv, feedforward_rel, parse_feedforward_csv, trial_dir_name, ContinuousPid,
-    ControllerFile, NamedValue, ThetaFile, CONTROLLER_FILE, FEEDFORWARD_HEADER, THETA_FILE,
+    feedforward_csv, feedforward_rel, parse_feedforward_csv, table_csv, trial_dir_name,
+    ContinuousPid, ControllerFile, NamedValue, ThetaFile, CONTROLLER_FILE, FEEDFORWARD_HEADER,
+    THETA_FILE,
 };
 pub use measured::{
     parse_measured, read_measured, sha256_hex, Expected, Measured, MeasuredError, ECHO_TOL_F,
