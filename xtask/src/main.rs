@@ -1,6 +1,8 @@
 //! Project tasks:
-//! - `cargo xtask fmu`: builds ballscrew-stage and pilc-controller in release and packages
-//!   `<target>/fmu/BallScrewStage.fmu` and `<target>/fmu/PilcController.fmu`.
+//! - `cargo xtask fmu`: builds ballscrew-stage and pilc-controller in release (for glibc 2.17
+//!   with cargo-zigbuild on x86_64 Linux) and packages `<target>/fmu/BallScrewStage.fmu` (FMI
+//!   2.0), `<target>/fmu/fmi3/BallScrewStage.fmu` (FMI 3.0) and `<target>/fmu/PilcController.fmu`
+//!   (FMI 2.0, the generic controller that `pilc export --fmu` copies).
 //! - `cargo xtask fixtures`: packages the test-only FMUs into `<target>/fmu/fixtures/`.
 //! - `cargo xtask cross-check`: writes the FMI Cross-Check kit under `<target>/cross-check/`.
 
@@ -17,8 +19,9 @@ use package::FmuSpec;
 type Result<T> = std::result::Result<T, String>;
 
 const USAGE: &str = "usage: cargo xtask <task>
-  fmu          build ballscrew-stage and pilc-controller (release) and write
-               <target>/fmu/BallScrewStage.fmu and <target>/fmu/PilcController.fmu
+  fmu          build ballscrew-stage and pilc-controller (release, glibc 2.17 with cargo-zigbuild:
+               bash scripts/zigbuild.sh) and write <target>/fmu/BallScrewStage.fmu (FMI 2.0),
+               <target>/fmu/fmi3/BallScrewStage.fmu and <target>/fmu/PilcController.fmu
   fixtures     package the test-only FMUs into <target>/fmu/fixtures/
   cross-check  write the FMI Cross-Check kit under <target>/cross-check/";
 
@@ -75,14 +78,16 @@ fn main() -> ExitCode {
         ("fmu", true) => print_paths(
             [stage_spec(), controller_spec()]
                 .iter()
-                .map(package::package)
-                .collect::<Result<Vec<_>>>(),
+                .map(|spec| package::package(spec).map(|p| p.paths()))
+                .collect::<Result<Vec<_>>>()
+                .map(|paths| paths.concat()),
         ),
         ("fixtures", true) => print_paths(
             fixtures::specs()
                 .iter()
-                .map(package::package)
-                .collect::<Result<Vec<_>>>(),
+                .map(|spec| package::package(spec).map(|p| p.paths()))
+                .collect::<Result<Vec<_>>>()
+                .map(|paths| paths.concat()),
         ),
         ("cross-check", _) => print_paths(cross_check::run(rest)),
         _ => {

@@ -521,5 +521,5 @@ be <code>ts</code>.</p>
 OUT.fmu</code> writes a session's controller and learned theta as start values, with a GUID of
 their own, and the library takes its start values from that modelDescription.xml at
 fmi2Instantiate.</p>"#;
-    fmu_export::doc::index_html::<Controller>(model)
+    fmu_export::doc::index_html::<Controller>(model, false)
 }

@@ -17,6 +17,7 @@
 
 pub mod basis;
 pub mod checks;
+pub mod claims;
 pub mod closed_loop;
 pub mod config;
 pub mod design;
@@ -29,4 +30,5 @@ pub mod reference;
 pub mod run_folder;
 pub mod schedule;
 pub mod session;
+pub mod sweep;
 pub mod truth;
