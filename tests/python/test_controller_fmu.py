@@ -92,3 +92,116 @@ def test_edited_start_values_are_refused(learned, fmu_path, tmp_path):
     ref = two_fmus.read_reference(learned / "ref2.csv")
     with pytest.raises(Exception, match="Failed to instantiate"):
         two_fmus.run_loop(str(fmu_path), str(edited), ref[:3])
+
+
+# --- The same system as an SSP in libcosim ------------------------------------------------------
+
+SSD = """<?xml version="1.0" encoding="UTF-8"?>
+<ssd:SystemStructureDescription xmlns:ssc="http://ssp-standard.org/SSP1/SystemStructureCommon"
+    xmlns:ssd="http://ssp-standard.org/SSP1/SystemStructureDescription" version="1.0" name="axis">
+  <ssd:System name="axis">
+    <ssd:Elements>
+      <ssd:Component name="stage" source="resources/BallScrewStage.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="i" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="x" kind="output"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+      </ssd:Component>
+      <ssd:Component name="controller" source="resources/PilcController.fmu">
+        <ssd:Connectors>
+          <ssd:Connector name="x" kind="input"><ssc:Real/></ssd:Connector>
+          <ssd:Connector name="i" kind="output"><ssc:Real/></ssd:Connector>
+        </ssd:Connectors>
+      </ssd:Component>
+    </ssd:Elements>
+    <ssd:Connections>
+      <ssd:Connection startElement="stage" startConnector="x" endElement="controller" endConnector="x"/>
+      <ssd:Connection startElement="controller" startConnector="i" endElement="stage" endConnector="i"/>
+    </ssd:Connections>
+  </ssd:System>
+  <ssd:DefaultExperiment startTime="0" stopTime="3"/>
+</ssd:SystemStructureDescription>
+"""
+
+
+def run_libcosim(ssp_dir, reference):
+    """The SSP in libcosim's fixed-step master; the reference (unconnected controller inputs)
+    set each step by an override manipulator. Returns x at every t_k."""
+    from libcosimpy.CosimExecution import CosimExecution
+    from libcosimpy.CosimLogging import CosimLogLevel, log_output_level
+    from libcosimpy.CosimManipulator import CosimManipulator
+    from libcosimpy.CosimObserver import CosimObserver
+
+    log_output_level(CosimLogLevel.ERROR)
+    h = reference[1][0] - reference[0][0]
+    ex = CosimExecution.from_ssp_file(str(ssp_dir), step_size=round(h * 1e9))
+    stage = ex.slave_index_from_instance_name("stage")
+    ctrl = ex.slave_index_from_instance_name("controller")
+    vr = {v.name.decode(): v.reference for v in ex.slave_variables(ctrl)}
+    x_vr = next(v.reference for v in ex.slave_variables(stage) if v.name.decode() == "x")
+    override = CosimManipulator.create_override()
+    ex.add_manipulator(override)
+    last = CosimObserver.create_last_value()
+    ex.add_observer(last)
+    xs = []
+    for k, (_, r, r_dot, r_ddot) in enumerate(reference):
+        override.slave_real_values(ctrl, [vr["r"], vr["r_dot"], vr["r_ddot"]], [r, r_dot, r_ddot])
+        xs.append(last.last_real_values(stage, [x_vr])[0] if k > 0 else 0.0)
+        if k + 1 < len(reference):
+            assert ex.step()
+    return np.array(xs)
+
+
+def run_jacobi(stage_path, controller_path, reference, tmp):
+    """libcosim's order with fmpy: both FMUs step from inputs set before the step, then their
+    outputs are read and passed on for the next one. x reaches i one step late."""
+    h = reference[1][0] - reference[0][0]
+    stage = two_fmus.Slave(stage_path, str(tmp / "stage"), "stage")
+    ctrl = two_fmus.Slave(controller_path, str(tmp / "ctrl"), "ctrl")
+    stage.start(reference[-1][0])
+    ctrl.start(reference[-1][0])
+    (x,) = stage.get("x")
+    (i,) = ctrl.get("i")
+    xs = []
+    for k, (t, r, r_dot, r_ddot) in enumerate(reference):
+        xs.append(x)
+        if k + 1 == len(reference):
+            break
+        stage.set(i=i)
+        ctrl.set(x=x, r=r, r_dot=r_dot, r_ddot=r_ddot)
+        stage.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        ctrl.fmu.doStep(currentCommunicationPoint=t, communicationStepSize=h)
+        (x,) = stage.get("x")
+        (i,) = ctrl.get("i")
+    stage.close()
+    ctrl.close()
+    return np.array(xs)
+
+
+def rms(v):
+    return float(np.sqrt(np.mean(np.square(v))))
+
+
+def test_libcosim_runs_the_ssp_one_step_late_and_what_it_costs(learned, fmu_path, tmp_path):
+    ssp = tmp_path / "axis"
+    (ssp / "resources").mkdir(parents=True)
+    (ssp / "SystemStructure.ssd").write_text(SSD)
+    (ssp / "resources" / "BallScrewStage.fmu").write_bytes(fmu_path.read_bytes())
+    (ssp / "resources" / "PilcController.fmu").write_bytes(
+        (learned / "controller.fmu").read_bytes())
+    ref = two_fmus.read_reference(learned / "ref2.csv")
+    r = np.array([q[1] for q in ref])
+    x_cosim = run_libcosim(ssp, ref)
+    x_jacobi = run_jacobi(str(fmu_path), str(learned / "controller.fmu"), ref, tmp_path)
+    gs = two_fmus.run_loop(str(fmu_path), str(learned / "controller.fmu"), ref)
+    e_gs, e_cosim = np.array(gs["e"]), r - x_cosim
+    # libcosim is the Jacobi order exactly (same FMUs, same arithmetic).
+    assert np.max(np.abs(x_cosim - x_jacobi)) <= 1e-12
+    # The delay is real and costs accuracy: a 1 ms lag in a 30 Hz loop.
+    print(
+        f"trial 6 (ref2) of the session's prop-pilc: RMS |e| Gauss-Seidel {rms(e_gs) * 1e6:.4f} um, "
+        f"libcosim {rms(e_cosim) * 1e6:.4f} um ({rms(e_cosim) / rms(e_gs):.2f}x); max "
+        f"{np.max(np.abs(e_gs)) * 1e6:.4f} um vs {np.max(np.abs(e_cosim)) * 1e6:.4f} um"
+    )
+    assert rms(e_cosim) > 1.5 * rms(e_gs)
+    assert np.all(np.isfinite(e_cosim)) and np.max(np.abs(e_cosim)) < 1e-4
