@@ -52,8 +52,13 @@ def learned(pilc_bin, fmu_path, tmp_path_factory):
     return tmp
 
 
-def test_fmpy_validates_the_controller(learned):
+def test_fmpy_validates_the_controller(learned, fmu_path):
     assert validate_fmu(str(learned / "controller.fmu")) == []
+    # The generic FMU it is a copy of, packaged beside the stage by `cargo xtask fmu`.
+    template = fmu_path.parent / "PilcController.fmu"
+    assert validate_fmu(str(template)) == []
+    assert read_model_description(str(template)).guid != read_model_description(
+        str(learned / "controller.fmu")).guid
     md = read_model_description(str(learned / "controller.fmu"))
     by_name = {v.name: v for v in md.modelVariables}
     theta = json.loads((learned / "s" / "theta.json").read_text())["methods"]["prop-pilc"]
