@@ -129,27 +129,32 @@ fn packaged_template() -> Option<PathBuf> {
     crate::run::packaged_fmu().map(|p| p.with_file_name("PilcController.fmu"))
 }
 
+/// The generic controller FMU to copy: `--template`, or the packaged one.
+fn template_of(template: Option<&Path>) -> Result<PathBuf, Failure> {
+    Ok(match template {
+        Some(t) if t.is_file() => t.to_path_buf(),
+        Some(t) => return Err(format!("--template {}: no such file", t.display()).into()),
+        None => packaged_template().filter(|p| p.is_file()).ok_or_else(|| {
+            format!(
+                "no PilcController.fmu packaged at {} (`cargo xtask fmu` packages it); or give \
+                 --template",
+                packaged_template().unwrap_or_default().display()
+            )
+        })?,
+    })
+}
+
 fn export_fmu(
     session: &Session,
     method: Method,
     out: &Path,
-    template: Option<&Path>,
+    template: &Path,
     overwrite: bool,
 ) -> Result<(), Failure> {
     check_free(out, overwrite)?;
-    let template = match template {
-        Some(t) => t.to_path_buf(),
-        None => packaged_template().filter(|p| p.is_file()).ok_or_else(|| {
-            format!(
-                "no PilcController.fmu packaged at {} (`cargo xtask fmu` packages it); or \
-                     give --template",
-                packaged_template().unwrap_or_default().display()
-            )
-        })?,
-    };
     let values = fmu_values(session, method)?;
     let bad = |e: &dyn std::fmt::Display| format!("{}: {e}", template.display());
-    let file = std::fs::File::open(&template).map_err(|e| bad(&e))?;
+    let file = std::fs::File::open(template).map_err(|e| bad(&e))?;
     let mut zip = zip::ZipArchive::new(file).map_err(|e| bad(&e))?;
     let mut entries = Vec::new();
     for k in 0..zip.len() {
@@ -208,20 +213,18 @@ pub fn cmd_export(args: &ExportArgs) -> Result<(), Failure> {
     let session = Session::open(&args.dir)?;
     // Every check before anything is written.
     session.theta(method)?;
-    for path in args.fmu.iter() {
-        check_free(path, args.overwrite)?;
-    }
+    let template = match &args.fmu {
+        Some(path) => {
+            check_free(path, args.overwrite)?;
+            Some(template_of(args.template.as_deref())?)
+        }
+        None => None,
+    };
     if let Some(dir) = &args.c {
         export_c(&session, method, dir, args.overwrite)?;
     }
-    if let Some(out) = &args.fmu {
-        export_fmu(
-            &session,
-            method,
-            out,
-            args.template.as_deref(),
-            args.overwrite,
-        )?;
+    if let (Some(out), Some(template)) = (&args.fmu, &template) {
+        export_fmu(&session, method, out, template, args.overwrite)?;
     }
     Ok(())
 }

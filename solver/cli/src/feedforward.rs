@@ -10,7 +10,7 @@ use pilc::config::Method;
 use pilc::run_folder::write_atomic;
 use pilc::session::{feedforward_csv, table_csv, Session};
 
-use crate::Failure;
+use crate::{interrupt, Failure};
 
 #[derive(Args)]
 pub struct FeedforwardArgs {
@@ -36,6 +36,7 @@ pub struct FeedforwardArgs {
 }
 
 pub fn cmd_feedforward(args: &FeedforwardArgs) -> Result<(), Failure> {
+    interrupt::stop_at_once();
     let method = Method::parse(&args.method)?;
     let session = Session::open(&args.dir)?;
     let name = match &args.reference {

@@ -273,4 +273,21 @@ fn c_files_of_two_exports_do_not_compile_together() {
     );
     let o = pilc(root, &["export", "s", "--method", "s-ilc", "--c", "c"]);
     assert!(String::from_utf8_lossy(&o.stderr).contains("does not learn s-ilc"));
+    // An FMU that cannot be made stops the export before the C files are written.
+    let o = pilc(
+        root,
+        &[
+            "export",
+            "s",
+            "--c",
+            "c",
+            "--fmu",
+            "o.fmu",
+            "--template",
+            "no.fmu",
+        ],
+    );
+    assert!(!o.status.success());
+    assert!(String::from_utf8_lossy(&o.stderr).contains("--template no.fmu: no such file"));
+    assert!(!root.join("c").exists() && !root.join("o.fmu").exists());
 }
