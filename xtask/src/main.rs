@@ -1,7 +1,8 @@
 //! Project tasks:
-//! - `cargo xtask fmu`: builds ballscrew-stage in release (for glibc 2.17 with cargo-zigbuild on
-//!   x86_64 Linux) and packages `<target>/fmu/BallScrewStage.fmu` (FMI 2.0) and
-//!   `<target>/fmu/fmi3/BallScrewStage.fmu` (FMI 3.0) around the one library.
+//! - `cargo xtask fmu`: builds ballscrew-stage and pilc-controller in release (for glibc 2.17
+//!   with cargo-zigbuild on x86_64 Linux) and packages `<target>/fmu/BallScrewStage.fmu` (FMI
+//!   2.0), `<target>/fmu/fmi3/BallScrewStage.fmu` (FMI 3.0) and `<target>/fmu/PilcController.fmu`
+//!   (FMI 2.0, the generic controller that `pilc export --fmu` copies).
 //! - `cargo xtask fixtures`: packages the test-only FMUs into `<target>/fmu/fixtures/`.
 //! - `cargo xtask cross-check`: writes the FMI Cross-Check kit under `<target>/cross-check/`.
 
@@ -18,8 +19,9 @@ use package::FmuSpec;
 type Result<T> = std::result::Result<T, String>;
 
 const USAGE: &str = "usage: cargo xtask <task>
-  fmu          build ballscrew-stage (release, glibc 2.17 with cargo-zigbuild: bash scripts/zigbuild.sh)
-               and write <target>/fmu/BallScrewStage.fmu (FMI 2.0) and <target>/fmu/fmi3/BallScrewStage.fmu
+  fmu          build ballscrew-stage and pilc-controller (release, glibc 2.17 with cargo-zigbuild:
+               bash scripts/zigbuild.sh) and write <target>/fmu/BallScrewStage.fmu (FMI 2.0),
+               <target>/fmu/fmi3/BallScrewStage.fmu and <target>/fmu/PilcController.fmu
   fixtures     package the test-only FMUs into <target>/fmu/fixtures/
   cross-check  write the FMI Cross-Check kit under <target>/cross-check/";
 
@@ -31,6 +33,23 @@ pub fn stage_spec() -> FmuSpec {
         files_bin: "ballscrew-stage-files",
         model_identifier: "BallScrewStage",
         out_folder: "fmu",
+        extra: &[],
+    }
+}
+
+/// The generic controller FMU that `pilc export --fmu` copies with a session's start values.
+pub fn controller_spec() -> FmuSpec {
+    FmuSpec {
+        package: "pilc-controller",
+        lib_stem: "pilc_controller",
+        files_bin: "pilc-controller-files",
+        model_identifier: "PilcController",
+        out_folder: "fmu",
+        extra: &[(
+            "resources/README.txt",
+            "PilcController takes its start values from ../modelDescription.xml at \
+             fmi2Instantiate; `pilc export DIR --fmu OUT.fmu` writes a session's there.\n",
+        )],
     }
 }
 
@@ -56,7 +75,13 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     match (task.as_str(), rest.is_empty()) {
-        ("fmu", true) => print_paths(package::package(&stage_spec()).map(|p| p.paths())),
+        ("fmu", true) => print_paths(
+            [stage_spec(), controller_spec()]
+                .iter()
+                .map(|spec| package::package(spec).map(|p| p.paths()))
+                .collect::<Result<Vec<_>>>()
+                .map(|paths| paths.concat()),
+        ),
         ("fixtures", true) => print_paths(
             fixtures::specs()
                 .iter()

@@ -24,6 +24,8 @@ pub struct FmuSpec {
     pub model_identifier: &'static str,
     /// Folder under the target directory (`fmu`).
     pub out_folder: &'static str,
+    /// Further files of the archive: (path inside the FMU, contents).
+    pub extra: &'static [(&'static str, &'static str)],
 }
 
 /// What the files binary wrote.
@@ -313,6 +315,9 @@ pub fn package(spec: &FmuSpec) -> Result<Packaged> {
         ];
         if let Some(html) = &files.documentation {
             entries.push(("documentation/index.html".into(), html.clone(), 0o644));
+        }
+        for (name, text) in spec.extra {
+            entries.push((name.to_string(), text.as_bytes().to_vec(), 0o644));
         }
         entries
     };

@@ -18,7 +18,7 @@ use crate::design::{Design, DesignError};
 use crate::lsq::{self, Bounds, Estimate, EstimateError, LsOptions, RowSource};
 use crate::plant::{Plant, PlantError};
 use crate::reference::{RefError, RefSignal};
-use crate::run_folder::{Trial, TrialRecord};
+use crate::run_folder::{Trial, TrialRecord, TrialSeries};
 
 #[derive(Debug, thiserror::Error)]
 pub enum LearnError {
@@ -34,6 +34,10 @@ pub enum LearnError {
         #[source]
         source: RefError,
     },
+    /// A learning state handed to [`Learner::resume`] or a trial handed to
+    /// [`Learner::learn_from`] that does not fit the configuration.
+    #[error("{0}")]
+    State(String),
     #[error(
         "the learning filters do not converge: max |Q(1 - S_n P_n L)| = {0:.4} >= 1 (eq. 12); \
          change n_q or the controller, or pass --force to learn anyway"
@@ -66,15 +70,15 @@ pub enum LearnError {
     },
 }
 
-/// Learning state of one method between trials: what its next trial applies. Opaque; a
+/// Learning state of one method between trials: what it carries into the next trial. A
 /// [`Learner`] makes the first one and each [`Learner::step`] the next, so that the methods can
-/// run on different threads.
-#[derive(Clone, Debug)]
+/// run on different threads; a learning session on disk stores it between trials.
+#[derive(Clone, Debug, PartialEq)]
 pub struct MethodState {
-    /// S-ILC: the feedforward of the next trial.
-    f_next: Vec<f64>,
-    /// P-ILC: theta of the next trial.
-    theta_next: Vec<f64>,
+    /// S-ILC: the feedforward of the next trial (N+1 samples; empty for P-ILC).
+    pub f_next: Vec<f64>,
+    /// P-ILC: theta of the next trial (empty for S-ILC).
+    pub theta_next: Vec<f64>,
 }
 
 /// Share of the fitted signal below which a column's parameter is flagged as not excited.
@@ -91,7 +95,7 @@ pub struct Learner {
     bounds: BTreeMap<Basis, Bounds>,
 }
 
-fn basis_of(m: Method) -> Option<Basis> {
+pub fn basis_of(m: Method) -> Option<Basis> {
     match m {
         Method::SIlc => None,
         Method::ConvPilc => Some(Basis::Conventional),
@@ -197,17 +201,126 @@ impl Learner {
             self.states.insert(m, next);
             out.push(trial);
         }
-        self.next_trial += 1;
+        self.end_trial();
         Ok(out)
+    }
+
+    /// Moves on to the next trial, once every method has learned from this one.
+    pub fn end_trial(&mut self) {
+        self.next_trial += 1;
     }
 
     /// The state of `method` before its first trial.
     pub fn initial_state(&self, method: Method) -> MethodState {
-        let p = basis_of(method).map_or(0, |b| b.len());
-        MethodState {
-            f_next: vec![0.0; self.config.n_samples() + 1],
-            theta_next: vec![0.0; p],
+        match basis_of(method) {
+            None => MethodState {
+                f_next: vec![0.0; self.config.n_samples() + 1],
+                theta_next: Vec::new(),
+            },
+            Some(b) => MethodState {
+                f_next: Vec::new(),
+                theta_next: vec![0.0; b.len()],
+            },
         }
+    }
+
+    /// The reference of the next trial: its name and its samples.
+    fn next_reference(&self) -> Result<(String, &RefSignal), LearnError> {
+        let j = self.next_trial;
+        let (name, _) = self
+            .config
+            .reference_of_trial(j)
+            .ok_or(ConfigError::NoSuchTrial(j))?;
+        let sig = self
+            .signals
+            .get(name)
+            .ok_or_else(|| ConfigError::UnknownReference(name.to_string()))?;
+        Ok((name.to_string(), sig))
+    }
+
+    /// What `method` applies in the next trial: the name of its reference and the feedforward
+    /// (S-ILC's learned signal, or Psi(r) theta for P-ILC).
+    pub fn feedforward(&self, method: Method) -> Result<(String, Vec<f64>), LearnError> {
+        let (ref_name, sig) = self.next_reference()?;
+        let state = self.states.get(&method).ok_or_else(|| {
+            LearnError::State(format!("method {} is not configured", method.name()))
+        })?;
+        let f = match basis_of(method) {
+            None => state.f_next.clone(),
+            Some(b) => basis::feedforward(
+                &basis::regressor(b, sig, self.config.x_mu),
+                &state.theta_next,
+            ),
+        };
+        Ok((ref_name, f))
+    }
+
+    /// What `method` carries into the next trial.
+    pub fn method_state(&self, method: Method) -> Option<&MethodState> {
+        self.states.get(&method)
+    }
+
+    /// Continues a learning that was stopped before trial `next_trial` (a session on disk):
+    /// `states` are what each configured method carries into that trial.
+    pub fn resume(
+        &mut self,
+        next_trial: usize,
+        states: BTreeMap<Method, MethodState>,
+    ) -> Result<(), LearnError> {
+        let n1 = self.config.n_samples() + 1;
+        if next_trial == 0 {
+            return Err(LearnError::State("trials count from 1".into()));
+        }
+        for &m in &self.config.methods {
+            let s = states
+                .get(&m)
+                .ok_or_else(|| LearnError::State(format!("no state for {}", m.name())))?;
+            let (f_len, theta_len) = basis_of(m).map_or((n1, 0), |b| (0, b.len()));
+            if s.f_next.len() != f_len || s.theta_next.len() != theta_len {
+                return Err(LearnError::State(format!(
+                    "the state of {} has {} feedforward samples and {} parameters, expected {f_len} and {theta_len}",
+                    m.name(),
+                    s.f_next.len(),
+                    s.theta_next.len()
+                )));
+            }
+        }
+        if let Some(m) = states.keys().find(|m| !self.config.methods.contains(m)) {
+            return Err(LearnError::State(format!(
+                "a state for {}, which is not configured",
+                m.name()
+            )));
+        }
+        self.states = states;
+        self.next_trial = next_trial;
+        Ok(())
+    }
+
+    /// Learns from the next trial of `method` run elsewhere (a machine): `series` holds its
+    /// signals, with `r` and `f` as [`Learner::feedforward`] gave them and `x`, `e` measured.
+    /// Updates the method's state and returns the trial's row and signals as `run_trial` does.
+    /// Call it once per configured method, then [`Learner::end_trial`].
+    /// Learns from the next trial of `method` run elsewhere (a machine): `series` holds its
+    /// signals, with `r` and `f` as [`Learner::feedforward`] gave them and `x`, `e` measured.
+    /// Updates the method's state and returns the trial's row and signals as `run_trial` does.
+    /// Call it once per configured method, then [`Learner::end_trial`].
+    pub fn learn_from(&mut self, method: Method, series: TrialSeries) -> Result<Trial, LearnError> {
+        let j = self.next_trial;
+        let (ref_name, sig) = self.next_reference()?;
+        let state = self.states.get(&method).cloned().ok_or_else(|| {
+            LearnError::State(format!("method {} is not configured", method.name()))
+        })?;
+        let n1 = sig.len();
+        if [series.r.len(), series.e.len(), series.f.len()] != [n1; 3] {
+            return Err(LearnError::State(format!(
+                "trial {j} ({}): the signals do not have the trial's {n1} samples",
+                method.name()
+            )));
+        }
+        let psi = basis_of(method).map(|b| basis::regressor(b, sig, self.config.x_mu));
+        let (trial, next) = self.learn(method, j, &state, &ref_name, psi, series)?;
+        self.states.insert(method, next);
+        Ok(trial)
     }
 
     /// Trial `j` of `method` from `state` on `plant` (reset first), and the state for trial
@@ -232,21 +345,34 @@ impl Learner {
             None => state.f_next.clone(),
             Some(cols) => basis::feedforward(cols, &state.theta_next),
         };
-        let mut series =
-            run_closed_loop(plant, &self.design, &sig.r, f, self.config.divergence_bound).map_err(
-                |source| LearnError::Trial {
-                    trial: j,
-                    method: method.name(),
-                    source,
-                },
-            )?;
+        let series = run_closed_loop(plant, &self.design, &sig.r, f, self.config.divergence_bound)
+            .map_err(|source| LearnError::Trial {
+                trial: j,
+                method: method.name(),
+                source,
+            })?;
 
+        self.learn(method, j, state, &ref_name, psi, series)
+    }
+
+    /// What trial `j` of `method`, run from `state` on reference `ref_name` (with P-ILC's
+    /// regressor `psi`), gives: its row and the state for trial j + 1.
+    fn learn(
+        &self,
+        method: Method,
+        j: usize,
+        state: &MethodState,
+        ref_name: &str,
+        psi: Option<Vec<Vec<f64>>>,
+        mut series: TrialSeries,
+    ) -> Result<(Trial, MethodState), LearnError> {
+        let sig = &self.signals[ref_name];
         let f_tilde = learning_step(&self.design, &series.f, &series.e);
 
         let mut record = TrialRecord {
             trial: j,
             method,
-            reference: ref_name.clone(),
+            reference: ref_name.to_string(),
             rms_m: rms(&series.e),
             max_m: max_abs(&series.e),
             theta_applied: None,
@@ -267,7 +393,7 @@ impl Learner {
                     .map_err(|source| LearnError::Estimate {
                         trial: j,
                         method: method.name(),
-                        reference: ref_name.clone(),
+                        reference: ref_name.to_string(),
                         source,
                     })?;
                 if method == Method::PropPilc {

@@ -30,5 +30,6 @@ pub mod plant;
 pub mod reference;
 pub mod run_folder;
 pub mod schedule;
+pub mod session;
 pub mod sweep;
 pub mod truth;

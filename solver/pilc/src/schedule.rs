@@ -13,13 +13,12 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Condvar, Mutex};
 use std::time::{Instant, SystemTime};
 
-use crate::basis::Basis;
 use crate::config::{Config, Method};
 use crate::learner::{LearnError, Learner, MethodState};
 use crate::plant::{Parameters, Plant, PlantError, PlantInfo, PlantSource, ResetStrategy};
 use crate::run_folder::{
-    self, Convergence, MethodTrials, Parameter, RunFolderError, SignalFormat, StopReason, Summary,
-    Trial, TrialRecord, TrialSeries, SCHEMA_VERSION,
+    self, Convergence, MethodTrials, RunFolderError, SignalFormat, StopReason, Summary, Trial,
+    TrialRecord, TrialSeries, SCHEMA_VERSION,
 };
 use crate::{checks, error, truth};
 
@@ -409,15 +408,7 @@ impl Collected {
                 max_gain,
                 n_q: config.design.n_q,
             },
-            theta_parameters: Basis::Proposed
-                .parameter_names()
-                .iter()
-                .zip(Basis::Proposed.parameter_units())
-                .map(|(name, unit)| Parameter {
-                    name: name.to_string(),
-                    unit: unit.to_string(),
-                })
-                .collect(),
+            theta_parameters: run_folder::theta_parameters(),
             theta_true: truth::theta_true_of(&parameters, config.truth.as_ref()),
             plant_parameters: parameters,
             completed: stopped.is_none(),
@@ -437,7 +428,7 @@ impl Collected {
 
 /// S-ILC's warning when its RMS grew three trials in a row on the reference of `new`, once per
 /// stretch of trials on that reference.
-fn growth_on_reference(rows: &[TrialRecord], new: &TrialRecord) -> Option<String> {
+pub fn growth_on_reference(rows: &[TrialRecord], new: &TrialRecord) -> Option<String> {
     if new.method != Method::SIlc {
         return None;
     }
