@@ -1,6 +1,6 @@
 """`pilc run --signals parquet` writes files pandas reads: the same frame as the CSV of the same
 run, value for value (both formats are exact: Parquet stores the doubles, the CSV their shortest
-round-trip text), with `compensation` as NaN where a method has none.
+round-trip text), with `comp_A` (the compensation) as NaN where a method has none.
 
 Needs the pilc binary (`cargo build -p pilc-cli`; PILC_BIN overrides the path) and the FMU."""
 
@@ -38,7 +38,7 @@ def test_pandas_reads_the_parquet_signals_as_the_csv(tmp_path, pilc_bin, fmu_pat
     run(pilc_bin, fmu_path, tmp_path / "parquet", "parquet")
     for method in METHODS:
         for trial in (1, 2):
-            name = pathlib.Path(method) / f"trial{trial}"
+            name = pathlib.Path(method) / f"trial{trial:02d}"
             from_csv = pd.read_csv(tmp_path / "csv" / name.with_suffix(".csv"))
             from_parquet = pd.read_parquet(tmp_path / "parquet" / name.with_suffix(".parquet"))
             assert list(from_parquet.columns) == list(from_csv.columns)
@@ -49,5 +49,5 @@ def test_pandas_reads_the_parquet_signals_as_the_csv(tmp_path, pilc_bin, fmu_pat
                 # Exact: same values, NaN where the other has NaN.
                 assert np.array_equal(a, b, equal_nan=True), (method, trial, column)
             has_compensation = method == "prop-pilc"
-            assert from_parquet["compensation"].notna().all() == has_compensation
-            assert from_parquet["compensation"].isna().all() != has_compensation
+            assert from_parquet["comp_A"].notna().all() == has_compensation
+            assert from_parquet["comp_A"].isna().all() != has_compensation

@@ -1,6 +1,6 @@
 //! A trial's signals as a Parquet file (`--signals parquet`): the columns of
-//! [`TRIAL_CSV_HEADER`], each a DOUBLE column of one row group (`compensation` optional: null
-//! where the method has none), plain encoding, uncompressed. Columnar and typed, so a long trial
+//! [`TRIAL_CSV_HEADER`], each a DOUBLE column of one row group (`comp_A`, the compensation,
+//! optional: null where the method has none), plain encoding, uncompressed. Columnar and typed, so a long trial
 //! writes and reads far faster than as text: `pandas.read_parquet(path)` gives the same frame as
 //! `pandas.read_csv` of the CSV.
 
@@ -20,7 +20,7 @@ use parquet::schema::types::Type;
 
 use super::schema::{TrialSeries, TRIAL_CSV_HEADER};
 
-/// The file's schema: the CSV's columns, `compensation` (the last) optional.
+/// The file's schema: the CSV's columns, `comp_A` (the compensation, the last) optional.
 fn schema() -> Result<Arc<Type>, ParquetError> {
     let last = TRIAL_CSV_HEADER.len() - 1;
     let fields = TRIAL_CSV_HEADER
