@@ -1,7 +1,7 @@
 //! A trial's signals as a Parquet file (`--signals parquet`): the columns of
 //! [`TRIAL_CSV_HEADER`], each a DOUBLE column of one row group (`comp_A`, the compensation,
-//! optional: null where the method has none), plain encoding, uncompressed. Columnar and typed, so a long trial
-//! writes and reads far faster than as text: `pandas.read_parquet(path)` gives the same frame as
+//! optional: null where the method has none), plain encoding, uncompressed. Columnar and
+//! typed, so a long trial writes and reads far faster than as text: `pandas.read_parquet(path)` gives the same frame as
 //! `pandas.read_csv` of the CSV.
 
 use std::fs::File;
