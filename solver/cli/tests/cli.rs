@@ -302,3 +302,37 @@ fn a_convergence_figure_near_1_warns_with_its_digits() {
     assert!(!stdout.contains("= 1.0000"), "{stdout}");
     assert!(stdout.contains("= 0.99999"), "{stdout}");
 }
+
+/// Every command's help is wrapped: no line wider than 100 columns when not on a terminal (clap
+/// wraps to the terminal's width on one, at most 100).
+#[test]
+fn help_lines_are_wrapped() {
+    let d = tempfile::tempdir().unwrap();
+    let top = pilc(&["--help"], d.path());
+    assert!(top.status.success());
+    let text = String::from_utf8_lossy(&top.stdout).to_string();
+    // The commands as the top-level help lists them.
+    let commands: Vec<String> = text
+        .lines()
+        .skip_while(|l| !l.starts_with("Commands:"))
+        .skip(1)
+        .take_while(|l| l.starts_with("  "))
+        // A command's line; a wrapped description continues further in.
+        .filter(|l| !l[2..].starts_with(' '))
+        .filter_map(|l| l.split_whitespace().next().map(str::to_string))
+        .filter(|c| c != "help")
+        .collect();
+    assert!(commands.len() >= 8, "{commands:?}");
+    for c in std::iter::once(None).chain(commands.iter().map(Some)) {
+        let args: Vec<&str> = c
+            .map(String::as_str)
+            .into_iter()
+            .chain(["--help"])
+            .collect();
+        let out = pilc(&args, d.path());
+        assert!(out.status.success(), "{args:?}");
+        for line in String::from_utf8_lossy(&out.stdout).lines() {
+            assert!(line.chars().count() <= 100, "{args:?}: {line}");
+        }
+    }
+}
