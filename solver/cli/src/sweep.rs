@@ -89,6 +89,20 @@ fn run_one(fmu: Option<&Path>, config: &Config) -> Result<pilc::run_folder::Summ
         .map_err(|e| chain(&e))
 }
 
+/// The summary page `DIR/index.html` and its figures, from results.csv and sweep.json.
+fn write_page(out: &Out, dir: &Path) -> Result<(), Failure> {
+    // A stop at once leaves the old figures or the new ones, never the scratch folders.
+    interrupt::guard(pilc_report::scratch_paths(dir));
+    let page = pilc_report::sweep::write_sweep_page(dir)?;
+    interrupt::release();
+    out.line(&format!(
+        "wrote {} and {} figure files",
+        page.html.display(),
+        page.images.len()
+    ));
+    Ok(())
+}
+
 pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
     let out = Out::default();
     if let Some(SweepCommand::Merge { out: dir, shards }) = &args.command {
@@ -99,7 +113,7 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
             rec.runs,
             dir.join("results.csv").display()
         ));
-        return Ok(());
+        return write_page(&out, dir);
     }
     let (Some(spec_path), Some(dir)) = (&args.spec, &args.out) else {
         unreachable!("clap requires SPEC and --out without a subcommand")
@@ -159,6 +173,7 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
         record.finished,
         runs
     ));
+    write_page(&out, dir)?;
     if !record.complete {
         return Err(crate::run::Interrupted(format!(
             "sweep interrupted after {} of {runs} runs; `pilc sweep {} --out {} --resume` goes on",

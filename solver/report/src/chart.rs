@@ -13,6 +13,7 @@ use plotters::style::FontStyle;
 
 use crate::axis::{self, Linear, Log};
 use crate::curve;
+use crate::heat;
 use crate::plot::{Colour, Figure, Marker, Panel, Series, Stroke, TITLE_HEIGHT};
 use crate::text::{self, FAMILY};
 
@@ -92,7 +93,8 @@ struct Entry<'a> {
 }
 
 fn entries(p: &Panel) -> Vec<Entry<'_>> {
-    let series = p.series.iter().map(|s| Entry {
+    // A heat map shows its colour bar instead (crate::heat).
+    let series = p.series.iter().filter(|s| s.heat.is_none()).map(|s| Entry {
         label: &s.label,
         colour: s.colour,
         stroke: s.stroke,
@@ -188,6 +190,7 @@ where
                         area.draw(&PathElement::new(seg, style)).map_err(err)?;
                     }
                 }
+                Stroke::None => {}
             }
             if let Some(m) = e.marker {
                 marker_at(area, m, (x0 + s.i(SWATCH / 2.0), y), e.colour, s)?;
@@ -213,7 +216,10 @@ where
     let rows = legend_rows(entries(p), plot_w, s);
     let top = s.i(PANEL_TITLE);
     draw_legend(area, &rows, centre, top, s)?;
-    let (_, chart_area) = area.split_vertically(top + s.i(LEGEND_ROW * rows.len() as f64 + 4.0));
+    let bar_top = top + s.i(LEGEND_ROW * rows.len() as f64);
+    heat::draw_bar(area, p, (centre, bar_top, plot_w), s.0)?;
+    let legend = LEGEND_ROW * rows.len() as f64 + heat::bar_height(p);
+    let (_, chart_area) = area.split_vertically(top + s.i(legend + 4.0));
 
     let (xs, ys) = ranges(p);
     let lin = |r: &Range<f64>, integer| Linear {
@@ -236,16 +242,18 @@ where
     }
 }
 
-/// The axis ranges of a panel: as set, or fitted to its curves and rules (2 % of the span
-/// either side in x, 5 % in y; on a log axis that share of the decades).
+/// The axis ranges of a panel: as set, the cells of its heat map, or fitted to its curves and
+/// rules (2 % of the span either side in x, 5 % in y; on a log axis that share of the decades).
 pub fn ranges(p: &Panel) -> (Range<f64>, Range<f64>) {
     let fallback = |log| if log { 0.1..10.0 } else { 0.0..1.0 };
-    let xs = p.x.range.clone().unwrap_or_else(|| {
+    let xs = p.x.range.clone().or_else(|| heat::extent(p, true));
+    let xs = xs.unwrap_or_else(|| {
         let v = p.series.iter().flat_map(|s| s.points.iter().map(|q| q.0));
         let v = v.chain(p.v_rules.iter().map(|r| r.value));
         axis::fit(v, p.x.log, 0.02).unwrap_or_else(|| fallback(p.x.log))
     });
-    let ys = p.y.range.clone().unwrap_or_else(|| {
+    let ys = p.y.range.clone().or_else(|| heat::extent(p, false));
+    let ys = ys.unwrap_or_else(|| {
         let v = p.series.iter().flat_map(|s| s.points.iter().map(|q| q.1));
         let v = v.chain(p.h_rules.iter().map(|r| r.value));
         axis::fit(v, p.y.log, 0.05).unwrap_or_else(|| fallback(p.y.log))
@@ -358,6 +366,22 @@ where
         .draw()
         .map_err(err)?;
 
+    // Heat maps first: the grid lines under them, rules and curves over them.
+    for heat in p.series.iter().filter_map(|s| s.heat.as_ref()) {
+        let plot = chart.plotting_area();
+        let (dx, dy) = plot.get_base_pixel();
+        let map = |q: (f64, f64)| {
+            let (px, py) = plot.map_coordinate(&q);
+            (px - dx, py - dy)
+        };
+        heat::draw_cells(
+            &plot.strip_coord_spec(),
+            heat,
+            &map,
+            (p.x.log, p.y.log),
+            s.0,
+        )?;
+    }
     let dashed = |pts: Vec<(f64, f64)>, c: Colour, w: f64| {
         DashedLineSeries::new(pts, s.i(DASH), s.i(GAP), c.stroke_width(s.u(w)))
     };
@@ -375,7 +399,7 @@ where
     }
     // One minimum-maximum pair per pixel column of the figure (two per column of a 2x PNG).
     let buckets = ((f64::from(pw) / s.0) as usize).max(100);
-    for series in &p.series {
+    for series in p.series.iter().filter(|s| s.heat.is_none()) {
         let w = if series.points.len() > DENSE {
             1.5
         } else {
@@ -383,11 +407,16 @@ where
         };
         let pts = visible(series, p, (xs, ys), buckets, (pw, ph));
         match series.stroke {
-            Stroke::Solid => chart.draw_series(LineSeries::new(
-                pts.iter().copied(),
-                series.colour.stroke_width(s.u(w)),
-            )),
-            Stroke::Dashed => chart.draw_series(dashed(pts.clone(), series.colour, w)),
+            Stroke::Solid => chart
+                .draw_series(LineSeries::new(
+                    pts.iter().copied(),
+                    series.colour.stroke_width(s.u(w)),
+                ))
+                .map(drop),
+            Stroke::Dashed => chart
+                .draw_series(dashed(pts.clone(), series.colour, w))
+                .map(drop),
+            Stroke::None => Ok(()),
         }
         .map_err(err)?;
         if let Some(m) = series.marker {

@@ -8,11 +8,13 @@ pub mod axis;
 pub mod chart;
 pub mod curve;
 pub mod figures;
+pub mod heat;
 pub mod identify;
 pub mod page;
 pub mod plot;
 pub mod raster;
 pub mod svg;
+pub mod sweep;
 pub mod text;
 mod write;
 

@@ -29,7 +29,7 @@ pub fn esc(s: &str) -> String {
     out
 }
 
-const STYLE: &str = "body{font-family:'DejaVu Sans',sans-serif;max-width:1560px;margin:2em auto;\
+pub(crate) const STYLE: &str = "body{font-family:'DejaVu Sans',sans-serif;max-width:1560px;margin:2em auto;\
 padding:0 1em;color:#222;line-height:1.4}table{border-collapse:collapse;margin:.5em 0 1.5em}\
 td,th{border:1px solid #ccc;padding:.25em .6em;text-align:right;vertical-align:top}\
 th{background:#f2f2f2}th[colspan]{text-align:center}td.l,th.l{text-align:left}.wide{overflow-x:auto;max-width:100%}\

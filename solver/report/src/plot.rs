@@ -9,6 +9,7 @@ use image::ImageEncoder;
 use plotters::prelude::*;
 use plotters::style::FontStyle;
 
+pub use crate::heat::{HeatMap, Palette};
 use crate::raster::Raster;
 use crate::svg::{self, Svg, SVG_PRECISION};
 use crate::text;
@@ -21,6 +22,8 @@ pub use plotters::style::RGBColor as Colour;
 pub enum Stroke {
     Solid,
     Dashed,
+    /// No line: the markers alone (a scatter).
+    None,
 }
 
 /// A marker drawn at every point of a curve (per-trial curves).
@@ -39,6 +42,8 @@ pub struct Series {
     pub stroke: Stroke,
     pub marker: Option<Marker>,
     pub points: Vec<(f64, f64)>,
+    /// Some: the series is this heat map (cells and a colour bar titled `label`), not a curve.
+    pub heat: Option<HeatMap>,
 }
 
 impl Series {
@@ -49,6 +54,15 @@ impl Series {
             stroke: Stroke::Solid,
             marker: None,
             points,
+            heat: None,
+        }
+    }
+
+    /// A heat map with its colour bar titled `label`.
+    pub fn heat_map(label: impl Into<String>, map: HeatMap) -> Self {
+        Self {
+            heat: Some(map),
+            ..Self::line(label, Colour(20, 20, 20), Vec::new())
         }
     }
 
@@ -58,6 +72,13 @@ impl Series {
     }
 
     pub fn with_marker(mut self, m: Marker) -> Self {
+        self.marker = Some(m);
+        self
+    }
+
+    /// The markers alone, no line.
+    pub fn scatter(mut self, m: Marker) -> Self {
+        self.stroke = Stroke::None;
         self.marker = Some(m);
         self
     }

@@ -148,7 +148,7 @@ fn render_and_write(fig: &Figure, png: bool, path: &Path, scale: u32) -> Result<
     std::fs::write(path, &bytes).map_err(write_err(path))
 }
 
-fn write_err(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
+pub(crate) fn write_err(path: &Path) -> impl FnOnce(std::io::Error) -> ReportError + '_ {
     move |source| ReportError::Write {
         path: path.to_path_buf(),
         source,
@@ -167,7 +167,7 @@ pub fn scratch_paths(dir: &Path) -> [PathBuf; 2] {
 
 /// Replaces folder `to` by folder `from` (`to` need not exist), under the write gate so that
 /// no stop comes between the two renames.
-fn replace_dir(from: &Path, to: &Path, old: &Path) -> Result<(), ReportError> {
+pub(crate) fn replace_dir(from: &Path, to: &Path, old: &Path) -> Result<(), ReportError> {
     let _gate = WRITE_GATE.read().unwrap_or_else(|e| e.into_inner());
     if to.exists() {
         if old.exists() {

@@ -1,0 +1,335 @@
+//! The figures of a sweep: the RMS error against each varied setting, and heat maps over two.
+
+use std::collections::{BTreeMap, BTreeSet};
+
+use pilc::config::Method;
+
+use super::table::{median, ordered, SweepTable};
+use crate::axis;
+use crate::figures::{method_colour, method_label, method_marker};
+use crate::plot::{Axis, Colour, Figure, HeatMap, Palette, Panel, Series};
+
+/// One panel of an RMS figure, and one heat map.
+const PANEL: (u32, u32) = (520, 430);
+const HEAT_PANEL: (u32, u32) = (520, 480);
+const GREY: Colour = Colour(110, 110, 110);
+
+/// A setting's axis: its values times a power of 1000 that brings them between 1e-3 and 1e4
+/// (`x_region [×10⁻⁶]`), on a log scale when they span a factor 30 or more or are evenly
+/// spaced in their logarithm (and not linearly).
+struct SettingAxis {
+    label: String,
+    factor: f64,
+    log: bool,
+}
+
+impl SettingAxis {
+    fn of(name: &str, levels: &[f64]) -> Self {
+        let big = levels.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+        let k = if big > 0.0 && !(1e-3..1e4).contains(&big) {
+            3 * (big.log10() / 3.0).floor() as i32
+        } else {
+            0
+        };
+        let label = match k {
+            0 => name.to_string(),
+            k => format!("{name} [×{}]", axis::log_label(10f64.powi(k))),
+        };
+        let positive = levels.first().is_some_and(|&lo| lo > 0.0);
+        let logs: Vec<f64> = levels.iter().map(|v| v.log10()).collect();
+        let wide = positive && levels[levels.len() - 1] / levels[0] >= 30.0;
+        let log = positive && (wide || (even(&logs) && !even(levels)));
+        Self {
+            label,
+            factor: 10f64.powi(-k),
+            log,
+        }
+    }
+
+    fn axis(&self) -> Axis {
+        let a = Axis::new(self.label.clone());
+        if self.log {
+            a.log()
+        } else {
+            a
+        }
+    }
+}
+
+/// Whether at least three values are evenly spaced (within 1 % of their mean step).
+fn even(v: &[f64]) -> bool {
+    let steps: Vec<f64> = v.windows(2).map(|w| w[1] - w[0]).collect();
+    let mean = steps.iter().sum::<f64>() / steps.len().max(1) as f64;
+    steps.len() >= 2 && steps.iter().all(|d| (d - mean).abs() <= 0.01 * mean.abs())
+}
+
+/// A file stem from a setting's name.
+fn stem(name: &str) -> String {
+    let keep = |c: char| c.is_ascii_alphanumeric() || c == '-' || c == '_' || c == '.';
+    name.chars()
+        .map(|c| if keep(c) { c } else { '_' })
+        .collect()
+}
+
+/// How the RMS against one setting is drawn.
+#[derive(Clone, Copy, PartialEq)]
+enum Shape {
+    /// The only varied setting: one curve per method.
+    Curve,
+    /// On a grid of several settings: the median over the others, and their worst dashed.
+    MedianWorst,
+    /// Every run its own value (random samples): a scatter.
+    Scatter,
+}
+
+/// The RMS error after each reported trial against varied setting `k`, per method.
+fn rms_figure(t: &SweepTable, k: usize, id: String) -> Figure {
+    let name = &t.record.varied[k];
+    let levels = t.levels(k);
+    let ax = SettingAxis::of(name, &levels);
+    let runs: BTreeSet<usize> = t.rows.iter().map(|r| r.run).collect();
+    let shape = if t.record.varied.len() == 1 {
+        Shape::Curve
+    } else if levels.len() < runs.len() {
+        Shape::MedianWorst
+    } else {
+        Shape::Scatter
+    };
+    let panels = t
+        .record
+        .report_trials
+        .iter()
+        .enumerate()
+        .map(|(ti, j)| {
+            let mut series = Vec::new();
+            for &m in &t.record.methods {
+                let pts = t.per_run(m, |r| r.rms[ti]);
+                let (c, mk) = (method_colour(m), method_marker(m));
+                let at = |v: &[f64]| v[k] * ax.factor;
+                match shape {
+                    Shape::Curve | Shape::Scatter => {
+                        let mut p: Vec<(f64, f64)> =
+                            pts.iter().map(|(v, y)| (at(v), y * 1e6)).collect();
+                        p.sort_by(|a, b| a.0.total_cmp(&b.0));
+                        let s = Series::line(method_label(m), c, p);
+                        series.push(if shape == Shape::Curve {
+                            s.with_marker(mk)
+                        } else {
+                            s.scatter(mk)
+                        });
+                    }
+                    Shape::MedianWorst => {
+                        let mut by: BTreeMap<u64, (f64, Vec<f64>)> = BTreeMap::new();
+                        for (v, y) in &pts {
+                            let e = by.entry(ordered(v[k])).or_insert((at(v), Vec::new()));
+                            e.1.push(y * 1e6);
+                        }
+                        let mut med = Vec::new();
+                        let mut worst = Vec::new();
+                        for (x, ys) in by.into_values() {
+                            worst.push((x, ys.iter().copied().fold(f64::MIN, f64::max)));
+                            med.push((x, median(ys).unwrap_or(f64::NAN)));
+                        }
+                        med.sort_by(|a, b| a.0.total_cmp(&b.0));
+                        worst.sort_by(|a, b| a.0.total_cmp(&b.0));
+                        series.push(Series::line(method_label(m), c, med).with_marker(mk));
+                        series.push(Series::line("", c, worst).dashed());
+                    }
+                }
+            }
+            if shape == Shape::MedianWorst {
+                let key = "dashed: the worst over the other settings";
+                series.push(Series::line(key, GREY, Vec::new()).dashed());
+            }
+            Panel {
+                title: format!("after trial {j}"),
+                x: ax.axis(),
+                y: Axis::new("RMS error [µm]").log(),
+                series,
+                ..Panel::default()
+            }
+        })
+        .collect::<Vec<_>>();
+    let others: Vec<&str> = (t.record.varied.iter().enumerate())
+        .filter(|(i, _)| *i != k)
+        .map(|(_, n)| n.as_str())
+        .collect();
+    let caption = match shape {
+        Shape::Curve => format!("RMS tracking error of each run against {name}, log scale."),
+        Shape::MedianWorst => format!(
+            "RMS tracking error against {name}, log scale: the solid line is the median over \
+             the runs that share a value of {name}, whatever the other varied setting{} ({}), \
+             the dashed line the worst of them.",
+            if others.len() == 1 { "" } else { "s" },
+            others.join(", ")
+        ),
+        Shape::Scatter => format!(
+            "RMS tracking error of every run against {name}, log scale (the other settings \
+             vary too: each point is one run)."
+        ),
+    };
+    Figure {
+        id,
+        title: format!("RMS error against {name}"),
+        caption: format!(
+            "{caption} Runs that failed have no point. {}",
+            trials_note(&t.record.report_trials)
+        ),
+        columns: panels.len().min(3),
+        panels,
+        panel_size: PANEL,
+    }
+}
+
+fn trials_note(trials: &[usize]) -> String {
+    format!(
+        "Reported trials: {} (by default the last trial before the first reference change, \
+         the first after it, and the last).",
+        trials
+            .iter()
+            .map(|j| j.to_string())
+            .collect::<Vec<_>>()
+            .join(", ")
+    )
+}
+
+/// The heat maps over the first two varied settings, when the runs form a grid over them (more
+/// than half of its cells have a run): Prop. P-ILC's RMS after the last reported trial and its
+/// ratio to S-ILC's and Conv. P-ILC's; without Prop. P-ILC, each method's RMS.
+fn heat_figure(t: &SweepTable) -> Option<Figure> {
+    if t.record.varied.len() < 2 {
+        return None;
+    }
+    let (xs, ys) = (t.levels(0), t.levels(1));
+    let pairs: BTreeSet<(u64, u64)> = t
+        .rows
+        .iter()
+        .map(|r| (ordered(r.values[0]), ordered(r.values[1])))
+        .collect();
+    if 2 * pairs.len() <= xs.len() * ys.len() {
+        return None;
+    }
+    let (ax, ay) = (
+        SettingAxis::of(&t.record.varied[0], &xs),
+        SettingAxis::of(&t.record.varied[1], &ys),
+    );
+    let trials = &t.record.report_trials;
+    let (last, after) = (trials.len() - 1, 1.min(trials.len() - 1));
+    let grid = |pts: Vec<(&[f64], f64)>, scale: f64, palette: Palette| {
+        let mut cells: BTreeMap<(u64, u64), Vec<f64>> = BTreeMap::new();
+        for (v, y) in pts {
+            let key = (ordered(v[0]), ordered(v[1]));
+            cells.entry(key).or_default().push(y * scale);
+        }
+        let values = ys
+            .iter()
+            .map(|&y| {
+                let row = xs.iter().map(|&x| cells.get(&(ordered(x), ordered(y))));
+                row.map(|c| c.and_then(|c| median(c.clone()))).collect()
+            })
+            .collect();
+        HeatMap {
+            xs: xs.iter().map(|x| x * ax.factor).collect(),
+            ys: ys.iter().map(|y| y * ay.factor).collect(),
+            values,
+            palette,
+            log: true,
+            annotate: true,
+        }
+    };
+    let panel = |title: String, label: &str, map: HeatMap| Panel {
+        title,
+        x: ax.axis(),
+        y: ay.axis(),
+        series: vec![Series::heat_map(label, map)],
+        ..Panel::default()
+    };
+    let has = |m| t.record.methods.contains(&m);
+    let (prop, silc, conv) = (Method::PropPilc, Method::SIlc, Method::ConvPilc);
+    let ratio = Palette::Diverging { centre: 1.0 };
+    let mut panels = Vec::new();
+    let mut what = Vec::new();
+    if has(prop) {
+        let j = trials[last];
+        panels.push(panel(
+            format!("Prop. P-ILC RMS after trial {j}"),
+            "RMS [µm]",
+            grid(t.per_run(prop, |r| r.rms[last]), 1e6, Palette::Sequential),
+        ));
+        what.push(format!("Prop. P-ILC's RMS error after trial {j}"));
+        for (other, ti) in [(silc, after), (conv, last)] {
+            if has(other) {
+                let j = trials[ti];
+                let name = method_label(other);
+                panels.push(panel(
+                    format!("Prop. P-ILC / {name} RMS after trial {j}"),
+                    "ratio",
+                    grid(t.ratio(prop, other, ti), 1.0, ratio),
+                ));
+                what.push(format!("its ratio to {name}'s RMS after trial {j}"));
+            }
+        }
+    } else {
+        for &m in &t.record.methods {
+            let j = trials[last];
+            panels.push(panel(
+                format!("{} RMS after trial {j}", method_label(m)),
+                "RMS [µm]",
+                grid(t.per_run(m, |r| r.rms[last]), 1e6, Palette::Sequential),
+            ));
+            what.push(format!("{}'s RMS error after trial {j}", method_label(m)));
+        }
+    }
+    let more = t.record.varied.len() > 2;
+    Some(Figure {
+        id: "heatmap".into(),
+        title: format!(
+            "RMS error over {} and {}",
+            t.record.varied[0], t.record.varied[1]
+        ),
+        caption: format!(
+            "{}, over the grid of {} and {}{}, each cell's value printed in it; log colour \
+             scales, a ratio below 1 (blue) where Prop. P-ILC is better. Grey: no finished run. \
+             {}",
+            join_and(&what),
+            t.record.varied[0],
+            t.record.varied[1],
+            if more {
+                " (the median over the other varied settings)"
+            } else {
+                ""
+            },
+            trials_note(trials)
+        ),
+        columns: panels.len().min(3),
+        panels,
+        panel_size: HEAT_PANEL,
+    })
+}
+
+/// `a`, `a and b`, `a, b and c`.
+fn join_and(items: &[String]) -> String {
+    match items {
+        [] => String::new(),
+        [one] => one.clone(),
+        [init @ .., last] => format!("{} and {last}", init.join(", ")),
+    }
+}
+
+/// Every figure of the page, in its order: the heat maps, then the RMS against each setting
+/// that takes more than one value.
+pub fn sweep_figures(t: &SweepTable) -> Vec<Figure> {
+    let mut figs: Vec<Figure> = heat_figure(t).into_iter().collect();
+    let mut ids = BTreeSet::new();
+    for k in 0..t.record.varied.len() {
+        if t.levels(k).len() < 2 || t.record.report_trials.is_empty() {
+            continue;
+        }
+        let mut id = format!("rms-{}", stem(&t.record.varied[k]));
+        if !ids.insert(id.clone()) {
+            id = format!("{id}-{k}");
+        }
+        figs.push(rms_figure(t, k, id));
+    }
+    figs
+}
