@@ -12,7 +12,9 @@
 #      (scripts/venv.sh)
 #   5. valgrind memcheck of VALGRIND_CYCLES FMU life cycles (default 2000; the full check is
 #      `bash scripts/valgrind.sh 10000`)
-#   Stages 3, 4 and 5 all run; the script exits non-zero if any failed.
+#   6. the sweep through a real Slurm (scripts/slurm-test.sh): a one-node cluster, the shards of
+#      examples/sweep.slurm and their merge job, equal to one process byte for byte
+#   Stages 3 to 6 all run; the script exits non-zero if any failed.
 # Honours CARGO_TARGET_DIR. BALLSCREW_FMU, BALLSCREW_FMU3, BALLSCREW_FAULTY_FMU, FEED_AXIS_FMU,
 # FEED_AXIS_NO_RESET_FMU, BALLSCREW_TRAJECTORY, BALLSCREW_CROSS_CHECK and BALLSCREW_FMI_SIM
 # override the artefacts tested.
@@ -32,11 +34,11 @@ if [[ -z "$TARGET_DIR" ]]; then
     TARGET_DIR="${CARGO_TARGET_DIR:-$ROOT/target}"
 fi
 
-banner "0/5 system packages (scripts/deps.sh), cargo-zigbuild and zig (scripts/zigbuild.sh)"
+banner "0/6 system packages (scripts/deps.sh), cargo-zigbuild and zig (scripts/zigbuild.sh)"
 bash scripts/deps.sh
 bash scripts/zigbuild.sh
 
-banner "1/5 package the FMU and the fixtures: cargo xtask fmu, cargo xtask fixtures"
+banner "1/6 package the FMU and the fixtures: cargo xtask fmu, cargo xtask fixtures"
 cargo xtask fmu
 export BALLSCREW_FMU="${BALLSCREW_FMU:-$TARGET_DIR/fmu/BallScrewStage.fmu}"
 if [[ ! -f "$BALLSCREW_FMU" ]]; then
@@ -53,7 +55,7 @@ export FEED_AXIS_FMU="${FEED_AXIS_FMU:-$(sed -n 1p <<<"$c_fmus")}"
 export FEED_AXIS_NO_RESET_FMU="${FEED_AXIS_NO_RESET_FMU:-$(sed -n 2p <<<"$c_fmus")}"
 echo "C fixtures: $FEED_AXIS_FMU $FEED_AXIS_NO_RESET_FMU"
 
-banner "2/5 trajectory example, cross-check kit, fmi-sim"
+banner "2/6 trajectory example, cross-check kit, fmi-sim"
 cargo build -p ballscrew-model --example trajectory
 export BALLSCREW_TRAJECTORY="${BALLSCREW_TRAJECTORY:-$TARGET_DIR/debug/examples/trajectory}"
 echo "trajectory: $BALLSCREW_TRAJECTORY"
@@ -64,18 +66,21 @@ fmi_sim="$(bash scripts/fmi-sim.sh)"
 export BALLSCREW_FMI_SIM="${BALLSCREW_FMI_SIM:-$fmi_sim}"
 echo "fmi-sim: $BALLSCREW_FMI_SIM"
 
-# Stages 3 to 5 all run even if one fails; the script fails at the end if any did.
+# Stages 3 to 6 all run even if one fails; the script fails at the end if any did.
 failed=()
 
-banner "3/5 cargo test --workspace"
+banner "3/6 cargo test --workspace"
 cargo test --workspace --no-fail-fast || failed+=("cargo test --workspace")
 
-banner "4/5 Python cross-tool tests (fmpy 2.0/3.0, fmi-sim, libcosim)"
+banner "4/6 Python cross-tool tests (fmpy 2.0/3.0, fmi-sim, libcosim)"
 bash scripts/venv.sh
 .venv/bin/python -m pytest tests/python -q -p no:cacheprovider || failed+=("pytest tests/python")
 
-banner "5/5 valgrind memcheck: ${VALGRIND_CYCLES:-2000} FMU life cycles"
+banner "5/6 valgrind memcheck: ${VALGRIND_CYCLES:-2000} FMU life cycles"
 bash scripts/valgrind.sh "${VALGRIND_CYCLES:-2000}" || failed+=("valgrind")
+
+banner "6/6 Slurm: examples/sweep.slurm on a one-node cluster (scripts/slurm-test.sh)"
+bash scripts/slurm-test.sh || failed+=("slurm-test.sh")
 
 if ((${#failed[@]} > 0)); then
     banner "FAILED: $(printf '%s; ' "${failed[@]}")"
