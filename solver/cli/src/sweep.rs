@@ -2,15 +2,13 @@
 //! `pilc sweep merge --out DIR SHARD_DIR...`: robustness studies on every core, split into shards
 //! for a batch system (see examples/sweep.slurm).
 
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use clap::{Args, Subcommand};
 use indicatif::{ProgressBar, ProgressStyle};
 
-use pilc::config::Config;
-use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
-use pilc::schedule::run_schedule;
-use pilc::sweep::{self, Shard, Sweep, SweepSpec};
+use pilc::plant::FmuLog;
+use pilc::sweep::{self, Shard, Sweep, SweepPlant, SweepSpec};
 
 use crate::out::Out;
 use crate::run::{packaged_fmu, PlantKind};
@@ -76,19 +74,6 @@ fn fmu_of(args: &SweepArgs) -> Result<Option<PathBuf>, Failure> {
     })
 }
 
-fn run_one(fmu: Option<&Path>, config: &Config) -> Result<pilc::run_folder::Summary, String> {
-    let chain = |e: &dyn std::error::Error| pilc::error::chain(e);
-    let mut plant: Box<dyn Plant> = match fmu {
-        Some(p) => {
-            Box::new(FmuPlant::load(p, &config.plant, config.trial_length).map_err(|e| chain(&e))?)
-        }
-        None => Box::new(EmbeddedPlant::new(&config.plant).map_err(|e| chain(&e))?),
-    };
-    run_schedule(config, plant.as_mut(), |_| {})
-        .map(|r| r.summary)
-        .map_err(|e| chain(&e))
-}
-
 pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
     let out = Out::default();
     if let Some(SweepCommand::Merge { out: dir, shards }) = &args.command {
@@ -106,7 +91,10 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
     };
     let spec = SweepSpec::from_file(spec_path)?;
     let sweep = Sweep::new(&spec)?;
-    let fmu = fmu_of(args)?;
+    let plant = match fmu_of(args)? {
+        Some(path) => SweepPlant::fmu(&path, &sweep.base.plant, FmuLog::Problems)?,
+        None => SweepPlant::Embedded,
+    };
     let runs = sweep.shard_runs(args.shard).len();
     out.line(&format!(
         "sweep {}: {} runs{} of {} ({} per run: {}), plant {}",
@@ -117,11 +105,7 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
         sweep.runs.len(),
         sweep.varied.len(),
         sweep.varied.join(", "),
-        fmu.as_ref()
-            .map_or("embedded model".to_string(), |p| format!(
-                "FMU {}",
-                p.display()
-            ))
+        plant.describe()
     ));
     let bar = (!args.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
         let b = ProgressBar::new(runs as u64);
@@ -131,10 +115,12 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
         );
         b
     });
+    if args.threads == Some(0) {
+        return Err("--threads must be at least 1".into());
+    }
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(args.threads.unwrap_or(0))
         .build()?;
-    let runner = |c: &Config| run_one(fmu.as_deref(), c);
     let progress = |done: usize, _total: usize| {
         if let Some(b) = &bar {
             b.set_position(done as u64);
@@ -145,7 +131,7 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
             dir,
             args.shard,
             args.resume,
-            &runner,
+            &plant,
             &interrupt::STOP,
             &progress,
         )

@@ -65,16 +65,22 @@ fn problem_categories(import: &Fmi2Import) -> Vec<String> {
         .collect()
 }
 
-/// What every instance of an FMU shares: the unpacked FMU and what was checked in it.
-struct Shared {
+/// The unpacked FMU and what was read from it, whatever the `[plant]` settings.
+struct Unpacked {
     import: Fmi2Import,
     md: ModelDescription,
     path: PathBuf,
+    once_per_process: bool,
+    problem_categories: Vec<String>,
+}
+
+/// What every instance of an FMU with one set of `[plant]` settings shares: the unpacked FMU
+/// and what was checked in it for those settings.
+struct Shared {
+    fmu: Arc<Unpacked>,
     mapping: Mapping,
     settings: Vec<Setting>,
     substeps: usize,
-    once_per_process: bool,
-    problem_categories: Vec<String>,
 }
 
 /// An FMI 2.0 co-simulation FMU unpacked once and checked for the variables `[plant.variables]`
@@ -104,14 +110,6 @@ impl FmuFile {
         let xml = std::fs::read_to_string(import.archive_path().join("modelDescription.xml"))
             .map_err(|e| md_err(e.to_string()))?;
         let md = ModelDescription::parse(&xml).map_err(md_err)?;
-        let mapping = variables::resolve(&md, &overrides.variables).map_err(PlantError::Setting)?;
-        let entries = overrides.settings().map_err(PlantError::Setting)?;
-        let current = (
-            mapping.current.name.as_str(),
-            mapping.current.value_reference,
-        );
-        let settings =
-            parameters::resolve(&md, &entries, Some(current)).map_err(PlantError::Setting)?;
         let once_per_process = import
             .model_description()
             .co_simulation
@@ -119,58 +117,81 @@ impl FmuFile {
             .and_then(|cs| cs.can_be_instantiated_only_once_per_process)
             .unwrap_or(false);
         let problem_categories = problem_categories(&import);
+        let fmu = Arc::new(Unpacked {
+            import,
+            md,
+            path: path.to_path_buf(),
+            once_per_process,
+            problem_categories,
+        });
+        Self::configured(fmu, overrides)
+    }
+
+    /// The same unpacked FMU with other `[plant]` settings, checked against its model
+    /// description (nothing is unpacked or loaded again). Its instances can take over one
+    /// of this file's ([`FmuPlant::configure`]).
+    pub fn with_overrides(&self, overrides: &PlantOverrides) -> Result<Self, PlantError> {
+        Self::configured(Arc::clone(&self.shared.fmu), overrides)
+    }
+
+    fn configured(fmu: Arc<Unpacked>, overrides: &PlantOverrides) -> Result<Self, PlantError> {
+        let md = &fmu.md;
+        let mapping = variables::resolve(md, &overrides.variables).map_err(PlantError::Setting)?;
+        let entries = overrides.settings().map_err(PlantError::Setting)?;
+        let current = (
+            mapping.current.name.as_str(),
+            mapping.current.value_reference,
+        );
+        let settings =
+            parameters::resolve(md, &entries, Some(current)).map_err(PlantError::Setting)?;
         Ok(Self {
             shared: Arc::new(Shared {
-                import,
-                md,
-                path: path.to_path_buf(),
+                fmu,
                 mapping,
                 settings,
                 substeps: overrides.substeps(),
-                once_per_process,
-                problem_categories,
             }),
         })
     }
 
     /// The FMU file.
     pub fn path(&self) -> &Path {
-        &self.shared.path
+        &self.shared.fmu.path
     }
 
     /// Whether the FMU declares canBeInstantiatedOnlyOncePerProcess (then no two instances may
     /// exist at once).
     pub fn once_per_process(&self) -> bool {
-        self.shared.once_per_process
+        self.shared.fmu.once_per_process
     }
 
     /// A new instance, initialised for trials of `stop_time` seconds, with the log categories
     /// `log` asks for.
     pub fn instantiate(&self, stop_time: f64, log: FmuLog) -> Result<FmuPlant, PlantError> {
-        let strategy = if self.shared.md.can_get_and_set_fmu_state {
-            ResetStrategy::FmuState
-        } else {
-            ResetStrategy::Reset
-        };
         let mut plant = FmuPlant {
             initial: None,
             instance: None,
             shared: Arc::clone(&self.shared),
             log,
-            strategy,
+            strategy: self.shared.first_strategy(),
             stop_time,
             time: 0.0,
         };
         plant.instantiate()?;
         plant.initialise()?;
-        if plant.strategy == ResetStrategy::FmuState {
-            let s = plant
-                .instance()
-                .get_fmu_state()
-                .map_err(init_err("fmi2GetFMUstate"))?;
-            plant.initial = Some(s);
-        }
+        plant.snapshot()?;
         Ok(plant)
+    }
+}
+
+impl Shared {
+    /// How an instance is put back to its initial state first (see the module's text).
+    fn first_strategy(&self) -> ResetStrategy {
+        if self.fmu.md.can_get_and_set_fmu_state {
+            ResetStrategy::FmuState
+        } else {
+            ResetStrategy::Reset
+        }
     }
 }
 
@@ -221,12 +242,61 @@ impl FmuPlant {
         self.instance.as_mut().expect("instantiated")
     }
 
+    /// Takes the initialised state as the one each trial starts from, while the strategy is
+    /// [`ResetStrategy::FmuState`] (into the snapshot's own memory when there is one).
+    fn snapshot(&mut self) -> Result<(), PlantError> {
+        if self.strategy != ResetStrategy::FmuState {
+            return Ok(());
+        }
+        let taken = match self.initial.take() {
+            Some(s) => {
+                let updated = self.instance().update_fmu_state(&s).ok();
+                updated.map(|_| s)
+            }
+            None => self.instance().get_fmu_state(),
+        };
+        self.initial = Some(taken.map_err(init_err("fmi2GetFMUstate"))?);
+        Ok(())
+    }
+
+    /// Makes this instance one of `file` for trials of `stop_time` seconds, as
+    /// [`FmuFile::instantiate`] would give it: `file` must be this instance's FMU with any
+    /// `[plant]` settings ([`FmuFile::with_overrides`]). With the parameters and stop time it
+    /// already has, nothing is called (every trial starts from the initial state anyway);
+    /// otherwise fmi2Reset (or, if that fails, a new instance), the parameters and the
+    /// initialisation again, and a new snapshot of the initial state.
+    pub fn configure(&mut self, file: &FmuFile, stop_time: f64) -> Result<(), PlantError> {
+        if !Arc::ptr_eq(&self.shared.fmu, &file.shared.fmu) {
+            return Err(PlantError::Setting(format!(
+                "an instance of {} cannot be configured as one of another unpacked FMU ({})",
+                self.shared.fmu.path.display(),
+                file.path().display()
+            )));
+        }
+        let same = self.shared.settings == file.shared.settings
+            && self.stop_time.to_bits() == stop_time.to_bits()
+            && self.instance.is_some();
+        self.shared = Arc::clone(&file.shared);
+        self.stop_time = stop_time;
+        self.time = 0.0;
+        if same && self.strategy == self.shared.first_strategy() {
+            return Ok(());
+        }
+        self.strategy = self.shared.first_strategy();
+        let reset = self.instance.as_mut().map(|i| i.reset().is_ok());
+        if reset != Some(true) {
+            self.instantiate()?;
+        }
+        self.initialise()?;
+        self.snapshot()
+    }
+
     fn instantiate(&mut self) -> Result<(), PlantError> {
         // The old instance (and any state it owns) goes before the new one exists: an FMU may
         // allow only one instance per process.
         self.initial = None;
         self.instance = None;
-        let sh = &self.shared;
+        let sh = &self.shared.fmu;
         let instantiate_err = |source| PlantError::Instantiate {
             path: sh.path.clone(),
             source,
@@ -312,7 +382,7 @@ impl FmuPlant {
 
     /// A hint for a failed step when the FMU's default step is shorter than pilc's.
     fn step_hint(&self, h: f64) -> String {
-        match self.shared.md.default_step {
+        match self.shared.fmu.md.default_step {
             Some(d) if d < h * (1.0 - 1e-9) => format!(
                 " (the FMU's default step is {d} s, shorter than the {h} s pilc took: if it \
                  needs steps that short, set [plant] substeps = {})",
@@ -325,14 +395,14 @@ impl FmuPlant {
 
 impl Plant for FmuPlant {
     fn describe(&self) -> PlantInfo {
-        let md = self.shared.import.model_description();
+        let fmu = &self.shared.fmu;
+        let md = fmu.import.model_description();
         let model_identifier = md
             .co_simulation
             .as_ref()
             .map_or_else(|| md.model_name.clone(), |cs| cs.model_identifier.clone());
         let identity = FmuIdentity {
-            path: std::path::absolute(&self.shared.path)
-                .unwrap_or_else(|_| self.shared.path.clone()),
+            path: std::path::absolute(&fmu.path).unwrap_or_else(|_| fmu.path.clone()),
             guid: md.guid.clone(),
             model_identifier,
             generation_tool: md.generation_tool.clone(),
@@ -434,7 +504,7 @@ impl Plant for FmuPlant {
     /// 0 or 1) or Enumeration, read back with fmi2GetReal / GetInteger / GetBoolean.
     fn parameters(&mut self) -> Result<Parameters, PlantError> {
         let (mut reals, mut integers, mut booleans) = (Vec::new(), Vec::new(), Vec::new());
-        for v in &self.shared.md.variables {
+        for v in &self.shared.fmu.md.variables {
             if v.causality != Causality::Parameter {
                 continue;
             }

@@ -7,6 +7,7 @@
 //! interrupted sweep resumes where it stopped) and `results.csv` (every row, in run order).
 
 pub mod apply;
+pub mod plants;
 pub mod results;
 pub mod spec;
 
@@ -15,12 +16,12 @@ use std::path::{Path, PathBuf};
 use std::str::FromStr;
 use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
-use rayon::prelude::*;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Config, ConfigError, Method};
 use crate::run_folder::{write_atomic, Summary};
 
+pub use plants::SweepPlant;
 pub use results::Row;
 pub use spec::{RunPoint, SpecError, SweepSpec, Variation};
 
@@ -212,27 +213,30 @@ impl Sweep {
         }
     }
 
-    /// The rows of one run; a run that cannot start is a row with its error.
-    pub fn run_point(&self, p: &RunPoint, runner: &Runner<'_>) -> Vec<Row> {
+    /// The rows of one run on a worker's plant; a run that cannot start is a row with its
+    /// error.
+    pub fn run_point<R: Runner>(&self, p: &RunPoint, runner: &R, worker: &mut R::Worker) -> Vec<Row> {
         let result = self
             .config_of(p)
             .map_err(|e| crate::error::chain(&e))
-            .and_then(|c| runner(&c));
+            .and_then(|c| runner.run(worker, &c));
         match result {
             Ok(s) => results::rows_of(p, &self.methods, &self.report_trials, &s),
             Err(e) => results::failed_rows(p, &self.methods, &self.report_trials, e),
         }
     }
 
-    /// Runs the runs of `shard` not yet in `dir` on every core, each run's rows written as it
-    /// finishes; stops taking new runs once `stop` is set. Then writes `results.csv` and
-    /// `sweep.json`. `resume`: `dir` holds this sweep already.
-    pub fn execute(
+    /// Runs the runs of `shard` not yet in `dir` on every thread of the current rayon pool,
+    /// each with the plant it keeps from run to run, taking the runs in index order; each
+    /// run's rows are written as it finishes. Once `stop` is set no run starts (those under
+    /// way finish). Then writes `results.csv` and `sweep.json`. `resume`: `dir` holds this
+    /// sweep already.
+    pub fn execute<R: Runner>(
         &self,
         dir: &Path,
         shard: Option<Shard>,
         resume: bool,
-        runner: &Runner<'_>,
+        runner: &R,
         stop: &AtomicBool,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<SweepRecord, SweepError> {
@@ -245,17 +249,31 @@ impl Sweep {
             .filter(|p| !run_file(dir, p.index).is_file())
             .collect();
         let total = todo.len();
-        let done = AtomicUsize::new(0);
-        todo.par_iter().try_for_each(|p| {
-            if stop.load(Ordering::SeqCst) {
+        let (next, done) = (AtomicUsize::new(0), AtomicUsize::new(0));
+        let failed = AtomicBool::new(false);
+        let workers = rayon::current_num_threads().min(runner.max_workers());
+        // A pool thread per worker, each with its own plant (an FMU instance is not `Send`,
+        // so a worker keeps it instead of rayon's tasks, which move between threads).
+        let outcomes = rayon::broadcast(|ctx| {
+            if ctx.index() >= workers.max(1) {
                 return Ok(());
             }
-            let rows = self.run_point(p, runner);
-            let path = run_file(dir, p.index);
-            write_atomic(&path, &results::csv_records(&rows)).map_err(io(&path))?;
-            progress(done.fetch_add(1, Ordering::SeqCst) + 1, total);
-            Ok::<(), SweepError>(())
-        })?;
+            let mut worker = runner.worker();
+            while !stop.load(Ordering::SeqCst) && !failed.load(Ordering::SeqCst) {
+                let Some(p) = todo.get(next.fetch_add(1, Ordering::SeqCst)) else {
+                    break;
+                };
+                let rows = self.run_point(p, runner, &mut worker);
+                let path = run_file(dir, p.index);
+                if let Err(e) = write_atomic(&path, &results::csv_records(&rows)) {
+                    failed.store(true, Ordering::SeqCst);
+                    return Err(io(&path)(e));
+                }
+                progress(done.fetch_add(1, Ordering::SeqCst) + 1, total);
+            }
+            Ok(())
+        });
+        outcomes.into_iter().collect::<Result<(), SweepError>>()?;
         self.write_table(dir, shard)
     }
 
@@ -297,7 +315,12 @@ impl Sweep {
     ) -> Result<(), SweepError> {
         let path = dir.join("sweep.json");
         match (dir.exists(), resume) {
-            (false, _) => std::fs::create_dir_all(dir).map_err(io(dir)),
+            (false, _) => {
+                std::fs::create_dir_all(dir).map_err(io(dir))?;
+                // At once, so that a sweep killed before its first run ends can be resumed.
+                let json = serde_json::to_string_pretty(&self.record(shard, 0)).expect("serialises");
+                write_atomic(&path, json.as_bytes()).map_err(io(&path))
+            }
             (true, false) => Err(SweepError::Folder(format!(
                 "{} already exists: pass --resume to go on with it, or choose another --out",
                 dir.display()
@@ -318,8 +341,19 @@ impl Sweep {
     }
 }
 
-/// Runs one config to its summary, or says why it could not.
-pub type Runner<'a> = dyn Fn(&Config) -> Result<Summary, String> + Sync + 'a;
+/// Runs the config of one run to its summary, or says why it could not, on the plant a worker
+/// thread keeps from run to run ([`SweepPlant`]).
+pub trait Runner: Sync {
+    /// What a worker keeps between its runs (its plant); it never leaves its thread.
+    type Worker;
+    /// A new worker's state.
+    fn worker(&self) -> Self::Worker;
+    fn run(&self, worker: &mut Self::Worker, config: &Config) -> Result<Summary, String>;
+    /// How many workers may run at once.
+    fn max_workers(&self) -> usize {
+        usize::MAX
+    }
+}
 
 fn run_file(dir: &Path, index: usize) -> PathBuf {
     dir.join("runs").join(format!("run-{index:06}.csv"))
