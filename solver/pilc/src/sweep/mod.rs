@@ -215,7 +215,12 @@ impl Sweep {
 
     /// The rows of one run on a worker's plant; a run that cannot start is a row with its
     /// error.
-    pub fn run_point<R: Runner>(&self, p: &RunPoint, runner: &R, worker: &mut R::Worker) -> Vec<Row> {
+    pub fn run_point<R: Runner>(
+        &self,
+        p: &RunPoint,
+        runner: &R,
+        worker: &mut R::Worker,
+    ) -> Vec<Row> {
         let result = self
             .config_of(p)
             .map_err(|e| crate::error::chain(&e))
@@ -318,7 +323,8 @@ impl Sweep {
             (false, _) => {
                 std::fs::create_dir_all(dir).map_err(io(dir))?;
                 // At once, so that a sweep killed before its first run ends can be resumed.
-                let json = serde_json::to_string_pretty(&self.record(shard, 0)).expect("serialises");
+                let json =
+                    serde_json::to_string_pretty(&self.record(shard, 0)).expect("serialises");
                 write_atomic(&path, json.as_bytes()).map_err(io(&path))
             }
             (true, false) => Err(SweepError::Folder(format!(
