@@ -107,8 +107,19 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
         sweep.varied.join(", "),
         plant.describe()
     ));
+    let already = if args.resume {
+        sweep.finished_in(dir, args.shard)
+    } else {
+        0
+    };
+    if args.resume {
+        out.line(&format!(
+            "resuming {}: {already} of {runs} runs already done",
+            dir.display()
+        ));
+    }
     let bar = (!args.quiet && std::io::IsTerminal::is_terminal(&std::io::stderr())).then(|| {
-        let b = ProgressBar::new(runs as u64);
+        let b = ProgressBar::new((runs - already) as u64);
         b.set_style(
             ProgressStyle::with_template("{bar:30} run {pos}/{len} {elapsed} (eta {eta})")
                 .expect("valid template"),

@@ -170,6 +170,14 @@ impl Sweep {
         Ok(c)
     }
 
+    /// How many runs of `shard` have their rows in `dir` already (a resumed sweep skips them).
+    pub fn finished_in(&self, dir: &Path, shard: Option<Shard>) -> usize {
+        self.shard_runs(shard)
+            .iter()
+            .filter(|p| run_file(dir, p.index).is_file())
+            .count()
+    }
+
     /// The runs of `shard` (all without one).
     pub fn shard_runs(&self, shard: Option<Shard>) -> Vec<&RunPoint> {
         self.runs
