@@ -22,6 +22,7 @@ use pilc::plant::{EmbeddedPlant, EmbeddedSource, FmuFile, FmuLog, FmuSource, Pla
 use pilc::reference::{CosTerm, RefSignal, Reference};
 use pilc::run_folder::SignalFormat;
 use pilc::schedule::{run_parallel, run_schedule};
+use pilc::sweep::{Sweep, SweepPlant, SweepSpec};
 
 use crate::run::{cores, packaged_fmu};
 use crate::Failure;
@@ -513,7 +514,8 @@ fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<()
     let dir = tmp.join("run");
     let dir_s = dir.to_string_lossy().to_string();
     let fmu_s = fmu.to_string_lossy().to_string();
-    let base = ["run", "--case", "1", "--quiet", "--out", &dir_s];
+    // Each run replaces the last one's folder (an existing --out is refused otherwise).
+    let base = ["run", "--case", "1", "--quiet", "--overwrite", "--out", &dir_s];
     let variant = |extra: &[&str]| -> Vec<String> {
         let mut v = strings(&base);
         v.extend(strings(extra));
@@ -620,6 +622,76 @@ fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<()
     Ok(())
 }
 
+/// The machine's load average over the last minute, as /proc/loadavg says.
+fn load_average() -> String {
+    std::fs::read_to_string("/proc/loadavg")
+        .ok()
+        .and_then(|l| l.split_whitespace().next().map(str::to_string))
+        .unwrap_or_else(|| "?".into())
+}
+
+/// `pilc sweep` of 1000 Case 1 runs through the FMU on every core, each run with its own T_c
+/// (so each sets the parameters of its worker's instance again), its rows written as
+/// `pilc sweep` writes them; beside 1000 x the trial loop of one `pilc run --jobs 1`
+/// (median of 9, measured just before).
+fn sweep_runs(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<(), Failure> {
+    const RUNS: usize = 1000;
+    std::fs::create_dir_all(tmp)?;
+    let spec_path = tmp.join("sweep.toml");
+    std::fs::write(
+        &spec_path,
+        format!("case = 1\n[vary]\nT_c = {{ from = 2.4, to = 4.0, count = {RUNS} }}\n"),
+    )?;
+    let sweep = Sweep::new(&SweepSpec::from_file(&spec_path)?)?;
+    let plants = SweepPlant::fmu(fmu, &sweep.base.plant, FmuLog::Problems)?;
+    let file = FmuFile::open(fmu, &config.plant)?;
+    let mut plant = file.instantiate(config.trial_length, FmuLog::Problems)?;
+    let err = std::cell::RefCell::new(None);
+    let t_loop = time_median(9, serial_run(config, &mut plant, &err));
+    drop(plant);
+    if let Some(e) = err.into_inner() {
+        return Err(e);
+    }
+    let load = load_average();
+    let threads = cores();
+    let pool = rayon::ThreadPoolBuilder::new()
+        .num_threads(threads)
+        .build()?;
+    let dir = tmp.join("sweep");
+    let t0 = Instant::now();
+    let record = pool
+        .install(|| sweep.execute(&dir, None, false, &plants, &Default::default(), &|_, _| {}))?;
+    let t_sweep = t0.elapsed().as_secs_f64();
+    let table = std::fs::read_to_string(dir.join("results.csv"))?;
+    let ok_rows = table.lines().filter(|l| l.contains(",ok,")).count();
+    if !record.complete || ok_rows != RUNS * sweep.methods.len() {
+        return Err(format!("the bench sweep ran {ok_rows} rows of {}", RUNS * 3).into());
+    }
+    let per_run = t_sweep / RUNS as f64;
+    row(
+        out,
+        [
+            &format!("{RUNS} Case 1 runs through the FMU (pilc sweep)"),
+            &format!(
+                "{t_sweep:.1} s on {threads} threads ({} per run; load average {load} before)",
+                ms(per_run)
+            ),
+            &format!(
+                "{RUNS} x the trial loop of one `pilc run --jobs 1`: {:.1} s ({} per run)",
+                RUNS as f64 * t_loop,
+                ms(t_loop)
+            ),
+            &format!(
+                "{:.2}x the anchor; per run {:.2}x the trial loop on each thread",
+                per_run / t_loop,
+                per_run * threads as f64 / t_loop
+            ),
+            "<= 60 s; per run <= 1.2x",
+        ],
+    );
+    Ok(())
+}
+
 /// Long trials: N = 1e6, 3 methods x 2 trials through the FMU on every core, with each signal
 /// format; wall time and peak memory of the run and its outputs, in this process.
 fn long_trials(out: &mut String, fmu: &Path, tmp: &Path) -> Result<(), Failure> {
@@ -687,10 +759,7 @@ pub fn cmd_bench(fmu: Option<&Path>) -> Result<(), Failure> {
         .or_else(packaged_fmu)
         .unwrap_or_default();
     // The machine is shared: say how busy it was.
-    let load = std::fs::read_to_string("/proc/loadavg")
-        .ok()
-        .and_then(|l| l.split_whitespace().next().map(str::to_string))
-        .unwrap_or_else(|| "?".into());
+    let load = load_average();
     let mut out = format!(
         "pilc bench: medians, every figure beside its anchor measured in the same run \
          ({} cores, load average {load} at the start)\n\n\
@@ -701,6 +770,7 @@ pub fn cmd_bench(fmu: Option<&Path>) -> Result<(), Failure> {
     if fmu_path.is_file() {
         let tmp = std::env::temp_dir().join(format!("pilc-bench-{}", std::process::id()));
         let result = case1(&mut out, &config, &fmu_path, &tmp)
+            .and_then(|()| sweep_runs(&mut out, &config, &fmu_path, &tmp))
             .and_then(|()| long_trials(&mut out, &fmu_path, &tmp));
         let _ = std::fs::remove_dir_all(&tmp);
         result?;

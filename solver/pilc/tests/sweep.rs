@@ -284,3 +284,27 @@ fn spec_with(dir: &Path, vary: &str) -> SweepSpec {
     std::fs::create_dir_all(&sub).unwrap();
     spec(&sub, vary)
 }
+
+#[test]
+fn the_robustness_example_is_the_studys_grid() {
+    let path = Path::new(env!("CARGO_MANIFEST_DIR")).join("../../examples/robustness.toml");
+    let sweep = Sweep::new(&SweepSpec::from_file(&path).unwrap()).unwrap();
+    assert_eq!(sweep.varied, ["T_c", "x_region"]);
+    assert_eq!(sweep.runs.len(), 24);
+    assert_eq!(sweep.methods.len(), 3);
+    assert_eq!(sweep.report_trials, [5, 6, 10]);
+    let nominal = ballscrew_model::Params::default();
+    let column = |k: usize| -> Vec<f64> {
+        let mut v: Vec<f64> = sweep.runs.iter().map(|r| r.values[k].1).collect();
+        v.sort_by(f64::total_cmp);
+        v.dedup();
+        v
+    };
+    let (t_c, x_region) = (column(0), column(1));
+    assert_eq!(t_c.len(), 6);
+    assert_eq!(t_c[0], 0.5 * nominal.t_c, "from 0.5x");
+    assert_eq!(t_c[5], 2.0 * nominal.t_c, "to 2x");
+    assert!(t_c.contains(&nominal.t_c), "the nominal plant is one of the points");
+    assert_eq!(x_region, [5e-6, 10e-6, 15e-6, 20e-6]);
+    assert_eq!(sweep.base.x_mu, 5e-6, "the learner's nominal x_mu");
+}
