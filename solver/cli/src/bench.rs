@@ -555,12 +555,15 @@ fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<()
 
     // The outputs of one run.
     let output = run_parallel(config, &source, jobs, |_| {}, &Default::default())?;
-    let out_dir = tmp.join("outputs");
+    // A folder per format: a folder holds the signals of one format only (the report of the
+    // CSV one refuses files its summary.json does not name).
+    let dir_of = |format: SignalFormat| tmp.join(format!("outputs-{format:?}"));
+    let out_dir = dir_of(SignalFormat::Csv);
     let err = std::cell::RefCell::new(None::<Failure>);
     let write = |format: SignalFormat| {
-        let (output, out_dir, err) = (&output, &out_dir, &err);
+        let (output, out_dir, err) = (&output, dir_of(format), &err);
         move || {
-            if let Err(e) = output.write_as(out_dir, format) {
+            if let Err(e) = output.write_as(&out_dir, format) {
                 err.borrow_mut().get_or_insert(e.into());
             }
         }
@@ -630,51 +633,75 @@ fn load_average() -> String {
         .unwrap_or_else(|| "?".into())
 }
 
-/// `pilc sweep` of 1000 Case 1 runs through the FMU on every core, each run with its own T_c
-/// (so each sets the parameters of its worker's instance again), its rows written as
-/// `pilc sweep` writes them; beside 1000 x the trial loop of one `pilc run --jobs 1`
-/// (median of 9, measured just before).
-fn sweep_runs(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<(), Failure> {
-    const RUNS: usize = 1000;
-    std::fs::create_dir_all(tmp)?;
-    let spec_path = tmp.join("sweep.toml");
+/// A sweep of `runs` Case 1 runs (each with its own T_c, so each sets the parameters of its
+/// worker's instance again) on `threads` threads, as `pilc sweep` runs it, rows written;
+/// its wall time [s].
+fn sweep_time(fmu: &Path, dir: &Path, runs: usize, threads: usize) -> Result<f64, Failure> {
+    std::fs::create_dir_all(dir)?;
+    let spec_path = dir.join("sweep.toml");
     std::fs::write(
         &spec_path,
-        format!("case = 1\n[vary]\nT_c = {{ from = 2.4, to = 4.0, count = {RUNS} }}\n"),
+        format!("case = 1\n[vary]\nT_c = {{ from = 2.4, to = 4.0, count = {runs} }}\n"),
     )?;
     let sweep = Sweep::new(&SweepSpec::from_file(&spec_path)?)?;
     let plants = SweepPlant::fmu(fmu, &sweep.base.plant, FmuLog::Problems)?;
-    let file = FmuFile::open(fmu, &config.plant)?;
-    let mut plant = file.instantiate(config.trial_length, FmuLog::Problems)?;
-    let err = std::cell::RefCell::new(None);
-    let t_loop = time_median(9, serial_run(config, &mut plant, &err));
-    drop(plant);
-    if let Some(e) = err.into_inner() {
-        return Err(e);
-    }
-    let load = load_average();
-    let threads = cores();
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(threads)
         .build()?;
-    let dir = tmp.join("sweep");
+    let out = dir.join("out");
     let t0 = Instant::now();
-    let record = pool
-        .install(|| sweep.execute(&dir, None, false, &plants, &Default::default(), &|_, _| {}))?;
-    let t_sweep = t0.elapsed().as_secs_f64();
-    let table = std::fs::read_to_string(dir.join("results.csv"))?;
+    let record = pool.install(|| {
+        sweep.execute(&out, None, false, &plants, &Default::default(), &|_, _| {})
+    })?;
+    let t = t0.elapsed().as_secs_f64();
+    let table = std::fs::read_to_string(out.join("results.csv"))?;
     let ok_rows = table.lines().filter(|l| l.contains(",ok,")).count();
-    if !record.complete || ok_rows != RUNS * sweep.methods.len() {
-        return Err(format!("the bench sweep ran {ok_rows} rows of {}", RUNS * 3).into());
+    if !record.complete || ok_rows != runs * sweep.methods.len() {
+        return Err(format!("the bench sweep gave {ok_rows} rows of {}", runs * 3).into());
     }
+    Ok(t)
+}
+
+/// `pilc sweep` of 1000 Case 1 runs through the FMU on every core, beside 1000 x the trial
+/// loop of one `pilc run --jobs 1` (median of 9 before and 9 after); and 100 runs on one
+/// thread, the sweep's own cost per run without two threads sharing a busy machine.
+fn sweep_runs(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<(), Failure> {
+    const RUNS: usize = 1000;
+    const SERIAL_RUNS: usize = 100;
+    let file = FmuFile::open(fmu, &config.plant)?;
+    let mut plant = file.instantiate(config.trial_length, FmuLog::Problems)?;
+    let err = std::cell::RefCell::new(None);
+    let mut loops = Vec::new();
+    let mut anchor = |loops: &mut Vec<f64>| {
+        let mut once = serial_run(config, &mut plant, &err);
+        for _ in 0..9 {
+            let t0 = Instant::now();
+            once();
+            loops.push(t0.elapsed().as_secs_f64());
+        }
+    };
+    anchor(&mut loops);
+    let load = load_average();
+    let threads = cores();
+    let t_sweep = sweep_time(fmu, &tmp.join("sweep"), RUNS, threads)?;
+    let t_serial = sweep_time(fmu, &tmp.join("sweep-serial"), SERIAL_RUNS, 1)?;
+    anchor(&mut loops);
+    drop(anchor);
+    if let Some(e) = err.into_inner() {
+        return Err(e);
+    }
+    let t_loop = median(loops);
     let per_run = t_sweep / RUNS as f64;
+    let per_serial = t_serial / SERIAL_RUNS as f64;
     row(
         out,
         [
             &format!("{RUNS} Case 1 runs through the FMU (pilc sweep)"),
             &format!(
-                "{t_sweep:.1} s on {threads} threads ({} per run; load average {load} before)",
-                ms(per_run)
+                "{t_sweep:.1} s on {threads} threads, {} per run (load average {load} before); \
+                 on 1 thread {} per run",
+                ms(per_run),
+                ms(per_serial)
             ),
             &format!(
                 "{RUNS} x the trial loop of one `pilc run --jobs 1`: {:.1} s ({} per run)",
@@ -682,8 +709,10 @@ fn sweep_runs(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Resu
                 ms(t_loop)
             ),
             &format!(
-                "{:.2}x the anchor; per run {:.2}x the trial loop on each thread",
+                "{:.2}x the anchor; per run on 1 thread {:.2}x the trial loop ({:.2}x on each of \
+                 {threads})",
                 per_run / t_loop,
+                per_serial / t_loop,
                 per_run * threads as f64 / t_loop
             ),
             "<= 60 s; per run <= 1.2x",
