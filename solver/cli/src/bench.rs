@@ -515,7 +515,15 @@ fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<()
     let dir_s = dir.to_string_lossy().to_string();
     let fmu_s = fmu.to_string_lossy().to_string();
     // Each run replaces the last one's folder (an existing --out is refused otherwise).
-    let base = ["run", "--case", "1", "--quiet", "--overwrite", "--out", &dir_s];
+    let base = [
+        "run",
+        "--case",
+        "1",
+        "--quiet",
+        "--overwrite",
+        "--out",
+        &dir_s,
+    ];
     let variant = |extra: &[&str]| -> Vec<String> {
         let mut v = strings(&base);
         v.extend(strings(extra));
@@ -650,9 +658,8 @@ fn sweep_time(fmu: &Path, dir: &Path, runs: usize, threads: usize) -> Result<f64
         .build()?;
     let out = dir.join("out");
     let t0 = Instant::now();
-    let record = pool.install(|| {
-        sweep.execute(&out, None, false, &plants, &Default::default(), &|_, _| {})
-    })?;
+    let record = pool
+        .install(|| sweep.execute(&out, None, false, &plants, &Default::default(), &|_, _| {}))?;
     let t = t0.elapsed().as_secs_f64();
     let table = std::fs::read_to_string(out.join("results.csv"))?;
     let ok_rows = table.lines().filter(|l| l.contains(",ok,")).count();
@@ -686,7 +693,6 @@ fn sweep_runs(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Resu
     let t_sweep = sweep_time(fmu, &tmp.join("sweep"), RUNS, threads)?;
     let t_serial = sweep_time(fmu, &tmp.join("sweep-serial"), SERIAL_RUNS, 1)?;
     anchor(&mut loops);
-    drop(anchor);
     if let Some(e) = err.into_inner() {
         return Err(e);
     }

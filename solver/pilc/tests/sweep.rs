@@ -274,8 +274,7 @@ fn an_interrupted_sweep_resumes_without_redoing_finished_runs() {
                 &|_, _| {},
             )
         })
-        .err()
-        .expect("refused");
+        .expect_err("refused");
     assert!(e.to_string().contains("another sweep"), "{e}");
 }
 
@@ -304,7 +303,10 @@ fn the_robustness_example_is_the_studys_grid() {
     assert_eq!(t_c.len(), 6);
     assert_eq!(t_c[0], 0.5 * nominal.t_c, "from 0.5x");
     assert_eq!(t_c[5], 2.0 * nominal.t_c, "to 2x");
-    assert!(t_c.contains(&nominal.t_c), "the nominal plant is one of the points");
+    assert!(
+        t_c.contains(&nominal.t_c),
+        "the nominal plant is one of the points"
+    );
     assert_eq!(x_region, [5e-6, 10e-6, 15e-6, 20e-6]);
     assert_eq!(sweep.base.x_mu, 5e-6, "the learner's nominal x_mu");
 }

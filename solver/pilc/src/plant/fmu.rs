@@ -11,7 +11,9 @@
 //! Before every trial an instance is put back to its initial state in the first way that
 //! works: restoring the FMU state taken after initialisation (when it declares
 //! `canGetAndSetFMUstate`), else fmi2Reset and a new initialisation with the parameters set
-//! again, else (its reset failed) freeing the instance and instantiating it again.
+//! again, else (its reset failed) freeing the instance and instantiating it again. An
+//! instance can also take other `[plant]` settings of the same unpacked FMU
+//! ([`FmuPlant::configure`]: how a sweep's worker reuses its instance from run to run).
 //!
 //! Logging: by default pilc asks only for the FMU's categories of messages that report a
 //! problem (declared names containing "warning", "discard", "error" or "fatal", such as the
