@@ -9,11 +9,23 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use pilc::config::{Config, Method};
 use pilc::plant::EmbeddedPlant;
+use pilc::run_folder::Summary;
 use pilc::schedule::run_schedule;
-use pilc::sweep::{Sweep, SweepSpec};
+use pilc::sweep::{Runner, Sweep, SweepSpec};
 use pilc_report::heat::{HeatMap, Palette, NO_VALUE};
 use pilc_report::plot::{render_png, Axis, Figure, Panel, Series, Stroke, PNG_SCALE};
 use pilc_report::sweep::{sweep_figures, write_sweep_page, SweepPageError, SweepTable};
+
+/// A runner from a function of the config (no state kept between runs).
+struct FnRunner<F>(F);
+
+impl<F: Fn(&Config) -> Result<Summary, String> + Sync> Runner for FnRunner<F> {
+    type Worker = ();
+    fn worker(&self) {}
+    fn run(&self, _: &mut (), config: &Config) -> Result<Summary, String> {
+        (self.0)(config)
+    }
+}
 
 /// Case 1 varied as `vary` (TOML), run into `dir`; runs whose T_c is `fail_at` fail with an
 /// error; the sweep stops taking runs after `stop_after` of them.
@@ -23,7 +35,7 @@ fn sweep(dir: &Path, vary: &str, fail_at: Option<f64>, stop_after: Option<usize>
     let sweep = Sweep::new(&SweepSpec::from_file(&spec_path).unwrap()).unwrap();
     let stop = AtomicBool::new(false);
     let started = AtomicUsize::new(0);
-    let runner = |c: &Config| {
+    let runner = FnRunner(|c: &Config| {
         if stop_after.is_some_and(|n| started.fetch_add(1, Ordering::SeqCst) + 1 >= n) {
             stop.store(true, Ordering::SeqCst);
         }
@@ -34,7 +46,7 @@ fn sweep(dir: &Path, vary: &str, fail_at: Option<f64>, stop_after: Option<usize>
         run_schedule(c, &mut plant, |_| {})
             .map(|r| r.summary)
             .map_err(|e| e.to_string())
-    };
+    });
     // One thread: `stop_after` then stops at a known run.
     let pool = rayon::ThreadPoolBuilder::new()
         .num_threads(1)
