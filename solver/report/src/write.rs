@@ -165,6 +165,16 @@ pub fn scratch_paths(dir: &Path) -> [PathBuf; 2] {
     ]
 }
 
+/// Makes `dir` an empty folder, under the write gate: a stop at once that removes it finds no
+/// half-made folder and none is made after.
+pub(crate) fn fresh_dir(dir: &Path) -> Result<(), ReportError> {
+    let _gate = WRITE_GATE.read().unwrap_or_else(|e| e.into_inner());
+    if dir.exists() {
+        std::fs::remove_dir_all(dir).map_err(write_err(dir))?;
+    }
+    std::fs::create_dir_all(dir).map_err(write_err(dir))
+}
+
 /// Replaces folder `to` by folder `from` (`to` need not exist), under the write gate so that
 /// no stop comes between the two renames.
 pub(crate) fn replace_dir(from: &Path, to: &Path, old: &Path) -> Result<(), ReportError> {
@@ -231,10 +241,7 @@ pub fn write_report_with(dir: &Path, opts: &ReportOptions) -> Result<ReportFiles
     let fig_dir = dir.join(FIGURES_DIR);
     let [tmp, old] = scratch_paths(dir);
     let drawn = (|| {
-        if tmp.exists() {
-            std::fs::remove_dir_all(&tmp).map_err(write_err(&tmp))?;
-        }
-        std::fs::create_dir_all(&tmp).map_err(write_err(&tmp))?;
+        fresh_dir(&tmp)?;
         let figs = draw_all(&rec, &design, &tmp, threads, opts.png_scale.max(1))?;
         replace_dir(&tmp, &fig_dir, &old)?;
         Ok(figs)

@@ -13,7 +13,7 @@ use std::time::Instant;
 use pilc::run_folder::write_atomic;
 
 use crate::plot::{render_png, render_svg, Figure, PNG_SCALE};
-use crate::write::{replace_dir, write_err};
+use crate::write::{fresh_dir, replace_dir, write_err};
 use crate::{scratch_paths, ReportError, FIGURES_DIR};
 
 pub use figures::sweep_figures;
@@ -52,10 +52,7 @@ pub fn write_sweep_page(dir: &Path) -> Result<SweepPage, SweepPageError> {
     let fig_dir = dir.join(FIGURES_DIR);
     let [tmp, old] = scratch_paths(dir);
     let drawn = (|| -> Result<(), ReportError> {
-        if tmp.exists() {
-            std::fs::remove_dir_all(&tmp).map_err(write_err(&tmp))?;
-        }
-        std::fs::create_dir_all(&tmp).map_err(write_err(&tmp))?;
+        fresh_dir(&tmp)?;
         // Each figure on its own thread: a page has a few.
         std::thread::scope(|scope| {
             let jobs: Vec<_> = figs
