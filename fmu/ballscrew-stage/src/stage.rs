@@ -406,16 +406,6 @@ impl Model for Stage {
     }
 
     fn snapshot_from_f64(a: &[f64]) -> Result<StageSnapshot, String> {
-        if a.len() != Self::SNAPSHOT_LEN {
-            return Err(format!(
-                "{} model values, expected {}",
-                a.len(),
-                Self::SNAPSHOT_LEN
-            ));
-        }
-        if a.iter().any(|v| !v.is_finite()) {
-            return Err("non-finite model value".into());
-        }
         let friction = Some(a[7])
             .filter(|f| f.fract() == 0.0 && f.abs() < 1e6)
             .and_then(|f| FrictionModel::from_index(f as i64))

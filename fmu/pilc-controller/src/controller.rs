@@ -450,16 +450,6 @@ impl Model for Controller {
     }
 
     fn snapshot_from_f64(v: &[f64]) -> Result<Controller, String> {
-        if v.len() != Self::SNAPSHOT_LEN {
-            return Err(format!(
-                "{} model values, expected {}",
-                v.len(),
-                Self::SNAPSHOT_LEN
-            ));
-        }
-        if v.iter().any(|x| !x.is_finite()) {
-            return Err("non-finite model value".into());
-        }
         let flag = |x: f64| match x {
             0.0 => Ok(false),
             1.0 => Ok(true),

@@ -7,11 +7,11 @@ use std::path::PathBuf;
 use clap::Args;
 
 use pilc::checks;
-use pilc::config::{Config, ConfigError, Method};
-use pilc::estimator::BoundsSpec;
+use pilc::config::{Config, ConfigError};
 use pilc::run_folder::Staging;
 use pilc::session::{feedforward_rel, Session, CONTROLLER_FILE};
 
+use crate::run::LearnOverrides;
 use crate::{interrupt, Failure};
 
 #[derive(Args)]
@@ -51,34 +51,21 @@ pub struct InitArgs {
 
 /// The config with the command line's overrides (as `pilc run` takes them).
 fn config_of(args: &InitArgs) -> Result<Config, Failure> {
-    let mut config = match (&args.config, args.case) {
+    let config = match (&args.config, args.case) {
         (Some(p), _) => Config::from_file(p)?,
         (None, case) => {
             let n = case.unwrap_or(1);
             Config::case(n).ok_or(ConfigError::UnknownCase(n))?
         }
     };
-    if let Some(ms) = &args.methods {
-        config.methods = ms
-            .iter()
-            .map(|m| Method::parse(m.trim()))
-            .collect::<Result<_, _>>()?;
+    LearnOverrides {
+        methods: args.methods.as_deref(),
+        trials: args.trials,
+        force: args.force,
+        estimator: args.estimator.as_deref(),
+        bounds: args.bounds.as_deref(),
     }
-    if let Some(n) = args.trials {
-        if n == 0 {
-            return Err(ConfigError::invalid("--trials must be at least 1").into());
-        }
-        config.set_total_trials(n);
-    }
-    config.force |= args.force;
-    if let Some(e) = &args.estimator {
-        config.estimator.parse_options(e)?;
-    }
-    if let Some(b) = &args.bounds {
-        config.estimator.bounds = Some(BoundsSpec::Preset(b.clone()));
-    }
-    config.validate()?;
-    Ok(config)
+    .apply(config)
 }
 
 pub fn cmd_init(args: &InitArgs) -> Result<(), Failure> {

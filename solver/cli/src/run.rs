@@ -190,31 +190,54 @@ fn open_plant(args: &RunArgs, config: &Config) -> Result<Box<dyn PlantSource>, F
 
 /// The config of one case with the command line's overrides.
 fn case_config(args: &RunArgs, case: u32) -> Result<Config, Failure> {
-    let mut config = match &args.config {
+    let config = match &args.config {
         Some(p) => Config::from_file(p)?,
         None => Config::case(case).ok_or(ConfigError::UnknownCase(case))?,
     };
-    if let Some(ms) = &args.methods {
-        config.methods = ms
-            .iter()
-            .map(|m| Method::parse(m.trim()))
-            .collect::<Result<_, _>>()?;
+    LearnOverrides {
+        methods: args.methods.as_deref(),
+        trials: args.trials,
+        force: args.force,
+        estimator: args.estimator.as_deref(),
+        bounds: args.bounds.as_deref(),
     }
-    if let Some(n) = args.trials {
-        if n == 0 {
-            return Err(ConfigError::invalid("--trials must be at least 1").into());
+    .apply(config)
+}
+
+/// The learning settings the command line overrides, as `pilc run` and `pilc init` take them.
+pub struct LearnOverrides<'a> {
+    pub methods: Option<&'a [String]>,
+    pub trials: Option<usize>,
+    pub force: bool,
+    pub estimator: Option<&'a str>,
+    pub bounds: Option<&'a str>,
+}
+
+impl LearnOverrides<'_> {
+    /// `config` with these settings, validated.
+    pub fn apply(&self, mut config: Config) -> Result<Config, Failure> {
+        if let Some(ms) = self.methods {
+            config.methods = ms
+                .iter()
+                .map(|m| Method::parse(m.trim()))
+                .collect::<Result<_, _>>()?;
         }
-        config.set_total_trials(n);
+        if let Some(n) = self.trials {
+            if n == 0 {
+                return Err(ConfigError::invalid("--trials must be at least 1").into());
+            }
+            config.set_total_trials(n);
+        }
+        config.force |= self.force;
+        if let Some(e) = self.estimator {
+            config.estimator.parse_options(e)?;
+        }
+        if let Some(b) = self.bounds {
+            config.estimator.bounds = Some(BoundsSpec::Preset(b.to_string()));
+        }
+        config.validate()?;
+        Ok(config)
     }
-    config.force |= args.force;
-    if let Some(e) = &args.estimator {
-        config.estimator.parse_options(e)?;
-    }
-    if let Some(b) = &args.bounds {
-        config.estimator.bounds = Some(BoundsSpec::Preset(b.clone()));
-    }
-    config.validate()?;
-    Ok(config)
 }
 
 /// Prints a finished trial's rows (and diagnostics, warnings).

@@ -185,13 +185,6 @@ impl Model for FaultyStage {
 
     fn snapshot_from_f64(v: &[f64]) -> Result<FaultySnapshot, String> {
         let n = Stage::SNAPSHOT_LEN;
-        if v.len() != Self::SNAPSHOT_LEN {
-            return Err(format!(
-                "{} model values, expected {}",
-                v.len(),
-                Self::SNAPSHOT_LEN
-            ));
-        }
         let flag = |x: f64| match x {
             0.0 => Ok(false),
             1.0 => Ok(true),

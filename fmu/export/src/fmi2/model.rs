@@ -73,6 +73,7 @@ pub trait Model: Sized + 'static {
     fn restore(&mut self, snapshot: &Self::Snapshot) -> Result<(), String>;
     /// Writes exactly [`Model::SNAPSHOT_LEN`] values.
     fn snapshot_to_f64(snapshot: &Self::Snapshot, out: &mut [f64]);
-    /// Inverse of [`Model::snapshot_to_f64`]; validates every value.
+    /// Inverse of [`Model::snapshot_to_f64`]; validates the model's own invariants. The glue
+    /// hands it exactly [`Model::SNAPSHOT_LEN`] values, every one finite.
     fn snapshot_from_f64(values: &[f64]) -> Result<Self::Snapshot, String>;
 }
