@@ -815,6 +815,6 @@ pub fn cmd_bench(fmu: Option<&Path>) -> Result<(), Failure> {
             fmu_path.display()
         );
     }
-    print!("{out}");
+    crate::out::say_raw(&out);
     Ok(())
 }

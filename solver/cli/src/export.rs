@@ -77,13 +77,13 @@ fn export_c(session: &Session, method: Method, dir: &Path, overwrite: bool) -> R
         write_atomic(&path, text.as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
-    println!(
+    crate::out::say(&format!(
         "wrote {} and {} ({} theta of trial {})",
         dir.join(C_HEADER_FILE).display(),
         dir.join(C_SOURCE_FILE).display(),
         method.name(),
         session.state.learned_trials()
-    );
+    ));
     Ok(())
 }
 
@@ -191,7 +191,7 @@ fn export_fmu(
     }
     write_atomic(out, &buf.into_inner())
         .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
-    println!(
+    crate::out::say(&format!(
         "wrote {} ({} theta of trial {}, rest_speed for {}; GUID {guid})",
         out.display(),
         method.name(),
@@ -200,7 +200,7 @@ fn export_fmu(
             .config()
             .reference_of_trial(session.state.next_trial)
             .map_or("?", |(n, _)| n)
-    );
+    ));
     Ok(())
 }
 

@@ -76,7 +76,7 @@ fn open_plant(
 }
 
 pub fn cmd_identify(args: &IdentifyArgs) -> Result<(), Failure> {
-    let out = Out::default();
+    let out = Out;
     let say = |line: &str| {
         if !args.quiet {
             out.line(line)

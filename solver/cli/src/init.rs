@@ -77,14 +77,14 @@ pub fn cmd_init(args: &InitArgs) -> Result<(), Failure> {
     let outcome = Session::init(config, staging.dir())?;
     let dir = staging.commit()?;
     interrupt::release();
-    println!(
+    crate::out::say(&format!(
         "convergence figure max|Q(1 - S_n P_n L)| = {}",
         checks::format_gain(outcome.max_gain)
-    );
+    ));
     for w in &outcome.warnings {
         eprintln!("warning: {w}");
     }
-    println!(
+    crate::out::say(&format!(
         "wrote session {} ({}); the controller is {}",
         dir.display(),
         methods
@@ -93,8 +93,8 @@ pub fn cmd_init(args: &InitArgs) -> Result<(), Failure> {
             .collect::<Vec<_>>()
             .join(", "),
         dir.join(CONTROLLER_FILE).display()
-    );
-    println!(
+    ));
+    crate::out::say(&format!(
         "trial 1 ({}, {} samples): run {} on the machine, then `pilc step {} --measured <method>=FILE ...`",
         outcome.first_reference,
         outcome.samples,
@@ -104,6 +104,6 @@ pub fn cmd_init(args: &InitArgs) -> Result<(), Failure> {
             .collect::<Vec<_>>()
             .join(", "),
         dir.display()
-    );
+    ));
     Ok(())
 }

@@ -83,12 +83,12 @@ fn write_report(dir: &std::path::Path) -> Result<(), Failure> {
     // A stop at once leaves the old figures or the new ones, never the scratch folders.
     interrupt::guard(pilc_report::scratch_paths(dir));
     let files = pilc_report::write_report(dir)?;
-    println!(
+    crate::out::say(&format!(
         "wrote {} and {} figure files in {:.2} s",
         files.html.display(),
         files.images.len(),
         files.seconds
-    );
+    ));
     Ok(())
 }
 
@@ -98,7 +98,7 @@ fn cmd_design(config: Option<&std::path::Path>) -> Result<(), Failure> {
         None => Config::default(),
     };
     let design = Design::new(&config.nominal, &config.design)?;
-    println!("{}", design.describe());
+    crate::out::say(&design.describe());
     Ok(())
 }
 

@@ -268,7 +268,7 @@ fn print_trial(out: &Out, trials: &[Trial], bar: Option<&ProgressBar>, verbose: 
 }
 
 pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
-    let out = Out::default();
+    let out = Out;
     let cases = args.case.clone().unwrap_or_else(|| vec![1]);
     let cases: Vec<u32> = if args.config.is_some() {
         vec![0]

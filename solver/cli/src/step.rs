@@ -67,9 +67,9 @@ pub fn cmd_step(args: &StepArgs) -> Result<(), Failure> {
     }
     let dir = staging.commit()?;
     interrupt::release();
-    println!("{}", table::header());
+    crate::out::say(&table::header());
     for r in &outcome.records {
-        println!("{}", table::row(r));
+        crate::out::say(&table::row(r));
     }
     for r in &outcome.records {
         for w in &r.warnings {
@@ -80,7 +80,7 @@ pub fn cmd_step(args: &StepArgs) -> Result<(), Failure> {
         eprintln!("note: {n}");
     }
     let methods: Vec<Method> = outcome.records.iter().map(|r| r.method).collect();
-    println!(
+    crate::out::say(&format!(
         "learned trial {}; trial {} ({}): run {}",
         outcome.next_trial - 1,
         outcome.next_trial,
@@ -93,6 +93,6 @@ pub fn cmd_step(args: &StepArgs) -> Result<(), Failure> {
                 .to_string())
             .collect::<Vec<_>>()
             .join(", ")
-    );
+    ));
     Ok(())
 }

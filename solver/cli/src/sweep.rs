@@ -89,7 +89,7 @@ fn write_page(out: &Out, dir: &Path) -> Result<(), Failure> {
 }
 
 pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
-    let out = Out::default();
+    let out = Out;
     if let Some(SweepCommand::Merge { out: dir, shards }) = &args.command {
         let rec = sweep::merge(dir, shards)?;
         out.line(&format!(

@@ -191,6 +191,26 @@ fn a_closed_pipe_stops_the_printing_not_the_run() {
     RunFolder::open(&d.path().join("o")).expect("the run was written");
 }
 
+/// The same for the commands that only print (`pilc design`) and for `pilc init`.
+#[test]
+fn a_closed_pipe_is_quiet_for_every_command() {
+    let d = tempfile::tempdir().unwrap();
+    for args in [&["design"][..], &["init", "--out", "s"][..]] {
+        let mut child = pilc(d.path())
+            .args(args)
+            .stdout(Stdio::piped())
+            .stderr(Stdio::piped())
+            .spawn()
+            .unwrap();
+        drop(child.stdout.take());
+        let o = child.wait_with_output().unwrap();
+        let err = stderr(&o);
+        assert!(o.status.success(), "{args:?}: {err}");
+        assert!(!err.contains("panicked"), "{args:?}: {err}");
+    }
+    assert!(d.path().join("s").join("controller.json").is_file());
+}
+
 #[test]
 fn the_packaged_fmu_is_found_from_the_binary_not_the_working_directory() {
     let packaged = Path::new(env!("CARGO_BIN_EXE_pilc"))
