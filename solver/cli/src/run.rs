@@ -300,6 +300,11 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
             );
             b
         });
+        // Eq. (12) on the measured response is told before learning, not after it.
+        let early = early_warnings(config)?;
+        for w in &early {
+            eprintln!("warning: {w}");
+        }
         let jobs = args.jobs.unwrap_or_else(cores);
         if jobs == 0 {
             return Err(ConfigError::invalid("--jobs must be at least 1").into());
@@ -320,7 +325,7 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
             "convergence figure max|Q(1 - S_n P_n L)| = {}",
             checks::format_gain(gain)
         ));
-        for w in &run.summary.warnings {
+        for w in run.summary.warnings.iter().filter(|w| !early.contains(w)) {
             eprintln!("warning: {w}");
         }
         if run.summary.trials_done() == 0 && run.summary.stopped == Some(StopReason::Interrupted) {
@@ -355,4 +360,17 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// The warnings a run can give before its first trial: eq. (12) on `measured_frf`.
+fn early_warnings(config: &Config) -> Result<Vec<String>, Failure> {
+    if config.measured_frf.is_none() {
+        return Ok(Vec::new());
+    }
+    let design = pilc::design::Design::new(&config.nominal, &config.design)
+        .map_err(pilc::learner::LearnError::from)?;
+    Ok(checks::measured_frf(config, &design)?
+        .and_then(|m| m.1)
+        .into_iter()
+        .collect())
 }

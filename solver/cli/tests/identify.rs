@@ -68,6 +68,10 @@ fn identify_then_run_with_the_written_nominal_model() {
         assert!(id[key].is_f64(), "{key} is {}", id[key]);
     }
     assert_eq!(id["completed"], true);
+    // The ideal stage is rigid: no mode; eq. (12) on its measured response stays below 1.
+    assert!(id["resonance"].is_null(), "{}", id["resonance"]);
+    let measured = id["convergence_measured"]["max_gain"].as_f64().unwrap();
+    assert!(measured < 1.0, "{measured}");
     assert!(first_line(&dir.join("frf.csv")).starts_with("f_Hz,magnitude_m_per_A,phase_deg"));
     assert_eq!(
         first_line(&dir.join("friction.csv")),
@@ -97,6 +101,15 @@ fn identify_then_run_with_the_written_nominal_model() {
         String::from_utf8_lossy(&run.stderr)
     );
     let summary = json(&d.path().join("run/summary.json"));
+    // nominal.toml points at identified.json: the run evaluates eq. (12) on it too, with the
+    // design on the identified model, as the identification did.
+    let on_run = summary["convergence"]["measured"]["max_gain"]
+        .as_f64()
+        .unwrap();
+    assert!(
+        (on_run - measured).abs() <= 1e-12 * measured,
+        "{on_run} vs {measured}"
+    );
     let nominal = &summary["settings"]["nominal"];
     let m = id["m_A_s2_per_m"].as_f64().unwrap();
     // K_T = R = 1 (not given): J is m itself, to the last digit written.
@@ -252,4 +265,49 @@ fn own_axis_from_identify_to_the_claims() {
         "claim 3"
     );
     assert!(d.path().join("run/report.html").is_file());
+}
+
+/// A `measured_frf` that is not there, or not an identification, stops the run before its
+/// first trial with one `error:` line naming the file.
+#[test]
+fn a_bad_measured_frf_is_one_error() {
+    let d = tempfile::tempdir().unwrap();
+    std::fs::write(
+        d.path().join("missing.toml"),
+        "measured_frf = \"nope.json\"\n",
+    )
+    .unwrap();
+    std::fs::write(d.path().join("other.json"), "{\"a\": 1}").unwrap();
+    std::fs::write(
+        d.path().join("other.toml"),
+        "measured_frf = \"other.json\"\n",
+    )
+    .unwrap();
+    for (config, why) in [
+        ("missing.toml", "nope.json"),
+        ("other.toml", "not an identified.json"),
+    ] {
+        let out = pilc(
+            &[
+                "run",
+                "--config",
+                config,
+                "--trials",
+                "1",
+                "--no-report",
+                "--out",
+                "run",
+            ],
+            d.path(),
+        );
+        assert!(!out.status.success());
+        let err = String::from_utf8_lossy(&out.stderr);
+        let lines: Vec<&str> = err.lines().collect();
+        assert_eq!(lines.len(), 1, "{err}");
+        assert!(
+            lines[0].starts_with("error: ") && lines[0].contains(why),
+            "{err}"
+        );
+        assert!(!d.path().join("run").exists());
+    }
 }

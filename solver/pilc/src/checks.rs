@@ -2,7 +2,9 @@
 //! figure too close to 1, a reference that asks for more current than the drive may give, and
 //! S-ILC's error growing trial after trial.
 
-use crate::design::NominalPlant;
+use crate::config::{Config, ConfigError};
+use crate::design::{measured_warning, Design, MeasuredConvergence, NominalPlant};
+use crate::identify::Identification;
 use crate::reference::RefSignal;
 
 /// A convergence figure of eq. (12) closer to 1 than this gets a warning.
@@ -29,6 +31,37 @@ pub fn convergence_warning(max_gain: f64) -> Option<String> {
             format_gain(max_gain)
         )
     })
+}
+
+/// Eq. (12) of `design` on the frequency response in `config.measured_frf` (an
+/// `identified.json`), with its warning when it reaches 1; `None` without that setting.
+pub fn measured_frf(
+    config: &Config,
+    design: &Design,
+) -> Result<Option<(MeasuredConvergence, Option<String>)>, ConfigError> {
+    let Some(path) = &config.measured_frf else {
+        return Ok(None);
+    };
+    let bad = |why: String| ConfigError::invalid(format!("measured_frf {}: {why}", path.display()));
+    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
+    let id: Identification = serde_json::from_str(&text)
+        .map_err(|e| bad(format!("not an identified.json of pilc identify ({e})")))?;
+    let frf = id
+        .frf
+        .ok_or_else(|| bad("the identification has no frequency response".into()))?;
+    let h = &frf.response;
+    if (id.ts - design.settings.ts).abs() > 1e-12 * id.ts {
+        return Err(bad(format!(
+            "measured at ts = {} s, the run samples at {} s",
+            id.ts, design.settings.ts
+        )));
+    }
+    let p: Vec<_> = (0..h.len()).map(|l| h.value(l)).collect();
+    let m = design
+        .measured_convergence(&h.freq_hz, &p)
+        .ok_or_else(|| bad("the frequency response has no lines".into()))?;
+    let warning = measured_warning(&m, &path.display().to_string());
+    Ok(Some((m, warning)))
 }
 
 /// The largest rigid-body current the nominal model needs to follow `sig` [A]:

@@ -153,6 +153,11 @@ pub struct Config {
     /// How `pilc identify` identifies the plant (checked by it, not by `pilc run`).
     #[serde(skip_serializing_if = "is_default")]
     pub identify: IdentifySettings,
+    /// `identified.json` of a `pilc identify` on the plant: eq. (12) is then also evaluated on
+    /// its measured frequency response, with a warning before learning when it reaches 1.
+    /// A relative path is taken relative to the config file's folder.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub measured_frf: Option<PathBuf>,
     /// User-defined references by name.
     pub references: BTreeMap<String, Reference>,
     /// Which reference in which trials.
@@ -203,6 +208,7 @@ impl Config {
             plant: PlantOverrides::default(),
             truth: None,
             identify: IdentifySettings::default(),
+            measured_frf: None,
             references: BTreeMap::new(),
             schedule: phases(a, b),
         })
@@ -229,6 +235,7 @@ impl Config {
             .into_iter()
             .map(|(k, r)| (k, r.with_base_dir(dir)))
             .collect();
+        c.measured_frf = c.measured_frf.map(|p| dir.join(p));
         c.validate().map_err(|e| e.in_file(path))?;
         Ok(c)
     }

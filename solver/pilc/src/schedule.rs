@@ -14,6 +14,7 @@ use std::sync::{mpsc, Condvar, Mutex};
 use std::time::{Instant, SystemTime};
 
 use crate::config::{Config, Method};
+use crate::design::MeasuredConvergence;
 use crate::learner::{LearnError, Learner, MethodState};
 use crate::plant::{Parameters, Plant, PlantError, PlantInfo, PlantSource, ResetStrategy};
 use crate::run_folder::{
@@ -68,6 +69,7 @@ pub fn run_schedule_until(
 ) -> Result<RunOutput, LearnError> {
     let mut collected = Collected::new(config);
     let mut learner = Learner::new(config.clone())?;
+    collected.measured = checks::measured_frf(config, learner.design())?;
     let parameters = plant.parameters()?;
     let mut end = End::Completed;
     while !learner.finished() {
@@ -111,6 +113,7 @@ pub fn run_parallel(
     }
     let mut collected = Collected::new(config);
     let learner = Learner::new(config.clone())?;
+    collected.measured = checks::measured_frf(config, learner.design())?;
     let total = config.total_trials();
     let board = Board {
         state: Mutex::new(BoardState {
@@ -340,6 +343,8 @@ struct Collected {
     series: BTreeMap<(Method, usize), TrialSeries>,
     started: SystemTime,
     clock: Instant,
+    /// Eq. (12) on `measured_frf`, and its warning.
+    measured: Option<(MeasuredConvergence, Option<String>)>,
 }
 
 impl Collected {
@@ -353,6 +358,7 @@ impl Collected {
             series: BTreeMap::new(),
             started: SystemTime::now(),
             clock: Instant::now(),
+            measured: None,
         }
     }
 
@@ -407,6 +413,7 @@ impl Collected {
             convergence: Convergence {
                 max_gain,
                 n_q: config.design.n_q,
+                measured: self.measured.as_ref().map(|m| m.0.clone()),
             },
             theta_parameters: run_folder::theta_parameters(),
             theta_true: truth::theta_true_of(&parameters, config.truth.as_ref()),
@@ -414,7 +421,10 @@ impl Collected {
             completed: stopped.is_none(),
             stopped,
             error,
-            warnings: checks::convergence_warning(max_gain).into_iter().collect(),
+            warnings: checks::convergence_warning(max_gain)
+                .into_iter()
+                .chain(self.measured.and_then(|m| m.1))
+                .collect(),
             signals: SignalFormat::Csv,
             methods: self.methods,
             settings: config.clone(),

@@ -4,6 +4,7 @@
 //! of S_n P_n, L and Q (docs/protocol.md section 4).
 
 pub mod filters;
+pub mod measured;
 pub mod poly;
 #[cfg(test)]
 mod tests;
@@ -17,6 +18,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 pub use filters::ControllerState;
+pub use measured::{measured_warning, MeasuredConvergence};
 pub use poly::Poly;
 pub use tf::{ContinuousTf, DiscreteTf};
 

@@ -21,6 +21,7 @@ pub mod fit;
 pub mod frf;
 pub mod friction;
 mod output;
+pub mod resonance;
 mod settings;
 
 use std::sync::atomic::AtomicBool;
@@ -33,13 +34,16 @@ pub use output::{nominal_toml, write_identification, FRF_CSV_HEADER, FRICTION_CS
 pub use settings::{FrfSettings, FrictionSettings, IdentifySettings};
 
 use crate::config::Config;
-use crate::design::{Design, DesignError, DesignSettings, NominalPlant};
+use crate::design::{
+    measured_warning, Design, DesignError, DesignSettings, MeasuredConvergence, NominalPlant,
+};
 use crate::plant::{Parameters, Plant, PlantError, PlantInfo};
 use crate::run_folder::{StopReason, TrialSeries};
 use experiment::StopCause;
 use fit::RigidFit;
 use frf::Frf;
 use friction::FrictionAnalysis;
+use resonance::ResonanceFit;
 
 /// Version of `identified.json`.
 pub const SCHEMA_VERSION: u32 = 1;
@@ -108,6 +112,14 @@ pub struct Identification {
     pub r: f64,
     /// The frequency-response experiment, when it ran to the end.
     pub frf: Option<FrfExperiment>,
+    /// A vibration mode in the frequency response, when one fits it markedly better than the
+    /// rigid model ([`resonance`]).
+    #[serde(default)]
+    pub resonance: Option<ResonanceFit>,
+    /// Eq. (12) on the measured frequency response for the learning design on the identified
+    /// model (`[design]` of the config with `nominal.toml`'s model).
+    #[serde(default)]
+    pub convergence_measured: Option<MeasuredConvergence>,
     /// The friction test's analysis, when it ran to the end.
     pub friction: Option<FrictionAnalysis>,
     /// The plant's own parameters, read back (empty when it has none).
@@ -168,6 +180,48 @@ fn design(
         ..base.clone()
     };
     Design::new(model, &settings)
+}
+
+/// The vibration mode and eq. (12) of the learning design (on the fitted model) on the
+/// measured response.
+fn examine_response(
+    response: &Frf,
+    rigid: &RigidFit,
+    config: &Config,
+    summary: &mut Identification,
+    say: &mut dyn FnMut(&str),
+) {
+    let ts = config.design.ts;
+    summary.resonance = resonance::fit_resonance(response, ts, rigid);
+    if let Some(mode) = &summary.resonance {
+        say(&format!(
+            "  a vibration mode at {:.2} Hz, damping ratio {:.4} (RMS misfit {:.2e}, rigid {:.2e})",
+            mode.frequency_hz,
+            mode.damping_ratio,
+            mode.rms_relative_misfit,
+            mode.rigid_rms_relative_misfit
+        ));
+    }
+    let learning = NominalPlant {
+        j: rigid.m * summary.r * summary.k_t,
+        d: rigid.c * summary.r * summary.k_t,
+        k_t: summary.k_t,
+        r: summary.r,
+    };
+    let Ok(design) = Design::new(&learning, &config.design) else {
+        return; // the learner will say why when it is run on nominal.toml
+    };
+    let p: Vec<_> = (0..response.len()).map(|l| response.value(l)).collect();
+    summary.convergence_measured = design.measured_convergence(&response.freq_hz, &p);
+    if let Some(m) = &summary.convergence_measured {
+        say(&format!(
+            "  eq. (12) on the measured response, learning design on the fitted model: {:.4} at {:.1} Hz",
+            m.max_gain, m.max_gain_freq_hz
+        ));
+        summary
+            .warnings
+            .extend(measured_warning(m, "this identification"));
+    }
 }
 
 /// Why the identification ended early.
@@ -232,6 +286,8 @@ pub fn identify(
         k_t: settings.k_t.unwrap_or(1.0),
         r: settings.r.unwrap_or(1.0),
         frf: None,
+        resonance: None,
+        convergence_measured: None,
         friction: None,
         plant_parameters: parameters,
         completed: false,
@@ -355,6 +411,9 @@ fn run_experiments(
     );
     run.frf_record = Some(record);
     let fitted = fit::fit_rigid(&response, ts, s.fit_max_hz);
+    if let Ok(rigid) = &fitted {
+        examine_response(&response, rigid, config, &mut run.summary, say);
+    }
     run.summary.frf = Some(FrfExperiment {
         amplitude_a: amplitude,
         attempts: attempt,

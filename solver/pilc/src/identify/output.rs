@@ -109,7 +109,8 @@ pub fn nominal_toml(run: &IdentifyRun) -> Option<String> {
         given(s.settings.r, "R")
     ));
     text.push_str(&format!(
-        "x_mu = {}\n\n[nominal]\nJ = {}\nD = {}\nK_T = {}\nR = {}\n",
+        "x_mu = {}\n# eq. (12) is also evaluated on the response measured here\n\
+         measured_frf = \"identified.json\"\n\n[nominal]\nJ = {}\nD = {}\nK_T = {}\nR = {}\n",
         float(x_mu),
         float(nominal.j),
         float(nominal.d),

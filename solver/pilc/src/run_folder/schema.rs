@@ -9,6 +9,7 @@ use serde::{Deserialize, Serialize};
 
 use super::SignalFormat;
 use crate::config::{Config, Method};
+use crate::design::MeasuredConvergence;
 use crate::lsq::Estimate;
 use crate::plant::PlantInfo;
 
@@ -63,6 +64,9 @@ pub struct Convergence {
     /// max_w |Q(1 - S_n P_n L)|.
     pub max_gain: f64,
     pub n_q: usize,
+    /// Eq. (12) on the frequency response of `measured_frf`, when the run has one.
+    #[serde(default, skip_serializing_if = "Option::is_none")]
+    pub measured: Option<MeasuredConvergence>,
 }
 
 /// One trial of one method: a row of `summary.json`.

@@ -174,6 +174,7 @@ impl Session {
     /// `theta.json` and `session.json`.
     pub fn init(config: Config, out: &Path) -> Result<InitOutcome, SessionError> {
         let learner = Learner::new(config.clone())?;
+        let measured = checks::measured_frf(&config, learner.design())?;
         let mut stored = config;
         for (name, reference) in stored.references.iter_mut() {
             let Reference::Csv { path } = reference else {
@@ -217,7 +218,10 @@ impl Session {
             max_gain,
             first_reference,
             samples: learner.config().n_samples() + 1,
-            warnings: checks::convergence_warning(max_gain).into_iter().collect(),
+            warnings: checks::convergence_warning(max_gain)
+                .into_iter()
+                .chain(measured.and_then(|m| m.1))
+                .collect(),
         })
     }
 
@@ -604,6 +608,9 @@ impl Session {
             convergence: Convergence {
                 max_gain,
                 n_q: state.config.design.n_q,
+                // `pilc init` checks measured_frf before the first trial (the session's
+                // summary describes the learning, not the plant).
+                measured: None,
             },
             theta_parameters: run_folder::theta_parameters(),
             theta_true: None,
