@@ -8,6 +8,7 @@ use std::time::Instant;
 
 use pilc::identify::fit::{continuous_response, zoh_response};
 use pilc::identify::friction::REGION_END;
+use pilc::identify::resonance;
 use pilc::identify::{nominal_toml, IdentifyRun};
 use pilc::run_folder::write_atomic;
 
@@ -21,6 +22,7 @@ const PANEL: (u32, u32) = (900, 400);
 const MEASURED: Colour = Colour(31, 119, 180);
 const MODEL: Colour = Colour(214, 39, 40);
 const CONTINUOUS: Colour = Colour(120, 120, 120);
+const MODE: Colour = Colour(44, 160, 44);
 const LEVEL: Colour = Colour(20, 20, 20);
 /// One colour per reversal in Fig. 5(b).
 const REVERSALS: [Colour; 4] = [
@@ -127,6 +129,31 @@ pub fn fig4(run: &IdentifyRun) -> Option<Figure> {
             .with_marker(Marker::Circle)];
         }
     }
+    if let Some(mode) = &run.summary.resonance {
+        let p = resonance::zoh_response(
+            mode.m,
+            mode.c,
+            mode.frequency_hz,
+            mode.damping_ratio,
+            ts,
+            &grid,
+        );
+        let label = format!(
+            "with a mode at {:.1} Hz, damping ratio {:.3}",
+            mode.frequency_hz, mode.damping_ratio
+        );
+        magnitude.series.push(Series::line(
+            label.clone(),
+            MODE,
+            grid.iter().zip(&p).map(|(f, p)| (*f, p.norm())).collect(),
+        ));
+        let phase_deg = unwrap_deg(p.iter().map(|p| p.arg().to_degrees()));
+        phase.series.push(Series::line(
+            label,
+            MODE,
+            grid.iter().copied().zip(phase_deg).collect(),
+        ));
+    }
     let nyquist_rule = Rule {
         value: nyquist,
         label: String::new(),
@@ -141,11 +168,17 @@ pub fn fig4(run: &IdentifyRun) -> Option<Figure> {
             "Measured in closed loop at {} lines ({} periods averaged) on a ramp of {} m/s, so \
              the motion never reverses; the model fitted is the zero-order-hold discretisation \
              of (1) at Ts = {} s (the grey dashed line is (1) itself; the dashed vertical line \
-             is the Nyquist frequency).",
+             is the Nyquist frequency){}.",
             h.len(),
             run.summary.settings.frf.periods,
             run.summary.settings.frf.bias_velocity,
-            ts
+            ts,
+            if run.summary.resonance.is_some() {
+                "; in green, the ZOH model of (1) in series with the vibration mode fitted to \
+                 every line (m and c fitted with it)"
+            } else {
+                ""
+            }
         ),
         panels: vec![magnitude, phase],
         columns: 1,
@@ -302,6 +335,25 @@ fn page(run: &IdentifyRun, figs: &[Figure]) -> String {
             "<tr><td>{}</td><td>{}</td></tr>",
             esc(name),
             value_cell(v, std, unit, scale)
+        );
+    }
+    if let Some(mode) = &s.resonance {
+        let _ = writeln!(
+            out,
+            "<tr><td>vibration mode</td><td>{:.2} Hz, damping ratio {:.4} (RMS misfit {:.2e}, \
+             rigid model {:.2e})</td></tr>",
+            mode.frequency_hz,
+            mode.damping_ratio,
+            mode.rms_relative_misfit,
+            mode.rigid_rms_relative_misfit
+        );
+    }
+    if let Some(m) = &s.convergence_measured {
+        let _ = writeln!(
+            out,
+            "<tr><td>eq. (12) on the measured lines</td><td>max|Q(1 - S P L)| = {:.4} at {:.1} Hz \
+             (learning design on the identified model; {} lines up to {:.1} Hz)</td></tr>",
+            m.max_gain, m.max_gain_freq_hz, m.lines, m.highest_line_hz
         );
     }
     let _ = writeln!(out, "</table>");
