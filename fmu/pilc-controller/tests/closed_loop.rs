@@ -3,7 +3,7 @@
 //! trial `pilc::closed_loop::run_closed_loop` gives, bit for bit (same operations, same order).
 
 use fmu_export::fmi2::Model;
-use pilc::basis::{self, Basis, REST_REL_TOL};
+use pilc::basis::{self, BasisSet, REST_REL_TOL};
 use pilc::closed_loop::run_closed_loop;
 use pilc::config::Config;
 use pilc::design::Design;
@@ -21,7 +21,7 @@ fn closes_pilcs_loop_bit_for_bit() {
     for n in [1, 2, 5, 6] {
         let sig = Reference::builtin(n).unwrap().sample(1e-3, 3000).unwrap();
         let f = basis::feedforward(
-            &basis::regressor(Basis::Proposed, &sig, config.x_mu),
+            &BasisSet::proposed().columns(&sig, config.x_mu).unwrap(),
             &theta,
         );
         let mut plant = EmbeddedPlant::new(&config.plant).unwrap();

@@ -13,7 +13,7 @@ use std::time::Instant;
 
 use nalgebra::{DMatrix, DVector};
 
-use pilc::basis::{self, Basis};
+use pilc::basis::BasisSet;
 use pilc::config::Config;
 use pilc::design::Design;
 use pilc::learner::{learning_step, sp_least_squares};
@@ -290,7 +290,9 @@ fn learning_update(out: &mut String, config: &Config) -> Result<(), Failure> {
         .iter()
         .map(|&(n, _, _)| {
             let p = problem(n, ts);
-            let psi = basis::regressor(Basis::Proposed, &p.r_sig, config.x_mu);
+            let psi = BasisSet::proposed()
+                .columns(&p.r_sig, config.x_mu)
+                .expect("a built-in reference has every column but a user one");
             (p, psi)
         })
         .collect();

@@ -11,7 +11,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use fmu_export::fmi2::starts;
-use pilc::basis::REST_REL_TOL;
+use pilc::basis::{BasisFn, REST_REL_TOL};
 use pilc::config::Method;
 use pilc::run_folder::write_atomic;
 use pilc::session::{
@@ -56,8 +56,14 @@ fn check_free(path: &Path, overwrite: bool) -> Result<(), Failure> {
 
 fn export_c(session: &Session, method: Method, dir: &Path, overwrite: bool) -> Result<(), Failure> {
     let theta = session.theta(method)?;
+    let bases = session
+        .config()
+        .bases
+        .of(method)
+        .ok_or("S-ILC has no basis functions")?;
     let e = CExport {
         method,
+        bases,
         theta,
         x_mu: session.config().x_mu,
         provenance: format!(
@@ -87,12 +93,38 @@ fn export_c(session: &Session, method: Method, dir: &Path, overwrite: bool) -> R
     Ok(())
 }
 
+/// theta_1..3 and x_mu of PilcController.fmu for the method's list: the FMU computes
+/// r_ddot, r_dot and one b_rf, so the list must be [r_ddot, r_dot] or [r_ddot, r_dot, b_rf].
+fn fmu_theta(session: &Session, method: Method) -> Result<([f64; 3], f64), Failure> {
+    let theta = session.theta(method)?;
+    let config = session.config();
+    let set = config
+        .bases
+        .of(method)
+        .ok_or("S-ILC has no basis functions")?;
+    let x_mu = match set.functions() {
+        [BasisFn::RDdot, BasisFn::RDot] => config.x_mu,
+        [BasisFn::RDdot, BasisFn::RDot, f @ BasisFn::BRf { .. }] => f.x_mu_or(config.x_mu),
+        _ => {
+            return Err(format!(
+                "--fmu: PilcController.fmu computes the bases [r_ddot, r_dot] and [r_ddot, r_dot, \
+                 b_rf] only; {}'s list is [{}]: export it with --c instead",
+                method.name(),
+                set.describe()
+            )
+            .into())
+        }
+    };
+    let mut th = [0.0; 3];
+    th[..theta.len()].copy_from_slice(theta);
+    Ok((th, x_mu))
+}
+
 /// The start values of the session's controller FMU: theta (Conv. P-ILC: theta_3 = 0), x_mu,
 /// the rest speed of the next trial's reference (pilc's rule, 1e-12 of its peak |r_dot|), Ts
 /// and C(z).
 fn fmu_values(session: &Session, method: Method) -> Result<BTreeMap<String, f64>, Failure> {
-    let theta = session.theta(method)?;
-    let config = session.config();
+    let (theta, x_mu) = fmu_theta(session, method)?;
     let next = session
         .config()
         .reference_of_trial(session.state.next_trial)
@@ -110,10 +142,10 @@ fn fmu_values(session: &Session, method: Method) -> Result<BTreeMap<String, f64>
         .into());
     }
     let mut v = BTreeMap::new();
-    for (k, name) in ["theta_1", "theta_2", "theta_3"].iter().enumerate() {
-        v.insert(name.to_string(), theta.get(k).copied().unwrap_or(0.0));
+    for (name, th) in ["theta_1", "theta_2", "theta_3"].iter().zip(theta) {
+        v.insert(name.to_string(), th);
     }
-    v.insert("x_mu".into(), config.x_mu);
+    v.insert("x_mu".into(), x_mu);
     v.insert("rest_speed".into(), REST_REL_TOL * peak);
     v.insert("ts".into(), c.ts_s);
     for (k, b) in c.num.iter().enumerate() {
@@ -216,6 +248,7 @@ pub fn cmd_export(args: &ExportArgs) -> Result<(), Failure> {
     let template = match &args.fmu {
         Some(path) => {
             check_free(path, args.overwrite)?;
+            fmu_theta(&session, method)?;
             Some(template_of(args.template.as_deref())?)
         }
         None => None,

@@ -112,9 +112,9 @@ mod tests {
     fn planned_current_of_a_sine() {
         let nominal = NominalPlant::default();
         let sig = RefSignal {
-            r: vec![0.0; 2],
             r_dot: vec![0.0, 1e-3],
             r_ddot: vec![2.0, 0.0],
+            ..RefSignal::zeros(2)
         };
         let [m, c] = nominal.theta();
         assert_eq!(planned_current(&nominal, &sig), (2.0 * m).max(1e-3 * c));

@@ -8,6 +8,7 @@ use ballscrew_model::Params;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+use crate::basis::Bases;
 use crate::design::{DesignSettings, NominalPlant};
 use crate::estimator::EstimatorSettings;
 use crate::identify::IdentifySettings;
@@ -84,10 +85,10 @@ pub enum Method {
     /// Standard ILC, eq. (8).
     #[serde(rename = "s-ilc")]
     SIlc,
-    /// P-ILC with the conventional basis [r_ddot, r_dot], eq. (16).
+    /// P-ILC with `[bases] conv-pilc`, by default the conventional [r_ddot, r_dot], eq. (16).
     #[serde(rename = "conv-pilc")]
     ConvPilc,
-    /// P-ILC with the proposed basis [r_ddot, r_dot, b_rf], eq. (19).
+    /// P-ILC with `[bases] prop-pilc`, by default the proposed [r_ddot, r_dot, b_rf], eq. (19).
     #[serde(rename = "prop-pilc")]
     PropPilc,
 }
@@ -138,6 +139,8 @@ pub struct Config {
     /// friction) before the learner refuses to run it.
     pub current_limit: f64,
     pub methods: Vec<Method>,
+    /// The basis functions of each P-ILC method (docs/bases.md).
+    pub bases: Bases,
     /// The model the controller and the learning filters are designed for.
     pub nominal: NominalPlant,
     pub design: DesignSettings,
@@ -197,6 +200,7 @@ impl Config {
             force: false,
             current_limit: 10.0,
             methods: Method::ALL.to_vec(),
+            bases: Bases::default(),
             nominal: NominalPlant::default(),
             design: DesignSettings::default(),
             estimator: EstimatorSettings::default(),
@@ -345,7 +349,11 @@ impl Config {
                 "trial_length must span at least two samples",
             ));
         }
-        self.estimator.validate(&self.nominal)?;
+        let lists = self
+            .methods
+            .iter()
+            .filter_map(|&m| self.bases.of(m).map(|b| (m.name(), b)));
+        self.estimator.validate(lists, &self.nominal)?;
         self.plant.validate().map_err(ConfigError::invalid)?;
         if let Some(t) = &self.truth {
             t.validate().map_err(ConfigError::invalid)?;
@@ -373,6 +381,31 @@ impl Config {
                     "schedule names reference `{}`, which is neither built in (ref1..ref6) nor defined under [references]",
                     p.reference
                 )));
+            }
+        }
+        self.check_user_columns()
+    }
+
+    /// A `column` basis function reads a CSV reference's column: every reference of the
+    /// schedule must be a CSV table (whether it has the column is known when it is read).
+    fn check_user_columns(&self) -> Result<(), ConfigError> {
+        for &m in &self.methods {
+            let Some(set) = self.bases.of(m) else {
+                continue;
+            };
+            let Some(column) = set.user_columns().first().copied() else {
+                continue;
+            };
+            for p in &self.schedule {
+                if !matches!(self.reference(&p.reference), Some(Reference::Csv { .. })) {
+                    return Err(ConfigError::invalid(format!(
+                        "[bases] {} has the user column `{column}`, but reference `{}` is not a \
+                         CSV table and has no user column: use a CSV reference with a `{column}` \
+                         column (header `t,r,{column}`) or drop the column from the list",
+                        m.name(),
+                        p.reference
+                    )));
+                }
             }
         }
         Ok(())

@@ -4,7 +4,7 @@
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use crate::basis::{motion_sign, Basis};
+use crate::basis::{motion_sign, BasisFn, BasisSet};
 use crate::config::ConfigError;
 use crate::design::NominalPlant;
 use crate::lsq::Bounds;
@@ -13,10 +13,11 @@ use crate::lsq::Bounds;
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(untagged)]
 pub enum BoundsSpec {
-    /// `"physical"` (every component >= 0) or `"nominal:P"` (inertia and viscosity within +-P %
-    /// of the nominal model's, T_c/K_T >= 0).
+    /// `"physical"` (r_ddot, r_dot, b_rf and sign_r_dot components >= 0, the others free) or
+    /// `"nominal:P"` (also inertia and viscosity within +-P % of the nominal model's).
     Preset(String),
-    /// Explicit bounds per component (original units; use a large number for "none").
+    /// Explicit bounds, one per entry of each P-ILC method's bases list (original units; use a
+    /// large number for "none").
     Explicit { lower: Vec<f64>, upper: Vec<f64> },
 }
 
@@ -75,46 +76,65 @@ impl EstimatorSettings {
         s
     }
 
-    /// The numeric bounds for `basis`, or None when unbounded.
+    /// The numeric bounds for the bases list `set` of P-ILC method `method` (named in
+    /// messages), or None when unbounded. Presets map by function kind.
     pub fn bounds_for(
         &self,
-        basis: Basis,
+        set: &BasisSet,
+        method: &str,
         nominal: &NominalPlant,
     ) -> Result<Option<Bounds>, ConfigError> {
-        let n = basis.len();
+        let n = set.len();
         let b = match &self.bounds {
             None => return Ok(None),
             Some(BoundsSpec::Explicit { lower, upper }) => {
-                if lower.len() < n || upper.len() < n {
+                if lower.len() != n || upper.len() != n {
                     return Err(ConfigError::invalid(format!(
-                        "estimator bounds need {n} lower and upper values for {basis} P-ILC"
+                        "estimator bounds have {} lower and {} upper values, but {method} has {n} \
+                         basis functions ({}): give one value per entry",
+                        lower.len(),
+                        upper.len(),
+                        set.describe()
                     )));
                 }
                 Bounds {
-                    lower: lower[..n].to_vec(),
-                    upper: upper[..n].to_vec(),
+                    lower: lower.clone(),
+                    upper: upper.clone(),
                 }
             }
-            Some(BoundsSpec::Preset(p)) if p == "physical" => Bounds {
-                lower: vec![0.0; n],
-                upper: vec![f64::INFINITY; n],
-            },
             Some(BoundsSpec::Preset(p)) => {
-                let pct: f64 = p
-                    .strip_prefix("nominal:")
-                    .and_then(|v| v.parse().ok())
-                    .filter(|v: &f64| v.is_finite() && *v >= 0.0)
-                    .ok_or_else(|| {
-                        ConfigError::invalid(format!(
-                            "unknown bounds `{p}` (expected physical or nominal:P with P >= 0 in %)"
-                        ))
-                    })?;
+                let pct = match p.as_str() {
+                    "physical" => None,
+                    _ => Some(
+                        p.strip_prefix("nominal:")
+                            .and_then(|v| v.parse().ok())
+                            .filter(|v: &f64| v.is_finite() && *v >= 0.0)
+                            .ok_or_else(|| {
+                                ConfigError::invalid(format!(
+                                    "unknown bounds `{p}` (expected physical or nominal:P with P >= 0 in %)"
+                                ))
+                            })?,
+                    ),
+                };
                 let theta_n = nominal.theta();
-                let mut lower = vec![0.0; n];
+                let mut lower = vec![f64::NEG_INFINITY; n];
                 let mut upper = vec![f64::INFINITY; n];
-                for k in 0..n.min(2) {
-                    lower[k] = theta_n[k] * (1.0 - pct / 100.0);
-                    upper[k] = theta_n[k] * (1.0 + pct / 100.0);
+                for (k, f) in set.functions().iter().enumerate() {
+                    match (f, pct) {
+                        (BasisFn::RDdot | BasisFn::RDot, Some(pct)) => {
+                            let i = f.physical_index().expect("inertia or viscosity");
+                            lower[k] = theta_n[i] * (1.0 - pct / 100.0);
+                            upper[k] = theta_n[i] * (1.0 + pct / 100.0);
+                        }
+                        (
+                            BasisFn::RDdot
+                            | BasisFn::RDot
+                            | BasisFn::BRf { .. }
+                            | BasisFn::SignRDot,
+                            _,
+                        ) => lower[k] = 0.0,
+                        _ => {}
+                    }
                 }
                 Bounds { lower, upper }
             }
@@ -130,14 +150,22 @@ impl EstimatorSettings {
                 "estimator bounds: lower {} > upper {} for {}",
                 b.lower[k],
                 b.upper[k],
-                basis.parameter_names()[k]
+                set.parameter_names()[k]
             )));
         }
         Ok(Some(b))
     }
 
-    pub fn validate(&self, nominal: &NominalPlant) -> Result<(), ConfigError> {
-        self.bounds_for(Basis::Proposed, nominal).map(|_| ())
+    /// Checks the settings for the bases list of every P-ILC method (`lists`: name and list).
+    pub fn validate<'a>(
+        &self,
+        lists: impl IntoIterator<Item = (&'a str, &'a BasisSet)>,
+        nominal: &NominalPlant,
+    ) -> Result<(), ConfigError> {
+        for (method, set) in lists {
+            self.bounds_for(set, method, nominal)?;
+        }
+        Ok(())
     }
 }
 
@@ -158,21 +186,34 @@ mod tests {
             bounds: Some(BoundsSpec::Preset("nominal:30".into())),
             ..Default::default()
         };
-        let b = s.bounds_for(Basis::Proposed, &nom).unwrap().unwrap();
+        let (prop, conv) = (BasisSet::proposed(), BasisSet::conventional());
+        let b = s.bounds_for(&prop, "prop-pilc", &nom).unwrap().unwrap();
         let th_j = nom.j / (nom.r * nom.k_t);
         assert!((b.lower[0] - 0.7 * th_j).abs() < 1e-12 && (b.upper[0] - 1.3 * th_j).abs() < 1e-12);
         assert_eq!((b.lower[2], b.upper[2]), (0.0, f64::INFINITY));
         s.bounds = Some(BoundsSpec::Preset("physical".into()));
-        let b = s.bounds_for(Basis::Conventional, &nom).unwrap().unwrap();
+        let b = s.bounds_for(&conv, "conv-pilc", &nom).unwrap().unwrap();
         assert_eq!(b.lower, vec![0.0, 0.0]);
         s.bounds = Some(BoundsSpec::Preset("nominal:x".into()));
-        assert!(s.bounds_for(Basis::Proposed, &nom).is_err());
+        assert!(s.bounds_for(&prop, "prop-pilc", &nom).is_err());
         s.bounds = Some(BoundsSpec::Explicit {
             lower: vec![0.0, 5.0, 0.0],
             upper: vec![1.0, 4.0, 1.0],
         });
-        let e = s.bounds_for(Basis::Proposed, &nom).unwrap_err().to_string();
+        let e = s
+            .bounds_for(&prop, "prop-pilc", &nom)
+            .unwrap_err()
+            .to_string();
         assert!(e.contains("lower 5 > upper 4"), "{e}");
+        // One value per list entry: three values do not fit the two of conv-pilc.
+        let e = s
+            .bounds_for(&conv, "conv-pilc", &nom)
+            .unwrap_err()
+            .to_string();
+        assert!(
+            e.contains("have 3 lower and 3 upper values, but conv-pilc has 2 basis functions (r_ddot, r_dot)"),
+            "{e}"
+        );
         assert!(s.parse_options("filtered,motion-rows").is_ok());
         assert_eq!(s.label(), "filtered,motion-rows+bounds");
         assert!(s.parse_options("magic").is_err());

@@ -10,7 +10,7 @@
 
 use std::collections::BTreeMap;
 
-use crate::basis::{self, Basis};
+use crate::basis::{self, BasisError, BasisFn, BasisSet};
 use crate::closed_loop::{run_closed_loop, TrialError};
 use crate::config::{Config, ConfigError, Method};
 use crate::design::filters::LaneFilter;
@@ -53,6 +53,13 @@ pub enum LearnError {
         planned: f64,
         limit: f64,
     },
+    #[error("{method} on reference `{reference}`")]
+    Basis {
+        method: &'static str,
+        reference: String,
+        #[source]
+        source: BasisError,
+    },
     #[error("trial {trial} ({method})")]
     Trial {
         trial: usize,
@@ -91,16 +98,8 @@ pub struct Learner {
     next_trial: usize,
     /// Sampled references by name.
     signals: BTreeMap<String, RefSignal>,
-    /// Box bounds on theta per basis, when the estimator has them.
-    bounds: BTreeMap<Basis, Bounds>,
-}
-
-pub fn basis_of(m: Method) -> Option<Basis> {
-    match m {
-        Method::SIlc => None,
-        Method::ConvPilc => Some(Basis::Conventional),
-        Method::PropPilc => Some(Basis::Proposed),
-    }
+    /// Box bounds on theta per P-ILC method, when the estimator has them.
+    bounds: BTreeMap<Method, Bounds>,
 }
 
 fn rms(e: &[f64]) -> f64 {
@@ -149,9 +148,30 @@ impl Learner {
             }
         }
         let mut bounds = BTreeMap::new();
-        for basis in config.methods.iter().filter_map(|&m| basis_of(m)) {
-            if let Some(b) = config.estimator.bounds_for(basis, &config.nominal)? {
-                bounds.insert(basis, b);
+        for &m in &config.methods {
+            let Some(set) = config.bases.of(m) else {
+                continue;
+            };
+            if let Some(b) = config
+                .estimator
+                .bounds_for(set, m.name(), &config.nominal)?
+            {
+                bounds.insert(m, b);
+            }
+            // A user column the reference does not have: refused before any trial.
+            for (name, sig) in &signals {
+                for column in set.user_columns() {
+                    if !sig.columns.contains_key(column) {
+                        return Err(LearnError::Basis {
+                            method: m.name(),
+                            reference: name.clone(),
+                            source: BasisError::MissingColumn {
+                                name: column.to_string(),
+                                available: sig.columns.keys().cloned().collect(),
+                            },
+                        });
+                    }
+                }
             }
         }
         let mut learner = Self {
@@ -210,9 +230,31 @@ impl Learner {
         self.next_trial += 1;
     }
 
+    /// The basis functions of `method` (None for S-ILC).
+    pub fn basis_of(&self, method: Method) -> Option<&BasisSet> {
+        self.config.bases.of(method)
+    }
+
+    /// Psi(r) of `method` on the reference `ref_name` (None for S-ILC).
+    fn regressor(
+        &self,
+        method: Method,
+        ref_name: &str,
+        sig: &RefSignal,
+    ) -> Result<Option<Vec<Vec<f64>>>, LearnError> {
+        self.basis_of(method)
+            .map(|set| set.columns(sig, self.config.x_mu))
+            .transpose()
+            .map_err(|source| LearnError::Basis {
+                method: method.name(),
+                reference: ref_name.to_string(),
+                source,
+            })
+    }
+
     /// The state of `method` before its first trial.
     pub fn initial_state(&self, method: Method) -> MethodState {
-        match basis_of(method) {
+        match self.basis_of(method) {
             None => MethodState {
                 f_next: vec![0.0; self.config.n_samples() + 1],
                 theta_next: Vec::new(),
@@ -245,12 +287,9 @@ impl Learner {
         let state = self.states.get(&method).ok_or_else(|| {
             LearnError::State(format!("method {} is not configured", method.name()))
         })?;
-        let f = match basis_of(method) {
+        let f = match self.regressor(method, &ref_name, sig)? {
             None => state.f_next.clone(),
-            Some(b) => basis::feedforward(
-                &basis::regressor(b, sig, self.config.x_mu),
-                &state.theta_next,
-            ),
+            Some(cols) => basis::feedforward(&cols, &state.theta_next),
         };
         Ok((ref_name, f))
     }
@@ -275,7 +314,7 @@ impl Learner {
             let s = states
                 .get(&m)
                 .ok_or_else(|| LearnError::State(format!("no state for {}", m.name())))?;
-            let (f_len, theta_len) = basis_of(m).map_or((n1, 0), |b| (0, b.len()));
+            let (f_len, theta_len) = self.basis_of(m).map_or((n1, 0), |b| (0, b.len()));
             if s.f_next.len() != f_len || s.theta_next.len() != theta_len {
                 return Err(LearnError::State(format!(
                     "the state of {} has {} feedforward samples and {} parameters, expected {f_len} and {theta_len}",
@@ -317,7 +356,7 @@ impl Learner {
                 method.name()
             )));
         }
-        let psi = basis_of(method).map(|b| basis::regressor(b, sig, self.config.x_mu));
+        let psi = self.regressor(method, &ref_name, sig)?;
         let (trial, next) = self.learn(method, j, &state, &ref_name, psi, series)?;
         self.states.insert(method, next);
         Ok(trial)
@@ -339,8 +378,7 @@ impl Learner {
             .ok_or(ConfigError::NoSuchTrial(j))?;
         let ref_name = ref_name.to_string();
         let sig = &self.signals[&ref_name];
-        let x_mu = self.config.x_mu;
-        let psi = basis_of(method).map(|b| basis::regressor(b, sig, x_mu));
+        let psi = self.regressor(method, &ref_name, sig)?;
         let f = match &psi {
             None => state.f_next.clone(),
             Some(cols) => basis::feedforward(cols, &state.theta_next),
@@ -387,20 +425,17 @@ impl Learner {
                 theta_next: Vec::new(),
             },
             Some(cols) => {
-                let basis = basis_of(method).expect("P-ILC has a basis");
+                let set = self.basis_of(method).expect("P-ILC has a basis");
                 let est = self
-                    .estimate(basis, &cols, &f_tilde, sig)
+                    .estimate(method, set, &cols, &f_tilde, sig)
                     .map_err(|source| LearnError::Estimate {
                         trial: j,
                         method: method.name(),
                         reference: ref_name.to_string(),
                         source,
                     })?;
-                if method == Method::PropPilc {
-                    let th3 = state.theta_next[2];
-                    series.compensation = Some(cols[2].iter().map(|b| th3 * b).collect());
-                }
-                record.warnings = trust_warnings(basis, &est);
+                series.compensation = set.compensation(&cols, &state.theta_next);
+                record.warnings = trust_warnings(set, &est);
                 record.theta_applied = Some(state.theta_next.clone());
                 record.theta_next = Some(est.theta.clone());
                 record.cond = Some(est.cond);
@@ -419,7 +454,8 @@ impl Learner {
     /// options (filtered regressor, motion rows, bounds).
     fn estimate(
         &self,
-        basis: Basis,
+        method: Method,
+        set: &BasisSet,
         psi: &[Vec<f64>],
         f_tilde: &[f64],
         sig: &RefSignal,
@@ -433,30 +469,34 @@ impl Learner {
             true => filtered.iter().map(Vec::as_slice).collect(),
             false => psi.iter().map(Vec::as_slice).collect(),
         };
-        let names = basis.parameter_names().iter().map(|s| s.to_string());
         let opts = LsOptions {
-            names: Some(names.collect()),
+            names: Some(set.parameter_names()),
             rows: settings
                 .motion_rows
                 .then(|| crate::estimator::motion_rows(&sig.r_dot)),
-            bounds: self.bounds.get(&basis).cloned(),
+            bounds: self.bounds.get(&method).cloned(),
         };
         sp_least_squares(&self.design, &cols, f_tilde, &opts)
     }
 }
 
-/// Flags estimates that are physically impossible or whose column the reference does not excite.
-fn trust_warnings(basis: Basis, est: &Estimate) -> Vec<String> {
-    let names = basis.parameter_names();
+/// Flags estimates that are physically impossible (a negative inertia, viscosity, Coulomb level)
+/// or whose inertia or viscosity column the reference does not excite.
+fn trust_warnings(set: &BasisSet, est: &Estimate) -> Vec<String> {
+    let names = set.parameter_names();
     let mut w = Vec::new();
-    for (k, (&th, name)) in est.theta.iter().zip(names).enumerate() {
-        if th < 0.0 {
+    for (k, ((&th, name), f)) in est.theta.iter().zip(names).zip(set.functions()).enumerate() {
+        let signed = matches!(
+            f,
+            BasisFn::RDdot | BasisFn::RDot | BasisFn::BRf { .. } | BasisFn::SignRDot
+        );
+        if signed && th < 0.0 {
             w.push(format!(
                 "{name} = {th:.4e} is negative: physically impossible, the estimate cannot be trusted"
             ));
         }
         // Inertia and viscosity columns: the friction column is what micro-motion excites.
-        if k < 2 && est.shares[k] < MIN_SHARE {
+        if matches!(f, BasisFn::RDdot | BasisFn::RDot) && est.shares[k] < MIN_SHARE {
             w.push(format!(
                 "{name}: its column carries only {} of the fitted signal (< {:.0} %): the reference does not excite it, the estimate cannot be trusted",
                 crate::checks::percent_below(est.shares[k], MIN_SHARE),

@@ -1,9 +1,12 @@
 //! Position references r(t) sampled at t = k*Ts, k = 0..=N (docs/protocol.md section 5).
 //!
-//! Built-in and configured references have analytic derivatives; a reference read from a CSV
-//! file is interpolated linearly onto the grid and differentiated by second-order finite
-//! differences (docs/protocol.md section 4).
+//! Built-in and configured references have analytic derivatives (up to the fourth, for the jerk
+//! and snap basis functions); a reference read from a CSV file is interpolated linearly onto the
+//! grid and differentiated by second-order finite differences: r_dot and r_ddot from r, jerk and
+//! snap by the same differences from r_ddot (docs/protocol.md section 4). A CSV may carry user
+//! columns beside `t,r`, sampled as r is (the `column` basis function).
 
+use std::collections::BTreeMap;
 use std::f64::consts::PI;
 use std::fmt;
 use std::path::{Path, PathBuf};
@@ -36,20 +39,38 @@ pub enum Reference {
     /// Quintic minimum-jerk moves between knots (t [s], r [m]), at rest at every knot; r holds
     /// the first knot's value before it and the last knot's value after it.
     MinJerk { knots: Vec<(f64, f64)> },
-    /// CSV file with header `t,r` (s, m), strictly increasing t, covering the whole trial.
+    /// CSV file with header `t,r` (s, m) and optionally more named columns (`t,r,load`),
+    /// strictly increasing t, covering the whole trial.
     /// A relative path is relative to the working directory (see [`Reference::with_base_dir`]).
     Csv { path: PathBuf },
 }
 
-/// A sampled reference: n+1 samples of r [m], r_dot [m/s], r_ddot [m/s^2].
+/// A sampled reference: n+1 samples of r [m], r_dot [m/s], r_ddot [m/s^2], jerk [m/s^3],
+/// snap [m/s^4], and a CSV reference's user columns by name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RefSignal {
     pub r: Vec<f64>,
     pub r_dot: Vec<f64>,
     pub r_ddot: Vec<f64>,
+    pub r_dddot: Vec<f64>,
+    pub r_ddddot: Vec<f64>,
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub columns: BTreeMap<String, Vec<f64>>,
 }
 
 impl RefSignal {
+    /// n samples of rest at 0.
+    pub fn zeros(n: usize) -> Self {
+        Self {
+            r: vec![0.0; n],
+            r_dot: vec![0.0; n],
+            r_ddot: vec![0.0; n],
+            r_dddot: vec![0.0; n],
+            r_ddddot: vec![0.0; n],
+            columns: BTreeMap::new(),
+        }
+    }
+
     /// Number of samples (N+1).
     pub fn len(&self) -> usize {
         self.r.len()
@@ -196,12 +217,7 @@ fn sample_cosines(terms: &[CosTerm], t_end: f64, t: &[f64]) -> Result<RefSignal,
             "non-finite cosine term {term:?}"
         )));
     }
-    let n = t.len();
-    let mut sig = RefSignal {
-        r: vec![0.0; n],
-        r_dot: vec![0.0; n],
-        r_ddot: vec![0.0; n],
-    };
+    let mut sig = RefSignal::zeros(t.len());
     for (k, &tk) in t.iter().enumerate() {
         if tk > t_end + TIME_TOL {
             break;
@@ -212,6 +228,8 @@ fn sample_cosines(terms: &[CosTerm], t_end: f64, t: &[f64]) -> Result<RefSignal,
             sig.r[k] += c.amplitude_m * (1.0 - co);
             sig.r_dot[k] += c.amplitude_m * w * s;
             sig.r_ddot[k] += c.amplitude_m * w * w * co;
+            sig.r_dddot[k] -= c.amplitude_m * w * w * w * s;
+            sig.r_ddddot[k] -= c.amplitude_m * w * w * w * w * co;
         }
     }
     Ok(sig)
@@ -228,6 +246,14 @@ fn min_jerk(tau: f64) -> (f64, f64, f64) {
     )
 }
 
+/// The third and fourth derivatives of the minimum-jerk profile.
+fn min_jerk_high(tau: f64) -> (f64, f64) {
+    (
+        60.0 * (1.0 - 6.0 * tau + 6.0 * tau * tau),
+        360.0 * (2.0 * tau - 1.0),
+    )
+}
+
 fn sample_min_jerk(knots: &[(f64, f64)], t: &[f64]) -> Result<RefSignal, RefError> {
     if knots.is_empty() {
         return Err(RefError::Invalid("min-jerk reference without knots".into()));
@@ -241,12 +267,7 @@ fn sample_min_jerk(knots: &[(f64, f64)], t: &[f64]) -> Result<RefSignal, RefErro
             w[0], w[1]
         )));
     }
-    let n = t.len();
-    let mut sig = RefSignal {
-        r: vec![0.0; n],
-        r_dot: vec![0.0; n],
-        r_ddot: vec![0.0; n],
-    };
+    let mut sig = RefSignal::zeros(t.len());
     let (first, last) = (knots[0], knots[knots.len() - 1]);
     let mut seg = 0;
     for (k, &tk) in t.iter().enumerate() {
@@ -268,19 +289,25 @@ fn sample_min_jerk(knots: &[(f64, f64)], t: &[f64]) -> Result<RefSignal, RefErro
         sig.r[k] = r0 + dr * s;
         sig.r_dot[k] = dr * sd / dur;
         sig.r_ddot[k] = dr * sdd / (dur * dur);
+        let (s3, s4) = min_jerk_high(((tk - t0) / dur).clamp(0.0, 1.0));
+        sig.r_dddot[k] = dr * s3 / (dur * dur * dur);
+        sig.r_ddddot[k] = dr * s4 / (dur * dur * dur * dur);
     }
     Ok(sig)
 }
 
-/// A reference table (t [s], r [m]) read from CSV.
+/// A reference table (t [s], r [m], user columns by name) read from CSV.
 #[derive(Debug, Clone, PartialEq)]
 struct Table {
     t: Vec<f64>,
     r: Vec<f64>,
+    /// The user columns, in the header's order.
+    columns: Vec<(String, Vec<f64>)>,
 }
 
-/// Parses `t,r` CSV: a header line `t,r` (spaces allowed), then one `t,r` pair per line.
-/// Blank lines and lines starting with `#` are skipped. `path` only labels the errors.
+/// Parses `t,r[,name...]` CSV: a header line starting `t,r` (spaces allowed) with optional
+/// further column names, then one row per line. Blank lines and lines starting with `#` are
+/// skipped. `path` only labels the errors.
 fn parse_csv(text: &str, path: &Path) -> Result<Table, RefError> {
     let err = |line: usize, msg: String| RefError::Csv {
         path: path.to_path_buf(),
@@ -300,25 +327,41 @@ fn parse_csv(text: &str, path: &Path) -> Result<Table, RefError> {
         .split(',')
         .map(str::trim)
         .collect();
-    if fields != ["t", "r"] {
+    if fields.len() < 2 || fields[..2] != ["t", "r"] {
         return Err(err(
             hline,
-            format!("expected the header `t,r`, found `{header}`"),
+            format!("expected the header `t,r` (then any user columns), found `{header}`"),
         ));
     }
+    let names = &fields[2..];
+    let bad = |(k, n): &(usize, &&str)| {
+        n.is_empty() || ["t", "r"].contains(*n) || names[..*k].contains(*n)
+    };
+    if let Some((_, n)) = names.iter().enumerate().find(bad) {
+        return Err(err(
+            hline,
+            format!("header `{header}`: user column name `{n}` is empty or repeated"),
+        ));
+    }
+    let width = fields.len();
     let mut table = Table {
         t: Vec::new(),
         r: Vec::new(),
+        columns: names.iter().map(|n| (n.to_string(), Vec::new())).collect(),
     };
+    let mut v = vec![0.0_f64; width];
     for (line, l) in lines {
         let fields: Vec<&str> = l.split(',').map(str::trim).collect();
-        if fields.len() != 2 {
+        if fields.len() != width {
             return Err(err(
                 line,
-                format!("expected 2 fields `t,r`, found {}", fields.len()),
+                format!(
+                    "expected {width} fields `{}`, found {}",
+                    header.trim_start_matches('\u{feff}'),
+                    fields.len()
+                ),
             ));
         }
-        let mut v = [0.0_f64; 2];
         for (x, f) in v.iter_mut().zip(&fields) {
             *x = f
                 .parse()
@@ -337,6 +380,9 @@ fn parse_csv(text: &str, path: &Path) -> Result<Table, RefError> {
         }
         table.t.push(v[0]);
         table.r.push(v[1]);
+        for ((_, c), x) in table.columns.iter_mut().zip(&v[2..]) {
+            c.push(*x);
+        }
     }
     if table.t.len() < 2 {
         return Err(err(hline, "need at least two data rows".into()));
@@ -361,8 +407,9 @@ fn sample_table(table: &Table, path: &Path, ts: f64, t: &[f64]) -> Result<RefSig
             path.display()
         )));
     }
+    // Each grid time's segment and weight, shared by r and the user columns.
     let mut seg = 0;
-    let r: Vec<f64> = t
+    let at: Vec<(usize, f64)> = t
         .iter()
         .map(|&tk| {
             let tk = tk.clamp(t_first, t_last);
@@ -370,12 +417,30 @@ fn sample_table(table: &Table, path: &Path, ts: f64, t: &[f64]) -> Result<RefSig
                 seg += 1;
             }
             let (t0, t1) = (table.t[seg], table.t[seg + 1]);
-            let w = ((tk - t0) / (t1 - t0)).clamp(0.0, 1.0);
-            table.r[seg] + w * (table.r[seg + 1] - table.r[seg])
+            (seg, ((tk - t0) / (t1 - t0)).clamp(0.0, 1.0))
         })
         .collect();
+    let interpolate = |y: &[f64]| -> Vec<f64> {
+        at.iter()
+            .map(|&(seg, w)| y[seg] + w * (y[seg + 1] - y[seg]))
+            .collect()
+    };
+    let r = interpolate(&table.r);
     let (r_dot, r_ddot) = differentiate(&r, ts);
-    Ok(RefSignal { r, r_dot, r_ddot })
+    let (r_dddot, r_ddddot) = differentiate(&r_ddot, ts);
+    let columns = table
+        .columns
+        .iter()
+        .map(|(n, y)| (n.clone(), interpolate(y)))
+        .collect();
+    Ok(RefSignal {
+        r,
+        r_dot,
+        r_ddot,
+        r_dddot,
+        r_ddddot,
+        columns,
+    })
 }
 
 /// Second-order finite differences: central inside, one-sided at the ends (needs >= 4 samples).

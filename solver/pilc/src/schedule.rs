@@ -409,6 +409,7 @@ impl Collected {
                 n_q: config.design.n_q,
             },
             theta_parameters: run_folder::theta_parameters(),
+            method_parameters: run_folder::method_parameters(config),
             theta_true: truth::theta_true_of(&parameters, config.truth.as_ref()),
             plant_parameters: parameters,
             completed: stopped.is_none(),

@@ -7,7 +7,7 @@ use std::fmt::Write as _;
 use crate::figures::{method_label, reference_label};
 use crate::plot::Figure;
 use crate::FIGURES_DIR;
-use pilc::basis::Basis;
+use pilc::basis::BasisSet;
 use pilc::config::Method;
 use pilc::design::Design;
 use pilc::estimator::{BoundsSpec, EstimatorSettings};
@@ -50,8 +50,8 @@ fn num(v: f64) -> String {
 
 /// theta's components with their units: `J/(R K_T) = 10.9838 A s^2/m`.
 fn theta_text(theta: &[f64]) -> String {
-    let names = Basis::Proposed.parameter_names();
-    let units = Basis::Proposed.parameter_units();
+    let names = BasisSet::proposed().parameter_names();
+    let units = BasisSet::proposed().parameter_units();
     theta
         .iter()
         .zip(names.iter().zip(units))
@@ -60,8 +60,9 @@ fn theta_text(theta: &[f64]) -> String {
         .join(", ")
 }
 
-/// The estimator in words.
-pub fn estimator_text(e: &EstimatorSettings) -> String {
+/// The estimator in words; `set` names the components of explicit bounds (the bases list of
+/// the run's P-ILC, which explicit bounds fit entry by entry).
+pub fn estimator_text(e: &EstimatorSettings, set: &BasisSet) -> String {
     let mut parts = Vec::new();
     if !e.motion_rows && !e.filtered && e.bounds.is_none() {
         return "the paper's least squares, eq. (23b): every sample, unfiltered regressor, \
@@ -76,26 +77,32 @@ pub fn estimator_text(e: &EstimatorSettings) -> String {
     if e.motion_rows {
         parts.push("only the samples where the reference moves".into());
     }
-    let names = Basis::Proposed.parameter_names();
-    let units = Basis::Proposed.parameter_units();
     parts.push(match &e.bounds {
         None => "no bounds".into(),
         Some(BoundsSpec::Preset(p)) if p == "physical" => {
-            "bounds: every component of theta >= 0 (physical)".into()
+            "bounds: the components of r_ddot, r_dot, b_rf and sign_r_dot >= 0 (physical), the \
+             others free"
+                .into()
         }
         Some(BoundsSpec::Preset(p)) => match p.strip_prefix("nominal:") {
             Some(pct) => format!(
-                "bounds: {} and {} within +-{pct} % of the nominal model's, {} >= 0",
-                names[0], names[1], names[2]
+                "bounds: the components of r_ddot and r_dot within +-{pct} % of the nominal \
+                 model's, those of b_rf and sign_r_dot >= 0, the others free"
             ),
             None => format!("bounds: {p}"),
         },
         Some(BoundsSpec::Explicit { lower, upper }) => {
+            let (names, units) = (set.parameter_names(), set.parameter_units());
             let each: Vec<String> = lower
                 .iter()
                 .zip(upper)
-                .zip(names.iter().zip(units))
-                .map(|((l, u), (n, unit))| format!("{} <= {n} <= {} {unit}", num(*l), num(*u)))
+                .enumerate()
+                .map(|(k, (l, u))| match (names.get(k), units.get(k)) {
+                    (Some(n), Some(unit)) => {
+                        format!("{} <= {n} <= {} {unit}", num(*l), num(*u))
+                    }
+                    _ => format!("{} <= theta_{} <= {}", num(*l), k + 1, num(*u)),
+                })
                 .collect();
             format!("bounds: {}", each.join(", "))
         }
@@ -191,8 +198,22 @@ fn settings_section(out: &mut String, rec: &RunFolder, design: &Design) {
     let methods: Vec<&str> = s.methods.iter().map(|m| method_label(*m)).collect();
     row("methods", &methods.join(", "));
     row("x_mu of b_rf", &format!("{} µm", s.x_mu * 1e6));
+    for &m in &s.methods {
+        if let Some(set) = s.bases.of(m) {
+            row(
+                &format!("basis functions of {}", method_label(m)),
+                &format!("Psi = [{}]", set.describe()),
+            );
+        }
+    }
     row("schedule", &schedule_text(rec));
-    row("estimator of theta (P-ILC)", &estimator_text(&s.estimator));
+    // Explicit bounds fit every P-ILC list: name them by the last configured one.
+    let last_list = s.methods.iter().rev().find_map(|&m| s.bases.of(m));
+    let default_list = BasisSet::proposed();
+    row(
+        "estimator of theta (P-ILC)",
+        &estimator_text(&s.estimator, last_list.unwrap_or(&default_list)),
+    );
     let _ = writeln!(out, "</table></div>");
     let _ = writeln!(
         out,
@@ -207,19 +228,18 @@ fn settings_section(out: &mut String, rec: &RunFolder, design: &Design) {
     );
 }
 
-/// Number of theta components a method estimates (0 for S-ILC).
-fn theta_len(m: Method) -> usize {
-    match m {
-        Method::SIlc => 0,
-        Method::ConvPilc => Basis::Conventional.len(),
-        Method::PropPilc => Basis::Proposed.len(),
-    }
+/// Names and units of the theta components a method estimates (none for S-ILC).
+fn theta_columns(rec: &RunFolder, m: Method) -> Vec<(String, String)> {
+    rec.summary.settings.bases.of(m).map_or(Vec::new(), |set| {
+        set.parameter_names()
+            .into_iter()
+            .zip(set.parameter_units())
+            .collect()
+    })
 }
 
 fn trial_table(out: &mut String, rec: &RunFolder) {
     let methods = rec.summary.method_trials();
-    let names = Basis::Proposed.parameter_names();
-    let units = Basis::Proposed.parameter_units();
     let _ = writeln!(
         out,
         "<h2>Trials</h2><p>RMS and maximum of the tracking error, and theta as estimated from \
@@ -230,15 +250,15 @@ fn trial_table(out: &mut String, rec: &RunFolder) {
         let _ = write!(
             out,
             "<th colspan={}>{}</th>",
-            2 + theta_len(*m),
+            2 + theta_columns(rec, *m).len(),
             method_label(*m)
         );
     }
     let _ = write!(out, "</tr><tr>");
     for (m, _) in &methods {
         out.push_str("<th>RMS [µm]</th><th>max [µm]</th>");
-        for k in 0..theta_len(*m) {
-            let _ = write!(out, "<th>{} [{}]</th>", esc(names[k]), esc(units[k]));
+        for (name, unit) in theta_columns(rec, *m) {
+            let _ = write!(out, "<th>{} [{}]</th>", esc(&name), esc(&unit));
         }
     }
     let _ = writeln!(out, "</tr>");
@@ -262,7 +282,7 @@ fn trial_table(out: &mut String, rec: &RunFolder) {
                 None => out.push_str("<td>-</td><td>-</td>"),
             }
             let theta = t.and_then(|t| t.theta_next.as_deref()).unwrap_or(&[]);
-            for k in 0..theta_len(*m) {
+            for k in 0..theta_columns(rec, *m).len() {
                 match theta.get(k) {
                     Some(v) => {
                         let _ = write!(out, "<td>{v:.4}</td>");
@@ -366,21 +386,23 @@ mod tests {
     #[test]
     fn estimators_are_described_in_words() {
         let mut e = EstimatorSettings::default();
-        assert!(estimator_text(&e).starts_with("the paper's least squares, eq. (23b)"));
+        assert!(estimator_text(&e, &BasisSet::proposed())
+            .starts_with("the paper's least squares, eq. (23b)"));
         e.motion_rows = true;
         e.filtered = true;
         e.bounds = Some(BoundsSpec::Preset("nominal:30".into()));
         assert_eq!(
-            estimator_text(&e),
+            estimator_text(&e, &BasisSet::proposed()),
             "least squares on the regressor filtered by Q, as the S-ILC update; only the \
-             samples where the reference moves; bounds: J/(R K_T) and D/(R K_T) within +-30 % \
-             of the nominal model's, T_c/K_T >= 0"
+             samples where the reference moves; bounds: the components of r_ddot and r_dot \
+             within +-30 % of the nominal model's, those of b_rf and sign_r_dot >= 0, the others \
+             free"
         );
         e.bounds = Some(BoundsSpec::Explicit {
             lower: vec![0.0, 0.0, 0.0],
             upper: vec![20.0, 1e6, 10.0],
         });
-        let t = estimator_text(&e);
+        let t = estimator_text(&e, &BasisSet::proposed());
         assert!(t.ends_with("0 <= T_c/K_T <= 10 A"), "{t}");
         assert!(t.contains("0 <= D/(R K_T) <= 1e6 A s/m"), "{t}");
         assert!(!t.contains('{') && !t.contains('"'), "no JSON: {t}");

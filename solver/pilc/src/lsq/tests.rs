@@ -392,27 +392,19 @@ fn a_million_rows() {
 
 #[test]
 fn recovers_the_true_theta_from_the_proposed_regressor() {
-    use crate::basis::{regressor, Basis};
+    use crate::basis::BasisSet;
     use crate::reference::Reference;
     let theta = [10.984, 73.225, 4.4755];
     for n in 1..=6 {
         let sig = Reference::builtin(n).unwrap().sample(1e-3, 3000).unwrap();
-        let cols = regressor(
-            Basis::Proposed,
-            &sig,
-            ballscrew_model::Params::default().x_mu,
-        );
+        let cols = BasisSet::proposed()
+            .columns(&sig, ballscrew_model::Params::default().x_mu)
+            .unwrap();
         let b: Vec<f64> = (0..sig.len())
             .map(|k| (0..3).map(|i| cols[i][k] * theta[i]).sum())
             .collect();
         let opts = LsOptions {
-            names: Some(
-                Basis::Proposed
-                    .parameter_names()
-                    .iter()
-                    .map(|s| s.to_string())
-                    .collect(),
-            ),
+            names: Some(BasisSet::proposed().parameter_names()),
             ..Default::default()
         };
         let e = least_squares(&cols, &b, &opts).unwrap();
@@ -467,7 +459,7 @@ fn max_rel(x: &[f64], y: &[f64]) -> f64 {
 /// bound); both are backward stable, so they differ by a small multiple of cond * eps.
 #[test]
 fn agrees_with_one_householder_qr_on_the_three_cases() {
-    use crate::basis::{feedforward, regressor, Basis};
+    use crate::basis::{feedforward, BasisSet};
     use crate::closed_loop::run_closed_loop;
     use crate::config::Config;
     use crate::design::Design;
@@ -483,8 +475,8 @@ fn agrees_with_one_householder_qr_on_the_three_cases() {
                 .unwrap()
                 .sample(config.design.ts, config.n_samples())
                 .unwrap();
-            for basis in [Basis::Conventional, Basis::Proposed] {
-                let psi = regressor(basis, &sig, config.x_mu);
+            for basis in [BasisSet::conventional(), BasisSet::proposed()] {
+                let psi = basis.columns(&sig, config.x_mu).unwrap();
                 let nominal = [10.0, 70.0, 4.0];
                 let f = feedforward(&psi, &nominal[..basis.len()]);
                 let s = run_closed_loop(&mut plant, &design, &sig.r, f, 0.05).unwrap();

@@ -13,9 +13,9 @@ use std::path::PathBuf;
 
 pub use read::{parse_trial_csv, CsvError, RunFolder};
 pub use schema::{
-    theta_parameters, trial_csv_path, Convergence, MethodTrials, Parameter, StopReason, Summary,
-    Trial, TrialRecord, TrialSeries, REPORT_FIGURES_DIR, REPORT_PAGE, SCHEMA_VERSION,
-    TRIAL_CSV_HEADER,
+    method_parameters, parameters, theta_parameters, trial_csv_path, Convergence, MethodTrials,
+    Parameter, StopReason, Summary, Trial, TrialRecord, TrialSeries, REPORT_FIGURES_DIR,
+    REPORT_PAGE, SCHEMA_VERSION, TRIAL_CSV_HEADER,
 };
 pub use staging::{link_tree, Staging, WRITE_GATE};
 pub use write::{

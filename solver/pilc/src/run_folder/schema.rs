@@ -34,16 +34,27 @@ pub struct Parameter {
     pub unit: String,
 }
 
-/// The names and units of theta's components (`Summary::theta_parameters`).
+/// The names and units of the physical theta, [J/(R K_T), D/(R K_T), T_c/K_T]
+/// (`Summary::theta_parameters`): those of the proposed basis (eq. 19).
 pub fn theta_parameters() -> Vec<Parameter> {
-    let b = crate::basis::Basis::Proposed;
-    b.parameter_names()
+    parameters(&crate::basis::BasisSet::proposed())
+}
+
+/// The names and units of theta's components for a bases list, in its order.
+pub fn parameters(set: &crate::basis::BasisSet) -> Vec<Parameter> {
+    set.parameter_names()
+        .into_iter()
+        .zip(set.parameter_units())
+        .map(|(name, unit)| Parameter { name, unit })
+        .collect()
+}
+
+/// `Summary::method_parameters` of a run with `config`: each P-ILC method's theta components.
+pub fn method_parameters(config: &Config) -> BTreeMap<Method, Vec<Parameter>> {
+    config
+        .methods
         .iter()
-        .zip(b.parameter_units())
-        .map(|(name, unit)| Parameter {
-            name: name.to_string(),
-            unit: unit.to_string(),
-        })
+        .filter_map(|&m| config.bases.of(m).map(|set| (m, parameters(set))))
         .collect()
 }
 
@@ -146,9 +157,14 @@ pub struct Summary {
     pub started: String,
     pub duration_s: f64,
     pub convergence: Convergence,
-    /// Names and units of theta's components, in order (`theta_true`, `theta_applied`,
-    /// `theta_next`; Conv. P-ILC has the first two).
+    /// Names and units of the physical theta's components, in order (`theta_true`; with the
+    /// default bases lists also `theta_applied` and `theta_next`, of which Conv. P-ILC has the
+    /// first two).
     pub theta_parameters: Vec<Parameter>,
+    /// Names and units of each P-ILC method's theta (`theta_applied`, `theta_next`), in the
+    /// order of its `[bases]` list (`settings.bases`).
+    #[serde(default)]
+    pub method_parameters: BTreeMap<Method, Vec<Parameter>>,
     /// [J/(R K_T), D/(R K_T), T_c/K_T] of the plant, when it reports its parameters.
     pub theta_true: Option<[f64; 3]>,
     /// The plant's parameters by name, as it reported them (empty when it has none).

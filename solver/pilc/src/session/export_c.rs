@@ -1,15 +1,16 @@
-//! `pilc export --c`: the learned P-ILC feedforward as dependency-free C99 for a real-time
-//! controller. `f[k]` from `r[k]`, `r_dot[k]`, `r_ddot[k]` in constant time, causally, without
-//! allocation; the state of b_rf (eq. 18) is a small struct. The arithmetic is that of
-//! `basis::b_rf` and `basis::feedforward`, operation for operation, so a compiler that does not
-//! contract multiply-adds (ISO C modes, e.g. `gcc -std=c99`) reproduces `pilc feedforward` to the
-//! last bit.
+//! `pilc export --c`: the learned P-ILC feedforward as C99 for a real-time controller, for any
+//! `[bases]` list. `f[k]` from `r[k]`, `r_dot[k]`, `r_ddot[k]` (and, when the list has them, the
+//! jerk, the snap and the user columns, inputs as the trajectory generator gives them) in
+//! constant time, causally, without allocation; the state of b_rf (eq. 18) is a small struct
+//! shared by every b_rf-based term. The arithmetic is that of `BasisFn::column` and
+//! `basis::feedforward`, operation for operation, so a compiler that does not contract
+//! multiply-adds (ISO C modes, e.g. `gcc -std=c99`) reproduces `pilc feedforward` to the last
+//! bit. No library call, except sin and cos for the periodic terms.
 
 use sha2::{Digest, Sha256};
 
-use crate::basis::{Basis, REST_REL_TOL};
+use crate::basis::{BasisFn, BasisSet, REST_REL_TOL};
 use crate::config::Method;
-use crate::learner::basis_of;
 
 pub const C_HEADER_FILE: &str = "pilc_feedforward.h";
 pub const C_SOURCE_FILE: &str = "pilc_feedforward.c";
@@ -19,22 +20,27 @@ pub const C_SOURCE_FILE: &str = "pilc_feedforward.c";
 pub struct CExport<'a> {
     /// A P-ILC method.
     pub method: Method,
+    /// Its basis functions (the session's `[bases]` list).
+    pub bases: &'a BasisSet,
     pub theta: &'a [f64],
-    /// Slope width of b_rf [m].
+    /// The global slope width of b_rf [m] (a b_rf entry without its own x_mu uses it).
     pub x_mu: f64,
     /// One line saying where the numbers come from (session, trial), for the comment.
     pub provenance: String,
 }
 
-impl CExport<'_> {
-    fn basis(&self) -> Basis {
-        basis_of(self.method).expect("a P-ILC method")
-    }
+/// An argument of `pilc_ff_step` beyond r, r_dot, r_ddot: its C name and what it is.
+struct Input {
+    name: String,
+    doc: String,
+}
 
+impl CExport<'_> {
     /// Identifies this export: the header and the source must carry the same one.
     fn id(&self) -> String {
         let mut h = Sha256::new();
         h.update(self.method.name().as_bytes());
+        h.update(self.bases.describe().as_bytes());
         for v in self.theta.iter().chain([&self.x_mu]) {
             h.update(v.to_bits().to_le_bytes());
         }
@@ -42,6 +48,83 @@ impl CExport<'_> {
         let d = h.finalize();
         format!("0x{:02x}{:02x}{:02x}{:02x}UL", d[0], d[1], d[2], d[3])
     }
+
+    fn functions(&self) -> &[BasisFn] {
+        self.bases.functions()
+    }
+
+    /// True when a periodic term needs sin or cos of the C library.
+    fn uses_math(&self) -> bool {
+        self.functions()
+            .iter()
+            .any(|f| matches!(f, BasisFn::BRfSin { .. } | BasisFn::BRfCos { .. }))
+    }
+
+    /// The arguments of `pilc_ff_step` after r, r_dot, r_ddot: jerk, snap, then each user
+    /// column once, in list order.
+    fn extra_inputs(&self) -> Vec<Input> {
+        let mut out: Vec<Input> = Vec::new();
+        let mut add = |name: String, doc: String| {
+            if !out.iter().any(|i| i.name == name) {
+                out.push(Input { name, doc });
+            }
+        };
+        for f in self.functions() {
+            match f {
+                BasisFn::RDddot => add("r_dddot".into(), "jerk [m/s^3]".into()),
+                BasisFn::RDdddot => add("r_ddddot".into(), "snap [m/s^4]".into()),
+                _ => {}
+            }
+        }
+        for f in self.functions() {
+            if let BasisFn::Column { name } = f {
+                add(column_arg(name), format!("the reference's column `{name}`"));
+            }
+        }
+        out
+    }
+
+    /// `, double r_dddot, double col_load`.
+    fn extra_params(&self) -> String {
+        self.extra_inputs()
+            .iter()
+            .map(|i| format!(", double {}", i.name))
+            .collect()
+    }
+
+    /// The expression of term k (theta_k times its function).
+    fn term(&self, k: usize, f: &BasisFn) -> String {
+        let th = format!("PILC_FF_THETA_{}", k + 1);
+        let level = || format!("pilc_ff_level(s, sign, PILC_FF_X_MU_{})", k + 1);
+        let wave = |w: &str| {
+            format!(
+                "({} * {w}(PILC_FF_TAU * r / PILC_FF_LAMBDA_{})) * {th}",
+                level(),
+                k + 1
+            )
+        };
+        match f {
+            BasisFn::RDdot => format!("r_ddot * {th}"),
+            BasisFn::RDot => format!("r_dot * {th}"),
+            BasisFn::BRf { .. } => format!("{} * {th}", level()),
+            BasisFn::RDddot => format!("r_dddot * {th}"),
+            BasisFn::RDdddot => format!("r_ddddot * {th}"),
+            BasisFn::SignRDot => format!("sign * {th}"),
+            BasisFn::BRfSin { .. } => wave("sin"),
+            BasisFn::BRfCos { .. } => wave("cos"),
+            BasisFn::Column { name } => format!("{} * {th}", column_arg(name)),
+        }
+    }
+}
+
+/// The C argument of a user column: `col_` and its name with every other character than
+/// ASCII letters and digits as `_`.
+fn column_arg(name: &str) -> String {
+    let id: String = name
+        .chars()
+        .map(|c| if c.is_ascii_alphanumeric() { c } else { '_' })
+        .collect();
+    format!("col_{id}")
 }
 
 /// A double as a C literal that reads back as the same double (shortest round trip).
@@ -52,48 +135,80 @@ fn lit(v: f64) -> String {
 
 /// `pilc_feedforward.h`.
 pub fn c_header(e: &CExport) -> String {
-    let b = e.basis();
-    let prop = b == Basis::Proposed;
+    let b = e.bases;
     let mut defines = String::new();
-    for (k, ((name, unit), th)) in b
-        .parameter_names()
+    let names = b.parameter_names();
+    let units = b.parameter_units();
+    for (k, (((name, unit), th), f)) in names
         .iter()
-        .zip(b.parameter_units())
+        .zip(&units)
         .zip(e.theta)
+        .zip(b.functions())
         .enumerate()
     {
         defines += &format!(
-            "#define PILC_FF_THETA_{} {}  /* {name} [{unit}] */\n",
+            "#define PILC_FF_THETA_{} {}  /* {name} [{unit}]: {} */\n",
             k + 1,
-            lit(*th)
+            lit(*th),
+            f.fn_name()
         );
     }
-    let formula = if prop {
-        "f[k] = THETA_1 r_ddot[k] + THETA_2 r_dot[k] + THETA_3 b_rf[k]   [A]   (eq. 19)"
+    for (k, f) in b.functions().iter().enumerate() {
+        if let BasisFn::BRf { .. } | BasisFn::BRfSin { .. } | BasisFn::BRfCos { .. } = f {
+            defines += &format!(
+                "#define PILC_FF_X_MU_{} {}  /* slope width of term {}'s b_rf [m] */\n",
+                k + 1,
+                lit(f.x_mu_or(e.x_mu)),
+                k + 1
+            );
+        }
+        if let BasisFn::BRfSin { lambda, .. } | BasisFn::BRfCos { lambda, .. } = f {
+            defines += &format!(
+                "#define PILC_FF_LAMBDA_{} {}  /* period in r of term {} [m] */\n",
+                k + 1,
+                lit(*lambda),
+                k + 1
+            );
+        }
+    }
+    let formula = b
+        .functions()
+        .iter()
+        .enumerate()
+        .map(|(k, f)| format!("THETA_{} {}[k]", k + 1, f.fn_name()))
+        .collect::<Vec<_>>()
+        .join(" + ");
+    let extra = e.extra_inputs();
+    let extra_doc: String = extra
+        .iter()
+        .map(|i| format!(", {} {}", i.name, i.doc))
+        .collect();
+    let extra_call: String = extra.iter().map(|i| format!(", {}[k]", i.name)).collect();
+    let math = if e.uses_math() {
+        "Dependency-free C99 but for sin and cos of the C library (link with -lm); no allocation,\n \
+         * constant time per sample. Equal to pilc's to the last bit where both use the same libm."
     } else {
-        "f[k] = THETA_1 r_ddot[k] + THETA_2 r_dot[k]   [A]   (eq. 16)"
-    };
-    let method_name = match e.method {
-        Method::PropPilc => "proposed P-ILC, with the rolling-friction basis function b_rf",
-        _ => "conventional P-ILC, inertia and viscosity only",
+        "Dependency-free C99: no library call, no allocation, constant time per sample."
     };
     format!(
-        r#"/* {C_HEADER_FILE}: the feedforward current learned by pilc ({method_name}).
+        r#"/* {C_HEADER_FILE}: the feedforward current learned by pilc ({method}: {list}).
  * Generated by pilc {version} (`pilc export --c`) from {provenance}.
- * Dependency-free C99: no library call, no allocation, constant time per sample.
+ * {math}
  *
- *   {formula}
+ *   f[k] = {formula}   [A]
  *
- * b_rf[k] = s[k] min(2 x_r[k] / X_MU - 1, 1), with s[k] the sign of r_dot[k] (0 at rest:
+ * b_rf[k] = s[k] min(2 x_r[k] / x_mu - 1, 1), with s[k] the sign of r_dot[k] (0 at rest:
  * |r_dot[k]| <= rest_speed) and x_r[k] the travel since the last reversal of the motion (before
- * the first: X_MU/2 + |r[k] - r[0]|). pilc counts r_dot as rest where |r_dot| <= 1e-12 times the
- * motion's peak |r_dot|: pass rest_speed = PILC_FF_REST_REL_TOL * peak speed to reproduce
- * `pilc feedforward` exactly, or a standstill threshold of the drive.
+ * the first: x_mu/2 + |r[k] - r[0]|); sign_r_dot[k] = s[k]; b_rf_sin[k] = b_rf[k]
+ * sin(2 pi r[k] / lambda), b_rf_cos likewise. pilc counts r_dot as rest where |r_dot| <= 1e-12
+ * times the motion's peak |r_dot|: pass rest_speed = PILC_FF_REST_REL_TOL * peak speed to
+ * reproduce `pilc feedforward` exactly, or a standstill threshold of the drive. The reference's
+ * derivatives (and user columns) are inputs, as the trajectory generator gives them.
  *
  * Use, once per motion (one trial: the state starts at its first sample):
  *     pilc_ff_state ff;
  *     pilc_ff_init(&ff, PILC_FF_REST_REL_TOL * peak_speed);
- *     each sample k:  i[k] = u_feedback[k] + pilc_ff_step(&ff, r[k], r_dot[k], r_ddot[k]);
+ *     each sample k:  i[k] = u_feedback[k] + pilc_ff_step(&ff, r[k], r_dot[k], r_ddot[k]{extra_call});
  * Compiled without contracted multiply-adds (an ISO C mode such as -std=c99, no -ffast-math),
  * the result equals pilc's to the last bit.
  */
@@ -108,7 +223,7 @@ extern "C" {{
 #define PILC_FF_EXPORT_ID {id}
 
 #define PILC_FF_N_THETA {n}
-{defines}#define PILC_FF_X_MU {x_mu}  /* slope width of b_rf [m] */
+{defines}#define PILC_FF_X_MU {x_mu}  /* slope width of pilc_ff_b_rf [m] */
 #define PILC_FF_REST_REL_TOL {rest}  /* pilc's rest threshold, relative to the peak |r_dot| */
 
 /* The causal state of b_rf. */
@@ -116,6 +231,7 @@ typedef struct pilc_ff_state {{
     double rest_speed; /* |r_dot| at or below this is rest [m/s] */
     double origin;     /* r[0] before the first reversal, then r at the sample before the last [m] */
     double r_prev;     /* r of the previous sample [m] */
+    double travel;     /* |r - origin| at the last sample [m] */
     int direction;     /* sign of the last nonzero r_dot: -1 or +1; 0 before any motion */
     int reversed;      /* 1 once the motion has reversed */
     int started;       /* 1 once the first sample has been seen */
@@ -124,11 +240,11 @@ typedef struct pilc_ff_state {{
 /* Starts a motion. rest_speed >= 0 [m/s] (a negative value counts as 0). */
 void pilc_ff_init(pilc_ff_state *s, double rest_speed);
 
-/* b_rf[k] (dimensionless, in [-1, 1]) for the next sample; advances the state. */
+/* b_rf[k] with PILC_FF_X_MU (dimensionless, in [-1, 1]) for the next sample; advances the state. */
 double pilc_ff_b_rf(pilc_ff_state *s, double r, double r_dot);
 
-/* f[k] [A] for the next sample from r [m], r_dot [m/s], r_ddot [m/s^2]; advances the state. */
-double pilc_ff_step(pilc_ff_state *s, double r, double r_dot, double r_ddot);
+/* f[k] [A] for the next sample from r [m], r_dot [m/s], r_ddot [m/s^2]{extra_doc}; advances the state. */
+double pilc_ff_step(pilc_ff_state *s, double r, double r_dot, double r_ddot{extra_params});
 
 #ifdef __cplusplus
 }}
@@ -136,29 +252,55 @@ double pilc_ff_step(pilc_ff_state *s, double r, double r_dot, double r_ddot);
 
 #endif /* PILC_FEEDFORWARD_H */
 "#,
+        method = e.method.name(),
+        list = b.describe(),
         version = env!("CARGO_PKG_VERSION"),
         provenance = e.provenance.replace("*/", "* /"),
         id = e.id(),
         n = b.len(),
         x_mu = lit(e.x_mu),
         rest = lit(REST_REL_TOL),
+        extra_params = e.extra_params(),
     )
 }
 
 /// `pilc_feedforward.c`.
 pub fn c_source(e: &CExport) -> String {
-    let prop = e.basis() == Basis::Proposed;
-    let step_body = if prop {
-        "    double b = pilc_ff_b_rf(s, r, r_dot);\n    \
-         return r_ddot * PILC_FF_THETA_1 + r_dot * PILC_FF_THETA_2 + b * PILC_FF_THETA_3;"
+    let fns = e.functions();
+    let used = |f: fn(&BasisFn) -> bool| fns.iter().any(f);
+    let mut unused = String::new();
+    for (name, is_used) in [
+        (
+            "r",
+            used(|f| matches!(f, BasisFn::BRfSin { .. } | BasisFn::BRfCos { .. })),
+        ),
+        ("r_dot", used(|f| matches!(f, BasisFn::RDot))),
+        ("r_ddot", used(|f| matches!(f, BasisFn::RDdot))),
+    ] {
+        if !is_used {
+            unused += &format!("    (void){name};\n");
+        }
+    }
+    let needs_sign = used(|f| f.is_friction());
+    let track = if needs_sign {
+        "    double sign = pilc_ff_track(s, r, r_dot);\n"
     } else {
-        "    (void)pilc_ff_b_rf(s, r, r_dot); /* kept in step for a later switch of method */\n    \
-         return r_ddot * PILC_FF_THETA_1 + r_dot * PILC_FF_THETA_2;"
+        "    (void)pilc_ff_track(s, r, r_dot); /* kept in step for a later switch of method */\n"
+    };
+    let terms: Vec<String> = fns.iter().enumerate().map(|(k, f)| e.term(k, f)).collect();
+    let step_body = format!("{unused}{track}    return {};", terms.join("\n        + "));
+    let math: &str = if e.uses_math() {
+        &format!(
+            "#include <math.h>\n\n/* 2 pi, as pilc's std::f64::consts::TAU. */\n#define PILC_FF_TAU {}\n",
+            lit(std::f64::consts::TAU)
+        )
+    } else {
+        ""
     };
     format!(
         r#"/* {C_SOURCE_FILE}: see {C_HEADER_FILE}. Generated by pilc {version}. */
 #include "{C_HEADER_FILE}"
-
+{math}
 #if PILC_FF_EXPORT_ID != {id}
 #error "pilc_feedforward.c and pilc_feedforward.h come from different exports: export both again"
 #endif
@@ -168,16 +310,18 @@ void pilc_ff_init(pilc_ff_state *s, double rest_speed)
     s->rest_speed = rest_speed > 0.0 ? rest_speed : 0.0;
     s->origin = 0.0;
     s->r_prev = 0.0;
+    s->travel = 0.0;
     s->direction = 0;
     s->reversed = 0;
     s->started = 0;
 }}
 
-double pilc_ff_b_rf(pilc_ff_state *s, double r, double r_dot)
+/* Advances the state by one sample; returns the sign of r_dot (0 at rest). */
+static double pilc_ff_track(pilc_ff_state *s, double r, double r_dot)
 {{
     double speed = r_dot < 0.0 ? -r_dot : r_dot;
     double sign = speed <= s->rest_speed ? 0.0 : (r_dot > 0.0 ? 1.0 : -1.0);
-    double d, x_r, level;
+    double d;
     if (!s->started) {{
         s->origin = r;
         s->r_prev = r;
@@ -197,21 +341,35 @@ double pilc_ff_b_rf(pilc_ff_state *s, double r, double r_dot)
     if (d < 0.0) {{
         d = -d;
     }}
-    x_r = s->reversed ? d : 0.5 * PILC_FF_X_MU + d;
-    level = 2.0 * x_r / PILC_FF_X_MU - 1.0;
+    s->travel = d;
+    return sign;
+}}
+
+/* b_rf of the tracked sample for the slope width x_mu. */
+static double pilc_ff_level(const pilc_ff_state *s, double sign, double x_mu)
+{{
+    double x_r = s->reversed ? s->travel : 0.5 * x_mu + s->travel;
+    double level = 2.0 * x_r / x_mu - 1.0;
     if (level > 1.0) {{
         level = 1.0;
     }}
     return sign * level;
 }}
 
-double pilc_ff_step(pilc_ff_state *s, double r, double r_dot, double r_ddot)
+double pilc_ff_b_rf(pilc_ff_state *s, double r, double r_dot)
+{{
+    double sign = pilc_ff_track(s, r, r_dot);
+    return pilc_ff_level(s, sign, PILC_FF_X_MU);
+}}
+
+double pilc_ff_step(pilc_ff_state *s, double r, double r_dot, double r_ddot{extra_params})
 {{
 {step_body}
 }}
 "#,
         version = env!("CARGO_PKG_VERSION"),
         id = e.id(),
+        extra_params = e.extra_params(),
     )
 }
 
@@ -220,8 +378,13 @@ mod tests {
     use super::*;
 
     fn export(method: Method, theta: &[f64]) -> (String, String) {
+        let bases = match method {
+            Method::PropPilc => BasisSet::proposed(),
+            _ => BasisSet::conventional(),
+        };
         let e = CExport {
             method,
+            bases: &bases,
             theta,
             x_mu: 5e-6,
             provenance: "a test".into(),

@@ -173,21 +173,22 @@ pub struct ThetaFile {
 }
 
 impl ThetaFile {
-    pub fn new(next_trial: usize, x_mu: f64, theta: &BTreeMap<Method, Vec<f64>>) -> Self {
+    pub fn new(
+        next_trial: usize,
+        x_mu: f64,
+        bases: &crate::basis::Bases,
+        theta: &BTreeMap<Method, Vec<f64>>,
+    ) -> Self {
         let methods = theta
             .iter()
             .filter_map(|(&m, th)| {
-                let b = crate::learner::basis_of(m)?;
+                let b = bases.of(m)?;
                 let named = b
                     .parameter_names()
-                    .iter()
+                    .into_iter()
                     .zip(b.parameter_units())
                     .zip(th)
-                    .map(|((name, unit), &value)| NamedValue {
-                        name: name.to_string(),
-                        unit: unit.to_string(),
-                        value,
-                    })
+                    .map(|((name, unit), &value)| NamedValue { name, unit, value })
                     .collect();
                 Some((m, named))
             })

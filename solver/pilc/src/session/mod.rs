@@ -37,7 +37,7 @@ pub use state::{LearnedFile, SessionState, SESSION_VERSION, STATE_FILE};
 
 use crate::basis;
 use crate::config::{Config, ConfigError, Method};
-use crate::learner::{basis_of, LearnError, Learner, MethodState};
+use crate::learner::{LearnError, Learner, MethodState};
 use crate::reference::{RefError, RefSignal, Reference, TIME_TOL};
 use crate::run_folder::{
     self, write_atomic, Convergence, MethodTrials, RunFolder, RunFolderError, SignalFormat,
@@ -269,7 +269,7 @@ impl Session {
             if state.feedforward_files.get(&key).map(String::as_str) != Some(&sha256_hex(&bytes)) {
                 return Err(SessionError::Tampered(file));
             }
-            let s = match basis_of(m) {
+            let s = match state.config.bases.of(m) {
                 None => MethodState {
                     f_next: parse_feedforward_csv(&bytes).map_err(|e| {
                         SessionError::Inconsistent(format!("{}: {e}", file.display()))
@@ -322,7 +322,7 @@ impl Session {
     /// The theta a P-ILC method applies in the next trial (estimated from the last one).
     pub fn theta(&self, method: Method) -> Result<&[f64], SessionError> {
         self.check_method(method)?;
-        if basis_of(method).is_none() {
+        if self.config().bases.of(method).is_none() {
             return Err(SessionError::Request(format!(
                 "{} learns a signal for one reference, not parameters: its feedforward for the \
                  next trial is {}",
@@ -377,7 +377,11 @@ impl Session {
         reference: &Reference,
     ) -> Result<(RefSignal, Vec<f64>), SessionError> {
         let theta = self.theta(method)?;
-        let basis = basis_of(method).expect("theta() refuses S-ILC");
+        let basis = self
+            .config()
+            .bases
+            .of(method)
+            .expect("theta() refuses S-ILC");
         let ts = self.config().design.ts;
         let n = match reference
             .table_end()
@@ -389,7 +393,10 @@ impl Session {
         let sig = reference
             .sample(ts, n)
             .map_err(|e| SessionError::Reference(name.to_string(), e))?;
-        let f = basis::feedforward(&basis::regressor(basis, &sig, self.config().x_mu), theta);
+        let cols = basis
+            .columns(&sig, self.config().x_mu)
+            .map_err(|e| SessionError::Request(format!("reference `{name}`: {e}")))?;
+        let f = basis::feedforward(&cols, theta);
         Ok((sig, f))
     }
 
@@ -606,6 +613,7 @@ impl Session {
                 n_q: state.config.design.n_q,
             },
             theta_parameters: run_folder::theta_parameters(),
+            method_parameters: run_folder::method_parameters(&state.config),
             theta_true: None,
             plant_parameters: BTreeMap::new(),
             completed: true,
@@ -689,12 +697,20 @@ fn write_next(
         state
             .feedforward_files
             .insert(rel.to_string_lossy().into_owned(), sha256_hex(&bytes));
-        if let Some(s) = learner.method_state(m).filter(|_| basis_of(m).is_some()) {
+        if let Some(s) = learner
+            .method_state(m)
+            .filter(|_| learner.basis_of(m).is_some())
+        {
             state.theta_next.insert(m, s.theta_next.clone());
         }
         reference = name;
     }
-    let theta = ThetaFile::new(j, learner.config().x_mu, &state.theta_next);
+    let theta = ThetaFile::new(
+        j,
+        learner.config().x_mu,
+        &learner.config().bases,
+        &state.theta_next,
+    );
     write_file(&out.join(THETA_FILE), files::json_text(&theta).as_bytes())?;
     write_file(&out.join(STATE_FILE), files::json_text(state).as_bytes())?;
     Ok(reference)

@@ -194,7 +194,7 @@ fn basis(ctx: &Context, refs: &[(String, RefSignal)]) -> Figure {
         series: per_reference(refs, s.design.ts, f),
         ..Panel::default()
     };
-    let names = pilc::basis::Basis::Proposed.parameter_names();
+    let names = pilc::basis::BasisSet::proposed().parameter_names();
     ctx.figure(
         Kind::Basis,
         "basis functions of P-ILC",

@@ -3,8 +3,6 @@
 
 use super::{method_colour, method_label, method_marker, Context, Kind, BLACK};
 use crate::plot::{Axis, Figure, Panel, Rule, Series};
-use pilc::basis::Basis;
-use pilc::config::Method;
 
 /// Plain-text units (`A s^2/m`) as figures print them (`A s²/m`).
 fn pretty_unit(u: &str) -> String {
@@ -50,26 +48,72 @@ pub(super) fn errors(ctx: &Context, kind: Kind) -> Figure {
     )
 }
 
+/// The theta components of the run's P-ILC methods, one panel each: by name, in the order of
+/// the lists (a name two methods share, as J/(R K_T) of both presets, is one panel), with the
+/// physical index of its true value.
+fn theta_components(ctx: &Context) -> Vec<(String, String, Option<usize>)> {
+    let settings = &ctx.rec.summary.settings;
+    let mut out: Vec<(String, String, Option<usize>)> = Vec::new();
+    for set in settings
+        .methods
+        .iter()
+        .filter_map(|&m| settings.bases.of(m))
+    {
+        let truth = set.physical_indices();
+        for ((name, unit), t) in set
+            .parameter_names()
+            .into_iter()
+            .zip(set.parameter_units())
+            .zip(truth)
+        {
+            if !out.iter().any(|(n, _, _)| *n == name) {
+                out.push((name, unit, t));
+            }
+        }
+    }
+    out
+}
+
+/// Panel tags after Fig. 12's (g), (h), (i).
+fn panel_tag(k: usize) -> String {
+    format!("({})", char::from(b'g' + (k % 20) as u8))
+}
+
+/// θ with a subscript index.
+fn theta_symbol(k: usize) -> String {
+    let sub: String = (k + 1)
+        .to_string()
+        .chars()
+        .map(|c| char::from_u32(0x2080 + c.to_digit(10).unwrap_or(0)).unwrap_or(c))
+        .collect();
+    format!("θ{sub}")
+}
+
 pub(super) fn theta(ctx: &Context) -> Figure {
-    let names = Basis::Proposed.parameter_names();
-    let units = Basis::Proposed.parameter_units();
-    let tags = ["(g)", "(h)", "(i)"];
     let summary = &ctx.rec.summary;
-    let panels = (0..3)
-        .map(|k| Panel {
-            title: format!("{} θ{} = {}", tags[k], ['₁', '₂', '₃'][k], names[k]),
+    let settings = &summary.settings;
+    let panels = theta_components(ctx)
+        .into_iter()
+        .enumerate()
+        .map(|(k, (name, unit, truth))| Panel {
+            title: format!("{} {} = {}", panel_tag(k), theta_symbol(k), name),
             x: trial_axis(ctx, "trial j (estimated from trial j)"),
-            y: Axis::new(format!("{} [{}]", names[k], pretty_unit(units[k]))),
+            y: Axis::new(format!("{} [{}]", name, pretty_unit(&unit))),
             series: summary
                 .method_trials()
                 .iter()
-                .filter(|(m, _)| *m != Method::SIlc)
                 .filter_map(|(m, trials)| {
+                    let i = settings
+                        .bases
+                        .of(*m)?
+                        .parameter_names()
+                        .iter()
+                        .position(|n| *n == name)?;
                     let pts: Vec<(f64, f64)> = trials
                         .iter()
                         .filter_map(|t| {
                             let th = t.theta_next.as_ref()?;
-                            th.get(k).map(|v| (t.trial as f64, *v))
+                            th.get(i).map(|v| (t.trial as f64, *v))
                         })
                         .collect();
                     (!pts.is_empty()).then(|| {
@@ -80,8 +124,9 @@ pub(super) fn theta(ctx: &Context) -> Figure {
                 .collect(),
             h_rules: summary
                 .theta_true
-                .map(|th| Rule {
-                    value: th[k],
+                .zip(truth)
+                .map(|(th, i)| Rule {
+                    value: th[i],
                     label: "true value".into(),
                     colour: BLACK,
                 })
@@ -93,10 +138,23 @@ pub(super) fn theta(ctx: &Context) -> Figure {
     ctx.figure(
         Kind::Theta,
         "estimated theta against trial",
-        "theta estimated after each trial (applied in the next) by conventional and proposed \
-         P-ILC; the dashed black line is the plant's true value, the dashed grey line the \
-         reference change. Conventional P-ILC has no theta₃."
-            .into(),
+        format!(
+            "theta estimated after each trial (applied in the next) by conventional and \
+             proposed P-ILC, one panel per component of their basis lists; the dashed black \
+             line is the plant's true value (J/(R K_T), D/(R K_T), T_c/K_T only), the dashed \
+             grey line the reference change. {}",
+            if settings.bases == pilc::basis::Bases::default() {
+                "Conventional P-ILC has no theta₃.".to_string()
+            } else {
+                settings
+                    .methods
+                    .iter()
+                    .filter_map(|&m| settings.bases.of(m).map(|b| (m, b)))
+                    .map(|(m, b)| format!("{}: Psi = [{}].", method_label(m), b.describe()))
+                    .collect::<Vec<_>>()
+                    .join(" ")
+            }
+        ),
         panels,
     )
 }

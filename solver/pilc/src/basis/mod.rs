@@ -1,77 +1,14 @@
-//! P-ILC basis functions Psi(r) (docs/protocol.md section 4, eqs. (16), (18), (19)).
+//! P-ILC basis functions Psi(r) (docs/protocol.md section 4, eqs. (16), (18), (19); the whole
+//! set in docs/bases.md): a list per method (`BasisSet`), each entry a `BasisFn`.
 
-use std::fmt;
-use std::str::FromStr;
+mod functions;
+mod set;
 
-use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
-
-use crate::reference::RefSignal;
+pub use functions::{BasisError, BasisFn, FN_NAMES};
+pub use set::{Bases, BasisSet};
 
 /// Relative threshold below which r_dot counts as zero (rest): |r_dot| <= 1e-12 max|r_dot|.
 pub const REST_REL_TOL: f64 = 1e-12;
-
-/// Which basis functions the feedforward is built from.
-#[derive(
-    Debug, Clone, Copy, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, JsonSchema,
-)]
-pub enum Basis {
-    /// Psi = [r_ddot, r_dot] (16).
-    #[serde(rename = "conv", alias = "conventional")]
-    Conventional,
-    /// Psi = [r_ddot, r_dot, b_rf] (19).
-    #[serde(rename = "prop", alias = "proposed")]
-    Proposed,
-}
-
-const NAMES: [&str; 3] = ["J/(R K_T)", "D/(R K_T)", "T_c/K_T"];
-const UNITS: [&str; 3] = ["A s^2/m", "A s/m", "A"];
-
-impl Basis {
-    /// Number of parameters (columns of Psi).
-    pub fn len(self) -> usize {
-        match self {
-            Basis::Conventional => 2,
-            Basis::Proposed => 3,
-        }
-    }
-
-    /// Always false; present for clippy's `len_without_is_empty`.
-    pub fn is_empty(self) -> bool {
-        false
-    }
-
-    /// Names of theta's components: a prefix of ["J/(R K_T)", "D/(R K_T)", "T_c/K_T"].
-    pub fn parameter_names(self) -> &'static [&'static str] {
-        &NAMES[..self.len()]
-    }
-
-    /// Units of theta's components: a prefix of ["A s^2/m", "A s/m", "A"].
-    pub fn parameter_units(self) -> &'static [&'static str] {
-        &UNITS[..self.len()]
-    }
-}
-
-impl fmt::Display for Basis {
-    fn fmt(&self, f: &mut fmt::Formatter<'_>) -> fmt::Result {
-        f.write_str(match self {
-            Basis::Conventional => "conv",
-            Basis::Proposed => "prop",
-        })
-    }
-}
-
-impl FromStr for Basis {
-    type Err = String;
-
-    fn from_str(s: &str) -> Result<Self, Self::Err> {
-        match s.trim().to_ascii_lowercase().as_str() {
-            "conv" | "conventional" => Ok(Basis::Conventional),
-            "prop" | "proposed" => Ok(Basis::Proposed),
-            _ => Err(format!("unknown basis {s:?}: expected conv or prop")),
-        }
-    }
-}
 
 /// Sign of r_dot with rest (|r_dot| <= 1e-12 max|r_dot|) as 0.
 pub fn motion_sign(r_dot: &[f64]) -> Vec<f64> {
@@ -112,15 +49,6 @@ pub fn b_rf(r: &[f64], r_dot: &[f64], x_mu: f64) -> Vec<f64> {
         .collect()
 }
 
-/// Columns of Psi(r): [r_ddot, r_dot] or [r_ddot, r_dot, b_rf].
-pub fn regressor(basis: Basis, sig: &RefSignal, x_mu: f64) -> Vec<Vec<f64>> {
-    let mut cols = vec![sig.r_ddot.clone(), sig.r_dot.clone()];
-    if basis == Basis::Proposed {
-        cols.push(b_rf(&sig.r, &sig.r_dot, x_mu));
-    }
-    cols
-}
-
 /// f = Psi theta (24).
 pub fn feedforward(cols: &[Vec<f64>], theta: &[f64]) -> Vec<f64> {
     assert_eq!(
@@ -137,7 +65,7 @@ pub fn feedforward(cols: &[Vec<f64>], theta: &[f64]) -> Vec<f64> {
 #[cfg(test)]
 mod tests {
     use super::*;
-    use crate::reference::Reference;
+    use crate::reference::{RefSignal, Reference};
 
     const TS: f64 = 1e-3;
     const N: usize = 3000;
@@ -150,17 +78,96 @@ mod tests {
     }
 
     #[test]
-    fn names_and_serde() {
+    fn names_units_and_serde() {
         assert_eq!(
-            Basis::Conventional.parameter_names(),
+            BasisSet::conventional().parameter_names(),
             ["J/(R K_T)", "D/(R K_T)"]
         );
-        assert_eq!(Basis::Proposed.parameter_units(), ["A s^2/m", "A s/m", "A"]);
-        assert_eq!(serde_json::to_string(&Basis::Proposed).unwrap(), "\"prop\"");
-        let b: Basis = serde_json::from_str("\"conventional\"").unwrap();
-        assert_eq!(b, Basis::Conventional);
-        assert_eq!("Prop".parse::<Basis>().unwrap(), Basis::Proposed);
-        assert!("x".parse::<Basis>().is_err());
+        assert_eq!(
+            BasisSet::proposed().parameter_units(),
+            ["A s^2/m", "A s/m", "A"]
+        );
+        let toml_text = r#"
+            conv-pilc = ["r_ddot", "r_dot"]
+            prop-pilc = ["r_ddot", "r_dot", "b_rf", { fn = "b_rf", x_mu = 1e-5 },
+                         { fn = "b_rf_sin", lambda = 2e-3 }, { fn = "column", name = "load" }]
+        "#;
+        let b: Bases = toml::from_str(toml_text).unwrap();
+        assert_eq!(b.conv_pilc, BasisSet::conventional());
+        let p = &b.prop_pilc;
+        assert_eq!(
+            p.parameter_names(),
+            [
+                "J/(R K_T)",
+                "D/(R K_T)",
+                "T_c/K_T",
+                "T_c/K_T (2)",
+                "k_rf_sin",
+                "k_load"
+            ]
+        );
+        assert_eq!(
+            p.physical_indices(),
+            [Some(0), Some(1), Some(2), None, None, None]
+        );
+        assert_eq!(p.parameter_units()[5], "A per unit of load");
+        assert_eq!(p.user_columns(), ["load"]);
+        // A round trip through TOML and JSON (summary.json keeps the settings).
+        let back: Bases = toml::from_str(&toml::to_string(&b).unwrap()).unwrap();
+        assert_eq!(back, b);
+        let json = serde_json::to_string(&b).unwrap();
+        assert!(
+            json.contains(r#""r_ddot","r_dot","b_rf",{"fn":"b_rf","x_mu":0.00001}"#),
+            "{json}"
+        );
+        assert_eq!(serde_json::from_str::<Bases>(&json).unwrap(), b);
+        assert_eq!(Bases::default().of(crate::config::Method::SIlc), None);
+    }
+
+    #[test]
+    fn entry_errors_are_clear() {
+        let err = |list: &str| {
+            toml::from_str::<Bases>(&format!("prop-pilc = {list}"))
+                .unwrap_err()
+                .to_string()
+        };
+        for (list, says) in [
+            (
+                r#"["r_ddot", "jerk"]"#,
+                "unknown basis function `jerk` (expected r_ddot, r_dot, b_rf, r_dddot",
+            ),
+            (
+                r#"[{ fn = "b_rf_sin" }]"#,
+                "basis function `b_rf_sin` needs `lambda`",
+            ),
+            (
+                r#"[{ fn = "b_rf_cos", lambda = 0.0 }]"#,
+                "`b_rf_cos`: lambda must be a positive number [m], got 0",
+            ),
+            (
+                r#"[{ fn = "b_rf_sin", lambda = -1e-3 }]"#,
+                "lambda must be a positive number [m], got -0.001",
+            ),
+            (
+                r#"[{ fn = "b_rf", x_mu = -1e-6 }]"#,
+                "`b_rf`: x_mu must be a positive number",
+            ),
+            (
+                r#"[{ fn = "r_dot", lambda = 1e-3 }]"#,
+                "`r_dot` has no setting `lambda` (it has none",
+            ),
+            (r#"[{ fn = "column" }]"#, "`column` needs `name`"),
+            (r#"[{ fn = "b_rf", lamda = 1.0 }]"#, "unknown key `lamda`"),
+            (r#"[{ lambda = 1.0 }]"#, "needs `fn`"),
+            ("[]", "a bases list is empty"),
+        ] {
+            let e = err(list);
+            assert!(e.contains(says), "{list}: {e}");
+        }
+        let e = toml::from_str::<Bases>("s-ilc = [\"r_dot\"]")
+            .unwrap_err()
+            .to_string();
+        assert!(e.contains("unknown field `s-ilc`"), "{e}");
     }
 
     #[test]
@@ -293,14 +300,21 @@ mod tests {
     }
 
     #[test]
-    fn regressor_columns() {
+    fn presets_give_the_paper_columns() {
         let sig = sampled(4);
-        let c = regressor(Basis::Conventional, &sig, xmu());
+        let c = BasisSet::conventional().columns(&sig, xmu()).unwrap();
         assert_eq!(c, vec![sig.r_ddot.clone(), sig.r_dot.clone()]);
-        let p = regressor(Basis::Proposed, &sig, xmu());
+        let p = BasisSet::proposed().columns(&sig, xmu()).unwrap();
         assert_eq!(p.len(), 3);
         assert_eq!(p[2], b_rf(&sig.r, &sig.r_dot, xmu()));
         let f = feedforward(&p, &[1.0, 2.0, 3.0]);
         assert_eq!(f[7], p[0][7] + 2.0 * p[1][7] + 3.0 * p[2][7]);
+        let comp = BasisSet::proposed()
+            .compensation(&p, &[1.0, 2.0, 3.0])
+            .unwrap();
+        assert_eq!(comp[7], 3.0 * p[2][7]);
+        assert!(BasisSet::conventional()
+            .compensation(&c, &[1.0, 2.0])
+            .is_none());
     }
 }
