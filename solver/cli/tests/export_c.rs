@@ -1,8 +1,9 @@
-//! `pilc export --c`: dependency-free C99 that reproduces `pilc feedforward`. Compiled with
-//! `gcc -std=c99 -Wall -Wextra -Werror -pedantic`; the object file calls nothing (no library,
-//! no allocation); on ref1..ref6 its f[k] equals pilc's within 1e-12 A (the requirement; the
-//! same operations in the same order give the same bits, and the test reports the largest
-//! difference).
+//! `pilc export --c`: C99 that reproduces `pilc feedforward`. Compiled with
+//! `gcc -std=c99 -Wall -Wextra -Werror -pedantic`; the object file of the default lists calls
+//! nothing (no library, no allocation), that of a list with periodic terms only sin and cos; on
+//! ref1..ref6 its f[k] equals pilc's within 1e-12 A (the requirement; the same operations in the
+//! same order give the same bits, and the test reports the largest difference; the list with
+//! jerk and periodic terms is checked bit for bit).
 
 use std::fmt::Write as _;
 use std::path::{Path, PathBuf};
@@ -28,10 +29,17 @@ fn ok(o: Output) -> Output {
 
 /// A Case 1 session of `methods` with `trials` trials learned from the embedded model.
 fn learned_session(root: &Path, methods: &str, trials: usize) -> PathBuf {
-    ok(pilc(
-        root,
-        &["init", "--case", "1", "--methods", methods, "--out", "s"],
-    ));
+    learned_session_with(root, methods, trials, &[])
+}
+
+/// The same, with more `pilc init` arguments (`--config FILE`, which stands for `--case 1`).
+fn learned_session_with(root: &Path, methods: &str, trials: usize, more: &[&str]) -> PathBuf {
+    let mut args = vec!["init", "--methods", methods, "--out", "s"];
+    if more.is_empty() {
+        args.extend(["--case", "1"]);
+    }
+    args.extend(more);
+    ok(pilc(root, &args));
     let dir = root.join("s");
     for j in 1..=trials {
         let session = Session::open(&dir).unwrap();
@@ -110,9 +118,45 @@ fn gcc(dir: &Path, args: &[&str]) -> Output {
         .expect("gcc runs")
 }
 
+/// Reads `r r_dot r_ddot r_dddot` per line from argv[1], prints f[k] with 17 digits: the
+/// harness of a list with the jerk.
+const HARNESS_JERK: &str = r#"#include <stdio.h>
+#include <stdlib.h>
+#include "pilc_feedforward.h"
+
+int main(int argc, char **argv)
+{
+    static double r[100000], v[100000], a[100000], j[100000];
+    double peak = 0.0;
+    size_t n = 0, k;
+    pilc_ff_state s;
+    FILE *in;
+    if (argc != 2 || (in = fopen(argv[1], "r")) == NULL) {
+        return 2;
+    }
+    while (n < 100000 && fscanf(in, "%lf %lf %lf %lf", &r[n], &v[n], &a[n], &j[n]) == 4) {
+        double speed = v[n] < 0.0 ? -v[n] : v[n];
+        peak = speed > peak ? speed : peak;
+        n++;
+    }
+    fclose(in);
+    pilc_ff_init(&s, PILC_FF_REST_REL_TOL * peak);
+    for (k = 0; k < n; k++) {
+        printf("%.17g\n", pilc_ff_step(&s, r[k], v[k], a[k], j[k]));
+    }
+    return 0;
+}
+"#;
+
 /// Compiles the export in `c_dir` with the harness; returns the executable.
 fn build(c_dir: &Path) -> PathBuf {
-    std::fs::write(c_dir.join("harness.c"), HARNESS).unwrap();
+    build_with(c_dir, HARNESS, &[])
+}
+
+/// Compiles the export with `harness`; `libm` lists the only symbols it may call (sin, cos, or
+/// sincos, which gcc -O2 makes of the two on one argument).
+fn build_with(c_dir: &Path, harness: &str, libm: &[&str]) -> PathBuf {
+    std::fs::write(c_dir.join("harness.c"), harness).unwrap();
     ok(gcc(
         c_dir,
         &["-c", "pilc_feedforward.c", "-o", "pilc_feedforward.o"],
@@ -123,14 +167,18 @@ fn build(c_dir: &Path) -> PathBuf {
         .current_dir(c_dir)
         .output()
         .unwrap());
-    assert_eq!(
-        String::from_utf8_lossy(&nm.stdout).trim(),
-        "",
-        "undefined symbols"
+    let undefined: Vec<String> = String::from_utf8_lossy(&nm.stdout)
+        .split_whitespace()
+        .filter(|w| *w != "U")
+        .map(str::to_string)
+        .collect();
+    assert!(
+        undefined.iter().all(|u| libm.contains(&u.as_str())),
+        "undefined symbols {undefined:?}, allowed {libm:?}"
     );
     ok(gcc(
         c_dir,
-        &["harness.c", "pilc_feedforward.o", "-o", "harness"],
+        &["harness.c", "pilc_feedforward.o", "-o", "harness", "-lm"],
     ));
     c_dir.join("harness")
 }
@@ -143,12 +191,21 @@ fn parse_f(csv: &str) -> Vec<f64> {
 }
 
 fn check_method(root: &Path, method: &str, c_dir: &str) {
+    check_export(root, method, c_dir, false);
+}
+
+/// Exports `method` into `c_dir`, runs it on ref1..ref6 and compares with `pilc feedforward`;
+/// `jerk_list`: the list has the jerk and periodic terms (harness with r_dddot, libm, bitwise).
+fn check_export(root: &Path, method: &str, c_dir: &str, jerk_list: bool) {
     ok(pilc(
         root,
         &["export", "s", "--method", method, "--c", c_dir],
     ));
     let c_dir = root.join(c_dir);
-    let harness = build(&c_dir);
+    let harness = match jerk_list {
+        true => build_with(&c_dir, HARNESS_JERK, &["cos", "sin", "sincos"]),
+        false => build(&c_dir),
+    };
     let session = Session::open(&root.join("s")).unwrap();
     let ts = session.config().design.ts;
     let n = session.config().n_samples();
@@ -158,11 +215,15 @@ fn check_method(root: &Path, method: &str, c_dir: &str) {
         let sig = Reference::builtin(k).unwrap().sample(ts, n).unwrap();
         let mut input = String::new();
         for i in 0..sig.len() {
-            let _ = writeln!(
+            let _ = write!(
                 input,
                 "{:?} {:?} {:?}",
                 sig.r[i], sig.r_dot[i], sig.r_ddot[i]
             );
+            let _ = match jerk_list {
+                true => writeln!(input, " {:?}", sig.r_dddot[i]),
+                false => writeln!(input),
+            };
         }
         let file = root.join(format!("{name}.txt"));
         std::fs::write(&file, input).unwrap();
@@ -195,6 +256,13 @@ fn check_method(root: &Path, method: &str, c_dir: &str) {
             diff <= 1e-12,
             "{method} {name}: C and pilc differ by {diff:e} A"
         );
+        if jerk_list {
+            let same = c_f
+                .iter()
+                .zip(&pilc_f)
+                .all(|(a, b)| a.to_bits() == b.to_bits());
+            assert!(same, "{method} {name}: C and pilc differ in the last bits");
+        }
         let peak = pilc_f.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
         assert!(
             peak > 0.01,
@@ -223,6 +291,60 @@ fn c_export_reproduces_pilc_feedforward() {
     ] {
         assert!(h.contains(needle), "{needle}");
     }
+}
+
+/// A list with the jerk and the periodic friction terms (and a b_rf of its own x_mu): the C
+/// export computes every term causally and equals `pilc feedforward` bit for bit.
+#[test]
+fn c_export_of_a_list_with_jerk_and_periodic_terms() {
+    let d = tempfile::tempdir().unwrap();
+    let root = d.path();
+    std::fs::write(
+        root.join("bases.toml"),
+        // On Ref. 1 (one cosine) the jerk is -w^2 r_dot: not identifiable; Ref. 2 separates them.
+        "schedule = [{ reference = \"ref2\", trials = 5 }]\n\
+         [bases]\nprop-pilc = [\"r_ddot\", \"r_dot\", \"b_rf\", \"r_dddot\", \
+         { fn = \"b_rf_sin\", lambda = 2e-3, x_mu = 1e-5 }, { fn = \"b_rf_cos\", lambda = 2e-3 }]\n",
+    )
+    .unwrap();
+    learned_session_with(root, "prop-pilc", 3, &["--config", "bases.toml"]);
+    check_export(root, "prop-pilc", "c-list", true);
+    let h = std::fs::read_to_string(root.join("c-list/pilc_feedforward.h")).unwrap();
+    for needle in [
+        "#define PILC_FF_N_THETA 6",
+        "k_jerk [A s^3/m]: r_dddot",
+        "k_rf_sin [A]: b_rf_sin",
+        "#define PILC_FF_LAMBDA_5 0.002",
+        "#define PILC_FF_X_MU_5 0.00001",
+        "#define PILC_FF_X_MU_6 5e-6",
+        "double r_ddot, double r_dddot);",
+    ] {
+        assert!(h.contains(needle), "{needle}\n{h}");
+    }
+    // The controller FMU computes r_ddot, r_dot and one b_rf only: refused before anything
+    // is written.
+    let o = pilc(
+        root,
+        &[
+            "export",
+            "s",
+            "--c",
+            "c2",
+            "--fmu",
+            "o.fmu",
+            "--template",
+            "no.fmu",
+        ],
+    );
+    let err = String::from_utf8_lossy(&o.stderr);
+    assert!(!o.status.success());
+    assert!(
+        err.contains(
+            "PilcController.fmu computes the bases [r_ddot, r_dot] and [r_ddot, r_dot, b_rf] only"
+        ),
+        "{err}"
+    );
+    assert!(!root.join("c2").exists() && !root.join("o.fmu").exists());
 }
 
 #[test]

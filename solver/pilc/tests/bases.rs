@@ -129,7 +129,10 @@ fn periodic_terms_are_b_rf_times_the_wave_of_r() {
             },
             &sig,
         );
-        assert_eq!(own_sin[700], own[700] * (2.0 * PI * sig.r[700] / lambda).sin());
+        assert_eq!(
+            own_sin[700],
+            own[700] * (2.0 * PI * sig.r[700] / lambda).sin()
+        );
         assert_eq!(motion_sign(&sig.r_dot), column(BasisFn::SignRDot, &sig));
     }
 }
@@ -163,7 +166,10 @@ fn user_column_is_the_csv_column_sampled_as_r() {
         assert!((load[k] - (3.0 * t * t - 1.0)).abs() < 1e-12, "k={k}");
     }
     for k in (1..N).step_by(2) {
-        assert!((load[k] - 0.5 * (load[k - 1] + load[k + 1])).abs() < 1e-12, "k={k}");
+        assert!(
+            (load[k] - 0.5 * (load[k - 1] + load[k + 1])).abs() < 1e-12,
+            "k={k}"
+        );
     }
     // A column the CSV does not have: a clear error naming what it has.
     let e = BasisFn::Column {
@@ -181,7 +187,10 @@ fn user_column_is_the_csv_column_sampled_as_r() {
     );
     let config = Config::from_toml(&toml).unwrap();
     let e = pilc::error::chain(&pilc::learner::Learner::new(config).err().unwrap());
-    assert!(e.contains("prop-pilc on reference `mine`") && e.contains("`force`"), "{e}");
+    assert!(
+        e.contains("prop-pilc on reference `mine`") && e.contains("`force`"),
+        "{e}"
+    );
 }
 
 fn config_error(toml: &str) -> String {
@@ -296,16 +305,25 @@ fn five_functions_learn_on_case_1() {
         // weights are below 1 % of the Coulomb level.
         let th3 = t3.theta_next.as_ref().unwrap();
         for k in 0..3 {
-            assert!((th[k] - th3[k]).abs() < 0.02 * th3[k].abs(), "{th:?} {th3:?}");
+            assert!(
+                (th[k] - th3[k]).abs() < 0.02 * th3[k].abs(),
+                "{th:?} {th3:?}"
+            );
         }
-        assert!(th[3].abs() < 0.01 * truth[2] && th[4].abs() < 0.01 * truth[2], "{th:?}");
+        assert!(
+            th[3].abs() < 0.01 * truth[2] && th[4].abs() < 0.01 * truth[2],
+            "{th:?}"
+        );
     }
 }
 
 #[test]
 fn presets_are_the_defaults() {
     let c = Config::case(1).unwrap();
-    assert_eq!(c.bases.of(Method::ConvPilc), Some(&BasisSet::conventional()));
+    assert_eq!(
+        c.bases.of(Method::ConvPilc),
+        Some(&BasisSet::conventional())
+    );
     assert_eq!(c.bases.of(Method::PropPilc), Some(&BasisSet::proposed()));
     // Written and read back through the config file.
     assert_eq!(Config::from_toml(&c.to_toml()).unwrap(), c);

@@ -344,9 +344,11 @@ impl<'de> Visitor<'de> for EntryVisitor {
                 "lambda" => lambda = Some(map.next_value::<f64>()?),
                 "x_mu" => x_mu = Some(map.next_value::<f64>()?),
                 "name" => column = Some(map.next_value::<String>()?),
-                other => return Err(de::Error::custom(format!(
+                other => {
+                    return Err(de::Error::custom(format!(
                     "unknown key `{other}` in a basis function (expected fn, lambda, x_mu, name)"
-                ))),
+                )))
+                }
             }
         }
         let name = name.ok_or_else(|| de::Error::custom("a basis function table needs `fn`"))?;
