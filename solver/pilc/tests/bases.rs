@@ -264,8 +264,8 @@ fn bounds_presets_map_by_function_kind() {
 /// Case 1 with prop-pilc = [r_ddot, r_dot, b_rf, b_rf_sin, b_rf_cos] on the ideal plant: theta
 /// has five components named after the list, the first three near the truth, the periodic
 /// ones near 0 (the plant's friction has no ripple), and the RMS not worse than the default
-/// list's by more than 1 % in any trial (the extra columns can only fit noise-free rounding
-/// and the transient of f~).
+/// list's by more than 0.1 % in any trial (measured: at most 0.01 %, in trial 2: two more
+/// columns fit a little more of the transient in f~).
 #[test]
 fn five_functions_learn_on_case_1() {
     let five = "methods = [\"prop-pilc\"]\n[bases]\nprop-pilc = [\"r_ddot\", \"r_dot\", \"b_rf\", \
@@ -300,7 +300,7 @@ fn five_functions_learn_on_case_1() {
             t5.rms_m * 1e6,
             t3.rms_m * 1e6
         );
-        assert!(t5.rms_m <= 1.01 * t3.rms_m, "trial {}", t5.trial);
+        assert!(t5.rms_m <= 1.001 * t3.rms_m, "trial {}", t5.trial);
         // The three physical components stay where the default list puts them, the periodic
         // weights are below 1 % of the Coulomb level.
         let th3 = t3.theta_next.as_ref().unwrap();
