@@ -416,6 +416,7 @@ impl Collected {
                 measured: self.measured.as_ref().map(|m| m.0.clone()),
             },
             theta_parameters: run_folder::theta_parameters(),
+            method_parameters: run_folder::method_parameters(config),
             theta_true: truth::theta_true_of(&parameters, config.truth.as_ref()),
             plant_parameters: parameters,
             completed: stopped.is_none(),
