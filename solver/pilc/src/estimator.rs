@@ -21,7 +21,7 @@ pub enum BoundsSpec {
     Explicit { lower: Vec<f64>, upper: Vec<f64> },
 }
 
-#[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct EstimatorSettings {
     /// Fit only the samples where the reference moves (rest phases carry a holding friction that
@@ -31,24 +31,96 @@ pub struct EstimatorSettings {
     pub filtered: bool,
     /// Box bounds on theta, solved as a QP with Clarabel.
     pub bounds: Option<BoundsSpec>,
+    /// Apply the mean of the estimates over the trials on the current reference instead of the
+    /// last estimate alone ([`ThetaAverage`]): noise in the error averages out as 1/trials.
+    pub average: bool,
+    /// With `average`: the first trials on each reference whose estimates are used as they are
+    /// and left out of the mean (they start from a feedforward learned elsewhere or none).
+    pub average_skip: usize,
+}
+
+impl Default for EstimatorSettings {
+    fn default() -> Self {
+        Self {
+            motion_rows: false,
+            filtered: false,
+            bounds: None,
+            average: false,
+            average_skip: 1,
+        }
+    }
+}
+
+/// The running mean of P-ILC's estimates over the trials on one reference (`average`). It is
+/// a stochastic approximation with gain 1/n: when the S-ILC step gives
+/// `f~ = Psi theta* + w_j` with w_j noise independent from trial to trial (L inverting the
+/// loop), each estimate is theta* plus the projected noise, and their mean keeps theta* while
+/// the noise variance falls as 1/n. O(p) state per method.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
+pub struct ThetaAverage {
+    /// The reference the trials ran on.
+    pub reference: String,
+    /// Trials seen on it (skipped ones included).
+    pub trials: usize,
+    /// Estimates in the mean.
+    pub averaged: usize,
+    /// The mean (or, while skipping, the last estimate).
+    pub mean: Vec<f64>,
+}
+
+impl ThetaAverage {
+    /// The average after a trial on `reference` that estimated `theta`, from the one before
+    /// (`None` or another reference: a new average).
+    pub fn next(prev: Option<&ThetaAverage>, reference: &str, theta: &[f64], skip: usize) -> Self {
+        let prev = prev.filter(|a| a.reference == reference && a.mean.len() == theta.len());
+        let trials = prev.map_or(0, |a| a.trials) + 1;
+        if trials <= skip {
+            return ThetaAverage {
+                reference: reference.to_string(),
+                trials,
+                averaged: 0,
+                mean: theta.to_vec(),
+            };
+        }
+        let (averaged, mean) = match prev.filter(|a| a.averaged > 0) {
+            None => (1, theta.to_vec()),
+            Some(a) => {
+                let n = (a.averaged + 1) as f64;
+                let mean = a
+                    .mean
+                    .iter()
+                    .zip(theta)
+                    .map(|(m, t)| m + (t - m) / n)
+                    .collect();
+                (a.averaged + 1, mean)
+            }
+        };
+        ThetaAverage {
+            reference: reference.to_string(),
+            trials,
+            averaged,
+            mean,
+        }
+    }
 }
 
 impl EstimatorSettings {
-    /// Parses the CLI form: `paper`, or a comma list of `motion-rows` and `filtered`.
+    /// Parses the CLI form: `paper`, or a comma list of `motion-rows`, `filtered` and
+    /// `average`.
     pub fn parse_options(&mut self, s: &str) -> Result<(), ConfigError> {
         for part in s.split(',').map(str::trim) {
             match part {
                 "paper" => {
                     self.motion_rows = false;
                     self.filtered = false;
+                    self.average = false;
                 }
                 "motion-rows" => self.motion_rows = true,
                 "filtered" => self.filtered = true,
-                other => {
-                    return Err(ConfigError::invalid(format!(
-                        "unknown estimator `{other}` (expected paper, motion-rows, filtered)"
-                    )))
-                }
+                "average" => self.average = true,
+                other => return Err(ConfigError::invalid(format!(
+                    "unknown estimator `{other}` (expected paper, motion-rows, filtered, average)"
+                ))),
             }
         }
         Ok(())
@@ -62,6 +134,9 @@ impl EstimatorSettings {
         }
         if self.motion_rows {
             parts.push("motion-rows");
+        }
+        if self.average {
+            parts.push("average");
         }
         let mut s = if parts.is_empty() {
             "paper".to_string()
@@ -178,6 +253,53 @@ pub fn motion_rows(r_dot: &[f64]) -> Vec<bool> {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    /// The average of estimates `theta* + noise` (seeded normal noise, sigma = 1 per
+    /// component): after the skipped first trial it is exactly their arithmetic mean (to
+    /// 1e-12: the running update rounds differently from a sum), its error over 400 trials
+    /// is within 4 sigma/sqrt(400) of 0, and a reference change starts a new average.
+    #[test]
+    fn averaging_estimates_with_known_theta() {
+        use rand::SeedableRng;
+        use rand_distr::{Distribution, StandardNormal};
+        let truth = [10.0, 70.0, 4.5];
+        let mut rng = rand_chacha::ChaCha8Rng::seed_from_u64(7);
+        let mut avg: Option<ThetaAverage> = None;
+        let mut kept = Vec::new();
+        for trial in 1..=401 {
+            let theta: Vec<f64> = truth
+                .iter()
+                .map(|t| {
+                    let z: f64 = StandardNormal.sample(&mut rng);
+                    t + z
+                })
+                .collect();
+            let next = ThetaAverage::next(avg.as_ref(), "ref1", &theta, 1);
+            if trial == 1 {
+                assert_eq!((next.averaged, &next.mean), (0, &theta), "skipped");
+            } else {
+                kept.push(theta);
+                let n = kept.len() as f64;
+                for k in 0..3 {
+                    let mean = kept.iter().map(|t| t[k]).sum::<f64>() / n;
+                    assert!((next.mean[k] - mean).abs() < 1e-12 * mean.abs());
+                }
+            }
+            avg = Some(next);
+        }
+        let avg = avg.unwrap();
+        assert_eq!((avg.trials, avg.averaged), (401, 400));
+        for k in 0..3 {
+            assert!(
+                (avg.mean[k] - truth[k]).abs() < 4.0 / 20.0,
+                "{k}: {}",
+                avg.mean[k]
+            );
+        }
+        let fresh = ThetaAverage::next(Some(&avg), "ref2", &[1.0, 2.0, 3.0], 0);
+        assert_eq!((fresh.trials, fresh.averaged), (1, 1));
+        assert_eq!(fresh.mean, vec![1.0, 2.0, 3.0]);
+    }
 
     #[test]
     fn presets_and_errors() {

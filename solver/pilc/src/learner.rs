@@ -15,6 +15,7 @@ use crate::closed_loop::{run_closed_loop, TrialError};
 use crate::config::{Config, ConfigError, Method};
 use crate::design::filters::LaneFilter;
 use crate::design::{Design, DesignError};
+use crate::estimator::ThetaAverage;
 use crate::lsq::{self, Bounds, Estimate, EstimateError, LsOptions, RowSource};
 use crate::plant::{Plant, PlantError};
 use crate::reference::{RefError, RefSignal};
@@ -86,6 +87,8 @@ pub struct MethodState {
     pub f_next: Vec<f64>,
     /// P-ILC: theta of the next trial (empty for S-ILC).
     pub theta_next: Vec<f64>,
+    /// P-ILC with `estimator.average`: the mean of the estimates on the current reference.
+    pub average: Option<ThetaAverage>,
 }
 
 /// Share of the fitted signal below which a column's parameter is flagged as not excited.
@@ -258,10 +261,12 @@ impl Learner {
             None => MethodState {
                 f_next: vec![0.0; self.config.n_samples() + 1],
                 theta_next: Vec::new(),
+                average: None,
             },
             Some(b) => MethodState {
                 f_next: Vec::new(),
                 theta_next: vec![0.0; b.len()],
+                average: None,
             },
         }
     }
@@ -423,6 +428,7 @@ impl Learner {
             None => MethodState {
                 f_next: f_tilde,
                 theta_next: Vec::new(),
+                average: None,
             },
             Some(cols) => {
                 let set = self.basis_of(method).expect("P-ILC has a basis");
@@ -437,13 +443,23 @@ impl Learner {
                 series.compensation = set.compensation(&cols, &state.theta_next);
                 record.warnings = trust_warnings(set, &est);
                 record.theta_applied = Some(state.theta_next.clone());
-                record.theta_next = Some(est.theta.clone());
+                let settings = &self.config.estimator;
+                let average = settings.average.then(|| {
+                    ThetaAverage::next(
+                        state.average.as_ref(),
+                        ref_name,
+                        &est.theta,
+                        settings.average_skip,
+                    )
+                });
+                let theta = average.as_ref().map_or(&est.theta, |a| &a.mean).clone();
+                record.theta_next = Some(theta.clone());
                 record.cond = Some(est.cond);
-                let theta = est.theta.clone();
                 record.estimate = Some(est);
                 MethodState {
                     f_next: Vec::new(),
                     theta_next: theta,
+                    average,
                 }
             }
         };

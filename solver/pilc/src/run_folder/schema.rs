@@ -92,7 +92,9 @@ pub struct TrialRecord {
     pub max_m: f64,
     /// theta applied in this trial (P-ILC only).
     pub theta_applied: Option<Vec<f64>>,
-    /// theta estimated from this trial, applied in the next (P-ILC only).
+    /// theta estimated from this trial, applied in the next (P-ILC only; with
+    /// `estimator.average`, the mean of the estimates on this reference, while `estimate`
+    /// holds this trial's own).
     pub theta_next: Option<Vec<f64>>,
     /// 2-norm condition number of S_n P_n Psi with unit-norm columns (P-ILC only).
     pub cond: Option<f64>,

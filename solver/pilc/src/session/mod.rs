@@ -205,6 +205,7 @@ impl Session {
             config: stored,
             next_trial: 1,
             theta_next: BTreeMap::new(),
+            averages: BTreeMap::new(),
             feedforward_files: BTreeMap::new(),
             learned: Vec::new(),
         };
@@ -279,12 +280,14 @@ impl Session {
                         SessionError::Inconsistent(format!("{}: {e}", file.display()))
                     })?,
                     theta_next: Vec::new(),
+                    average: None,
                 },
                 Some(_) => MethodState {
                     f_next: Vec::new(),
                     theta_next: state.theta_next.get(&m).cloned().ok_or_else(|| {
                         SessionError::Inconsistent(format!("no theta for {}", m.name()))
                     })?,
+                    average: state.averages.get(&m).cloned(),
                 },
             };
             states.insert(m, s);
@@ -709,6 +712,10 @@ fn write_next(
             .filter(|_| learner.basis_of(m).is_some())
         {
             state.theta_next.insert(m, s.theta_next.clone());
+            match &s.average {
+                Some(a) => state.averages.insert(m, a.clone()),
+                None => state.averages.remove(&m),
+            };
         }
         reference = name;
     }

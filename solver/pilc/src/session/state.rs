@@ -8,6 +8,7 @@ use std::path::PathBuf;
 use serde::{Deserialize, Serialize};
 
 use crate::config::{Config, Method};
+use crate::estimator::ThetaAverage;
 
 /// Version of the session format (`session.json` and the files it names); a reader refuses
 /// others.
@@ -34,6 +35,9 @@ pub struct SessionState {
     pub next_trial: usize,
     /// theta of the next trial for each P-ILC method. S-ILC's next feedforward is its file.
     pub theta_next: BTreeMap<Method, Vec<f64>>,
+    /// With `estimator.average`: each P-ILC method's mean of the estimates on its reference.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub averages: BTreeMap<Method, ThetaAverage>,
     /// SHA-256 (hex) of every feedforward file written, by path relative to the session.
     pub feedforward_files: BTreeMap<String, String>,
     /// The measured files learned from, in order.
