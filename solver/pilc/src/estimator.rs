@@ -289,12 +289,8 @@ mod tests {
         }
         let avg = avg.unwrap();
         assert_eq!((avg.trials, avg.averaged), (401, 400));
-        for k in 0..3 {
-            assert!(
-                (avg.mean[k] - truth[k]).abs() < 4.0 / 20.0,
-                "{k}: {}",
-                avg.mean[k]
-            );
+        for (m, t) in avg.mean.iter().zip(truth) {
+            assert!((m - t).abs() < 4.0 / 20.0, "{m} vs {t}");
         }
         let fresh = ThetaAverage::next(Some(&avg), "ref2", &[1.0, 2.0, 3.0], 0);
         assert_eq!((fresh.trials, fresh.averaged), (1, 1));
