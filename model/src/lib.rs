@@ -12,9 +12,18 @@
 //! sub-step start), the stage lands on w = 0 and a new branch starts there. The kink where the
 //! `approx` element saturates is located the same way. At w = 0 the sign of the net torque picks
 //! the direction of the next branch; with zero net torque the stage stays at rest.
+//!
+//! Experiment-like effects, each a parameter and off by default (docs/protocol.md, "Experiment
+//! preset"): a two-inertia drive train and a Coulomb ripple (integrated by the generic path,
+//! `generic.rs`; the ideal stage keeps its own path), encoder quantisation of the output `x`,
+//! and seeded white current noise (`noise.rs`) whose stream position is part of [`State`].
 
 mod friction;
+mod generic;
+mod noise;
+mod params;
 mod plant;
 
 pub use friction::{Branch, FrictionModel};
-pub use plant::{ParamError, Params, Plant, State, StepError, DEFAULT_MAX_SUBSTEP, STATE_LEN};
+pub use params::{ParamError, Params, TwoInertia, DEFAULT_MAX_SUBSTEP, EXPERIMENT_MAX_SUBSTEP};
+pub use plant::{Plant, State, StepError, STATE_LEN};

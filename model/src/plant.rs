@@ -1,52 +1,37 @@
 //! The stage: parameters, state and the integrator.
 
 use crate::friction::{Branch, BranchLaw, FrictionModel};
-
-/// Physical parameters (docs/protocol.md section 1). `Default` gives the protocol's defaults.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub struct Params {
-    /// Inertia J [kg m^2].
-    pub j: f64,
-    /// Viscous friction D [N m s/rad].
-    pub d: f64,
-    /// Torque constant K_T [N m/A].
-    pub k_t: f64,
-    /// Lead R [m/rad].
-    pub r: f64,
-    /// Coulomb friction T_c [N m]; 0 makes the axis frictionless (T_f = 0 for every law).
-    pub t_c: f64,
-    /// Width of region 1 of the Dahl model [m].
-    pub x_region: f64,
-    /// Slope width of the `approx` model [m].
-    pub x_mu: f64,
-    /// Friction law.
-    pub friction: FrictionModel,
-    /// Largest internal integration step [s].
-    pub max_substep: f64,
-}
-
-/// Invalid parameter or state value.
-#[derive(Debug, Clone, PartialEq)]
-pub struct ParamError(pub String);
+use crate::generic;
+use crate::noise::CurrentNoise;
+use crate::params::{ParamError, Params};
 
 /// Rejected [`Plant::advance`] call.
 #[derive(Debug, Clone, PartialEq)]
 pub struct StepError(pub String);
 
 /// Number of f64 in [`State::to_array`].
-pub const STATE_LEN: usize = 6;
+pub const STATE_LEN: usize = 9;
+
+/// Largest noise word position a state may hold (f64 integers are exact below 2^53).
+const MAX_NOISE_POS: f64 = 9_007_199_254_740_992.0;
 
 /// Complete plant state: plain data that can be copied, saved and restored.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State {
     /// Time [s].
     pub t: f64,
-    /// Motor angle [rad].
+    /// Table-side screw angle [rad] (the motor angle too when the drive train is rigid).
     pub th: f64,
-    /// Motor speed [rad/s].
+    /// Table-side screw speed [rad/s].
     pub w: f64,
-    /// Friction branch.
+    /// Friction branch (of the table angle).
     pub branch: Branch,
+    /// Motor angle [rad] (equal to `th` when rigid).
+    pub th_m: f64,
+    /// Motor speed [rad/s] (equal to `w` when rigid).
+    pub w_m: f64,
+    /// Position of the current-noise generator in its stream (32-bit words drawn so far).
+    pub noise_pos: f64,
 }
 
 #[derive(Clone, Debug)]
@@ -60,117 +45,49 @@ pub struct Plant {
     split: (f64, f64, f64),
     /// 1 / J.
     inv_j: f64,
+    /// The current-noise generator, at `state.noise_pos`.
+    noise: CurrentNoise,
+    /// Whether `advance` takes the generic path (flexible drive train or ripple).
+    generic: bool,
 }
 
-/// Default largest internal step [s]: 5 RK4 sub-steps per 1 ms communication step. Halving it
-/// changes x by < 4e-11 m over the 3 s test trials (criterion: 1e-9 m); 1e-4 would double the cost.
-pub const DEFAULT_MAX_SUBSTEP: f64 = 2e-4;
 /// Most events (reversals, saturations) located inside one sub-step; the rest of the sub-step is
 /// integrated without event location, so chattering near rest cannot hang `advance`.
-const MAX_EVENTS_PER_SUBSTEP: usize = 8;
+pub(crate) const MAX_EVENTS_PER_SUBSTEP: usize = 8;
 /// Most sub-steps in one `advance` (guards against h / max_substep overflowing).
 const MAX_SUBSTEPS: f64 = 1e9;
 
-impl Default for Params {
-    fn default() -> Self {
-        Params {
-            j: 0.015,
-            d: 0.1,
-            k_t: 0.715,
-            r: 1.91e-3,
-            t_c: 3.2,
-            x_region: 10e-6,
-            x_mu: 5e-6,
-            friction: FrictionModel::Dahl,
-            max_substep: DEFAULT_MAX_SUBSTEP,
-        }
-    }
-}
-
-impl Params {
-    /// Checks every value is finite and physical (J, K_T, R, x_region, x_mu, max_substep > 0;
-    /// D, T_c >= 0).
-    pub fn validate(&self) -> Result<(), ParamError> {
-        let positive = [
-            ("J", self.j),
-            ("K_T", self.k_t),
-            ("R", self.r),
-            ("x_region", self.x_region),
-            ("x_mu", self.x_mu),
-            ("max_substep", self.max_substep),
-        ];
-        for (name, v) in positive {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ParamError(format!(
-                    "{name} must be finite and > 0, got {v}"
-                )));
-            }
-        }
-        for (name, v) in [("D", self.d), ("T_c", self.t_c)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(ParamError(format!(
-                    "{name} must be finite and >= 0, got {v}"
-                )));
-            }
-        }
-        if self.t_c == 0.0 {
-            return Ok(()); // frictionless: the stiffnesses are 0 and never used
-        }
-        for (name, v) in [
-            ("dahl_sigma", self.dahl_sigma()),
-            ("approx_stiffness", self.approx_stiffness()),
-        ] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(ParamError(format!("{name} is not finite and > 0: {v}")));
-            }
-        }
-        Ok(())
-    }
-    /// Dahl stiffness `sigma = T_c ln(40) / (x_region / R)` [N m/rad].
-    pub fn dahl_sigma(&self) -> f64 {
-        self.t_c * 40f64.ln() / (self.x_region / self.r)
-    }
-    /// Stiffness of the `approx` element `2 T_c R / x_mu` [N m/rad].
-    pub fn approx_stiffness(&self) -> f64 {
-        2.0 * self.t_c * self.r / self.x_mu
-    }
-    /// The law the plant integrates: `friction`, or `None` when `T_c = 0` (every law then gives
-    /// T_f = 0, and the Dahl and approx constants would divide by zero).
-    pub fn effective_friction(&self) -> FrictionModel {
-        if self.t_c == 0.0 {
-            FrictionModel::None
-        } else {
-            self.friction
-        }
-    }
-    /// The friction law on branch `b`.
-    fn law(&self, b: Branch) -> BranchLaw {
-        let model = self.effective_friction();
-        let coef = match model {
-            FrictionModel::Dahl => self.dahl_sigma() / self.t_c,
-            FrictionModel::Approx => self.approx_stiffness(),
-            FrictionModel::None => 0.0,
-        };
-        BranchLaw::new(model, self.t_c, coef, b)
-    }
-}
-
 impl State {
-    /// The initial state of every trial: t = 0, th = 0, w = 0, T_f = 0, no branch yet.
+    /// The initial state of every trial: t = 0, everything at rest at 0, T_f = 0, no branch
+    /// yet, the noise at the start of its stream.
     pub fn initial() -> Self {
         State {
             t: 0.0,
             th: 0.0,
             w: 0.0,
             branch: Branch::REST,
+            th_m: 0.0,
+            w_m: 0.0,
+            noise_pos: 0.0,
         }
     }
-    /// `[t, th, w, th_rev, t_f_rev, dir]`.
+    /// `[t, th, w, th_rev, t_f_rev, dir, th_m, w_m, noise_pos]`.
     pub fn to_array(&self) -> [f64; STATE_LEN] {
         let b = &self.branch;
-        [self.t, self.th, self.w, b.th_rev, b.t_f_rev, b.dir]
+        [
+            self.t,
+            self.th,
+            self.w,
+            b.th_rev,
+            b.t_f_rev,
+            b.dir,
+            self.th_m,
+            self.w_m,
+            self.noise_pos,
+        ]
     }
-    /// Inverse of [`State::to_array`]; rejects non-finite values and a direction not in {-1, 0, 1}.
+    /// Inverse of [`State::to_array`]; rejects non-finite values, a direction not in
+    /// {-1, 0, 1} and a noise position that is not an integer in [0, 2^53].
     pub fn from_array(a: &[f64; STATE_LEN]) -> Result<Self, ParamError> {
         if let Some(k) = a.iter().position(|v| !v.is_finite()) {
             return Err(ParamError(format!(
@@ -184,6 +101,12 @@ impl State {
                 a[5]
             )));
         }
+        let pos = a[8];
+        if !((0.0..=MAX_NOISE_POS).contains(&pos) && pos.fract() == 0.0) {
+            return Err(ParamError(format!(
+                "noise position must be an integer in [0, 2^53], got {pos}"
+            )));
+        }
         Ok(State {
             t: a[0],
             th: a[1],
@@ -193,6 +116,9 @@ impl State {
                 t_f_rev: a[4],
                 dir: a[5],
             },
+            th_m: a[6],
+            w_m: a[7],
+            noise_pos: pos,
         })
     }
 }
@@ -229,7 +155,7 @@ impl Rhs {
     }
 }
 
-fn sign(v: f64) -> f64 {
+pub(crate) fn sign(v: f64) -> f64 {
     if v > 0.0 {
         1.0
     } else if v < 0.0 {
@@ -242,13 +168,13 @@ fn sign(v: f64) -> f64 {
 /// Illinois (modified regula falsi) on `g` over `(0, tb]` with `g(0) = g0 > 0 >= gb = g(tb)`.
 /// Returns the right bracket end (where `g <= 0`, i.e. just at or past the event) and the state
 /// there, so the event is never found again at the start of the next piece.
-fn locate(
-    mut g: impl FnMut(f64) -> (f64, (f64, f64)),
+pub(crate) fn locate<X: Copy>(
+    mut g: impl FnMut(f64) -> (f64, X),
     g0: f64,
     tb: f64,
     gb: f64,
-    end: (f64, f64),
-) -> (f64, (f64, f64)) {
+    end: X,
+) -> (f64, X) {
     let (mut a, mut fa, mut b, mut fb, mut xb) = (0.0, g0, tb, gb, end);
     let mut side = 0;
     for _ in 0..60 {
@@ -288,12 +214,16 @@ impl Plant {
     /// A plant at a given state.
     pub fn with_state(params: Params, state: State) -> Result<Self, ParamError> {
         params.validate()?;
+        let mut noise = CurrentNoise::new(params.noise_seed);
+        noise.seek(state.noise_pos);
         Ok(Plant {
             params,
             state,
             law: params.law(state.branch),
             split: (f64::NAN, 0.0, 0.0),
             inv_j: 1.0 / params.j,
+            noise,
+            generic: params.needs_generic_path(),
         })
     }
     pub fn params(&self) -> &Params {
@@ -305,6 +235,7 @@ impl Plant {
     pub fn set_state(&mut self, state: State) {
         self.state = state;
         self.law = self.params.law(state.branch);
+        self.noise.seek(state.noise_pos);
     }
     /// Back to [`State::initial`].
     pub fn reset(&mut self) {
@@ -313,6 +244,9 @@ impl Plant {
     /// Advances from `t` to exactly `t + h` with current `i` [A] and external torque `t_ext`
     /// [N m] held constant. Errors on non-finite or non-positive `h` or non-finite inputs, and
     /// leaves the state untouched then.
+    ///
+    /// With `noise_std > 0` one noise sample is drawn per call and added to `i` for the whole
+    /// step (the drive's current is held over the communication step, and so is its error).
     pub fn advance(&mut self, i: f64, t_ext: f64, h: f64) -> Result<(), StepError> {
         if !(h.is_finite() && h > 0.0) {
             return Err(StepError(format!(
@@ -337,6 +271,56 @@ impl Plant {
             self.split = (h, n, h / n);
             (n, h / n)
         };
+        let i = if self.params.noise_std > 0.0 {
+            i + self.params.noise_std * self.noise.draw()
+        } else {
+            i
+        };
+        let result = if self.generic {
+            self.advance_generic(i, t_ext, h, n, hs)
+        } else {
+            self.advance_rigid(i, t_ext, h, n, hs)
+        };
+        if result.is_err() {
+            self.noise.seek(self.state.noise_pos);
+        }
+        result
+    }
+
+    /// The generic path: a flexible drive train and/or a Coulomb ripple (`generic.rs`).
+    fn advance_generic(
+        &mut self,
+        i: f64,
+        t_ext: f64,
+        h: f64,
+        n: f64,
+        hs: f64,
+    ) -> Result<(), StepError> {
+        let (state, law) =
+            generic::advance(&self.params, &self.state, self.law, i, t_ext, n as u64, hs)?;
+        let t = self.state.t + h;
+        if !t.is_finite() {
+            return Err(StepError(format!("time diverged (t = {t})")));
+        }
+        self.state = State {
+            t,
+            noise_pos: self.noise.pos(),
+            ..state
+        };
+        self.law = law;
+        Ok(())
+    }
+
+    /// The ideal rigid stage (the default, and the hot path).
+    #[inline(always)]
+    fn advance_rigid(
+        &mut self,
+        i: f64,
+        t_ext: f64,
+        h: f64,
+        n: f64,
+        hs: f64,
+    ) -> Result<(), StepError> {
         let p = &self.params;
         let mut rhs = Rhs {
             u: p.k_t * i - t_ext,
@@ -359,6 +343,9 @@ impl Plant {
             th,
             w,
             branch: rhs.law.b,
+            th_m: th,
+            w_m: w,
+            noise_pos: self.noise.pos(),
         };
         self.law = rhs.law;
         Ok(())
@@ -447,8 +434,19 @@ impl Plant {
         }
     }
 
-    /// Stage position x = R th [m].
+    /// Stage position as the encoder reads it [m]: `x_true` rounded to a multiple of `q_enc`
+    /// (`q round(x/q)`; `x_true` itself when `q_enc = 0`).
     pub fn x(&self) -> f64 {
+        let x = self.x_true();
+        let q = self.params.q_enc;
+        if q > 0.0 {
+            q * (x / q).round()
+        } else {
+            x
+        }
+    }
+    /// True stage position x = R th [m] (table side), unquantised.
+    pub fn x_true(&self) -> f64 {
         self.params.r * self.state.th
     }
     /// Stage speed v = R w [m/s].
@@ -457,6 +455,15 @@ impl Plant {
     }
     /// Friction torque T_f [N m] at the current state.
     pub fn friction_torque(&self) -> f64 {
-        self.law.torque(self.state.th)
+        let tf = self.law.torque(self.state.th);
+        if self.params.ripple_amplitude != 0.0 {
+            tf * generic::Ripple::of(&self.params).factor(self.state.th)
+        } else {
+            tf
+        }
+    }
+    /// Motor speed [rad/s] (the table's, `w`, when the drive train is rigid).
+    pub fn motor_speed(&self) -> f64 {
+        self.state.w_m
     }
 }

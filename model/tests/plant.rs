@@ -136,6 +136,8 @@ fn approx_holds_at_rest() {
         th: 1e-4,
         w: 0.0,
         branch: b,
+        th_m: 1e-4,
+        ..State::initial()
     };
     let mut plant = Plant::with_state(p, st).unwrap();
     let tf = plant.friction_torque();

@@ -30,13 +30,17 @@ pub struct StageSnapshot {
 }
 
 impl Stage {
-    /// Changes one parameter; rejected (nothing changed) unless the parameters stay valid.
-    /// Only called before initialization ends, when the plant is at its initial state.
+    /// Changes one parameter; rejected (nothing changed) unless each value stays valid. Only
+    /// called before initialization ends, when the plant is at its initial state. J_m against
+    /// J and f_res is checked when initialization ends (any order of setting must work); until
+    /// the set is consistent the plant keeps its last valid parameters.
     fn set_param(&mut self, change: impl FnOnce(&mut Params)) -> Result<(), String> {
         let mut params = self.params;
         change(&mut params);
-        params.validate().map_err(|e| e.0)?;
-        self.plant = Plant::new(params).map_err(|e| e.0)?;
+        params.validate_each().map_err(|e| e.0)?;
+        if let Ok(plant) = Plant::new(params) {
+            self.plant = plant;
+        }
         self.params = params;
         Ok(())
     }
@@ -88,9 +92,32 @@ macro_rules! output {
     };
 }
 
+/// A Real parameter without unit (a ratio).
+macro_rules! ratio {
+    ($name:literal, $vr:literal, $field:ident, $desc:literal) => {
+        Variable {
+            name: $name,
+            vr: $vr,
+            description: $desc,
+            causality: Parameter,
+            variability: Fixed,
+            initial: Some(Initial::Exact),
+            kind: Kind::Real {
+                unit: None,
+                display_unit: None,
+                min: Some(0.0),
+                max: None,
+                get: |s| s.params.$field,
+                set: Some(|s, v| s.set_param(|p| p.$field = v)),
+            },
+            depends_on: NO_DEPS,
+        }
+    };
+}
+
 /// THE variable table (value reference = position). Start values are those of a fresh
-/// [`Stage`], i.e. `Params::default()` and zero inputs.
-pub static VARIABLES: [Variable<Stage>; 14] = [
+/// [`Stage`], i.e. `Params::default()` (every experiment-like effect off) and zero inputs.
+pub static VARIABLES: [Variable<Stage>; 22] = [
     Variable {
         name: "i",
         vr: 0,
@@ -114,7 +141,7 @@ pub static VARIABLES: [Variable<Stage>; 14] = [
     Variable {
         name: "T_ext",
         vr: 1,
-        description: "External load torque on the motor shaft, held over each step",
+        description: "External load torque on the screw (on the table side of a flexible drive train), held over each step",
         causality: Input,
         variability: Continuous,
         initial: None,
@@ -137,7 +164,7 @@ pub static VARIABLES: [Variable<Stage>; 14] = [
         "m",
         Some("mm"),
         |s| s.plant.x(),
-        "Stage position x = R*th"
+        "Stage position x = R*th as the encoder reads it (a multiple of q_enc when q_enc > 0)"
     ),
     output!(
         "v",
@@ -145,7 +172,7 @@ pub static VARIABLES: [Variable<Stage>; 14] = [
         "m/s",
         Some("mm/s"),
         |s| s.plant.v(),
-        "Stage speed v = R*w"
+        "Stage speed v = R*w (table side)"
     ),
     output!(
         "T_f",
@@ -230,7 +257,92 @@ pub static VARIABLES: [Variable<Stage>; 14] = [
         },
         depends_on: NO_DEPS,
     },
+    param!(
+        "J_m",
+        14,
+        j_m,
+        "kg.m2",
+        None,
+        "Motor-side inertia of the two-inertia drive train (0 < J_m < J when f_res > 0; the table side is J - J_m)"
+    ),
+    param!(
+        "f_res",
+        15,
+        f_res,
+        "Hz",
+        None,
+        "Drive-train resonance frequency (>= 0; 0: rigid drive train)"
+    ),
+    ratio!(
+        "zeta_res",
+        16,
+        zeta_res,
+        "Damping ratio of the drive-train resonance (>= 0)"
+    ),
+    param!(
+        "q_enc",
+        17,
+        q_enc,
+        "m",
+        Some("um"),
+        "Encoder quantum of the output x (>= 0; 0: no quantisation)"
+    ),
+    param!(
+        "noise_std",
+        18,
+        noise_std,
+        "A",
+        None,
+        "Standard deviation of the white current noise, one sample per communication step (>= 0; 0: none)"
+    ),
+    Variable {
+        name: "noise_seed",
+        vr: 19,
+        description: "Seed of the current noise: a whole number in [0, 2147483647] (a Real, \
+                      since the FMI layer of this FMU has no plain Integer variables)",
+        causality: Parameter,
+        variability: Fixed,
+        initial: Some(Initial::Exact),
+        kind: Kind::Real {
+            unit: None,
+            display_unit: None,
+            min: Some(0.0),
+            max: Some(i32::MAX as f64),
+            get: |s| f64::from(s.params.noise_seed),
+            set: Some(|s, v| {
+                let seed = seed_of(v)?;
+                s.set_param(|p| p.noise_seed = seed)
+            }),
+        },
+        depends_on: NO_DEPS,
+    },
+    ratio!(
+        "ripple_amplitude",
+        20,
+        ripple_amplitude,
+        "Relative amplitude a of the Coulomb ripple T_f (1 + a sin(2 pi x / ripple_wavelength)) (0 <= a < 1; 0: none)"
+    ),
+    param!(
+        "ripple_wavelength",
+        21,
+        ripple_wavelength,
+        "m",
+        Some("mm"),
+        "Wavelength of the Coulomb ripple (> 0)"
+    ),
 ];
+
+/// The seed a Real `noise_seed` holds: a whole number in [0, i32::MAX].
+fn seed_of(v: f64) -> Result<i32, String> {
+    if v.fract() == 0.0 && (0.0..=f64::from(i32::MAX)).contains(&v) {
+        Ok(v as i32)
+    } else {
+        Err(format!(
+            "noise_seed must be a whole number in [0, {}], got {v}",
+            i32::MAX
+        ))
+    }
+}
 
 const fn base(kg: i32, m: i32, s: i32, a: i32, rad: i32) -> BaseUnit {
     BaseUnit {
@@ -247,7 +359,7 @@ const fn du(name: &'static str, factor: f64) -> DisplayUnit {
     DisplayUnit { name, factor }
 }
 
-pub static UNITS: [UnitDef; 9] = [
+pub static UNITS: [UnitDef; 10] = [
     UnitDef {
         name: "A",
         base: base(0, 0, 0, 1, 0),
@@ -293,6 +405,11 @@ pub static UNITS: [UnitDef; 9] = [
         base: base(0, 0, 1, 0, 0),
         display: &[du("ms", 1e3)],
     },
+    UnitDef {
+        name: "Hz",
+        base: base(0, 0, -1, 0, 0),
+        display: &[],
+    },
 ];
 
 pub static FRICTION_TYPE: [EnumType; 1] = [EnumType {
@@ -317,13 +434,18 @@ pub static FRICTION_TYPE: [EnumType; 1] = [EnumType {
     ],
 }];
 
+/// Values of a snapshot before the plant state: the parameters, `i` and `T_ext`.
+const PARAMS_LEN: usize = 19;
+
 impl Model for Stage {
     const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
     const GUID: &'static str = crate::GUID;
     const INFO: ModelInfo = ModelInfo {
         model_name: MODEL_IDENTIFIER,
         description: "Ball-screw-driven positioning stage with rolling friction (J dw/dt = \
-                      K_T i - D w - T_f - T_ext, x = R th)",
+                      K_T i - D w - T_f - T_ext, x = R th), with optional experiment-like \
+                      effects: two-inertia drive train, encoder quantisation, current noise, \
+                      Coulomb ripple",
         author: "ballscrew project",
         version: env!("CARGO_PKG_VERSION"),
         generation_tool: concat!("ballscrew-stage ", env!("CARGO_PKG_VERSION"), " (Rust)"),
@@ -335,7 +457,7 @@ impl Model for Stage {
             step_size: 1e-3,
         },
     };
-    const SNAPSHOT_LEN: usize = 11 + STATE_LEN;
+    const SNAPSHOT_LEN: usize = PARAMS_LEN + STATE_LEN;
     type Snapshot = StageSnapshot;
 
     fn new() -> Self {
@@ -389,7 +511,7 @@ impl Model for Stage {
 
     fn snapshot_to_f64(s: &StageSnapshot, out: &mut [f64]) {
         let p = &s.params;
-        out[..11].copy_from_slice(&[
+        out[..PARAMS_LEN].copy_from_slice(&[
             p.j,
             p.d,
             p.k_t,
@@ -401,8 +523,16 @@ impl Model for Stage {
             p.max_substep,
             s.i,
             s.t_ext,
+            p.j_m,
+            p.f_res,
+            p.zeta_res,
+            p.q_enc,
+            p.noise_std,
+            f64::from(p.noise_seed),
+            p.ripple_amplitude,
+            p.ripple_wavelength,
         ]);
-        out[11..11 + STATE_LEN].copy_from_slice(&s.state.to_array());
+        out[PARAMS_LEN..PARAMS_LEN + STATE_LEN].copy_from_slice(&s.state.to_array());
     }
 
     fn snapshot_from_f64(a: &[f64]) -> Result<StageSnapshot, String> {
@@ -420,12 +550,20 @@ impl Model for Stage {
             x_mu: a[6],
             friction,
             max_substep: a[8],
+            j_m: a[11],
+            f_res: a[12],
+            zeta_res: a[13],
+            q_enc: a[14],
+            noise_std: a[15],
+            noise_seed: seed_of(a[16])?,
+            ripple_amplitude: a[17],
+            ripple_wavelength: a[18],
         };
         params
             .validate()
             .map_err(|e| format!("invalid parameters: {}", e.0))?;
         let mut state = [0.0; STATE_LEN];
-        state.copy_from_slice(&a[11..]);
+        state.copy_from_slice(&a[PARAMS_LEN..]);
         let state =
             State::from_array(&state).map_err(|e| format!("invalid plant state: {}", e.0))?;
         Ok(StageSnapshot {

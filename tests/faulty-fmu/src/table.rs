@@ -11,7 +11,7 @@ use crate::model::{FaultKind, FaultyStage};
 
 const N: usize = STAGE.len();
 const _: () = assert!(
-    N == 14,
+    N == 22,
     "the stage's table changed: lift each of its rows below"
 );
 const _: () = assert!(
@@ -111,6 +111,14 @@ pub static VARIABLES: [Variable<FaultyStage>; N + 3] = [
     lift::<11>(),
     lift::<12>(),
     lift::<13>(),
+    lift::<14>(),
+    lift::<15>(),
+    lift::<16>(),
+    lift::<17>(),
+    lift::<18>(),
+    lift::<19>(),
+    lift::<20>(),
+    lift::<21>(),
     Variable {
         name: "fault_time",
         vr: N as u32,
