@@ -271,23 +271,27 @@ impl Plant {
             self.split = (h, n, h / n);
             (n, h / n)
         };
-        let i = if self.params.noise_std > 0.0 {
-            i + self.params.noise_std * self.noise.draw()
+        // (The noise position is read only when noise is drawn: u128 -> f64 is not free.)
+        let (i, noise_pos) = if self.params.noise_std > 0.0 {
+            let i = i + self.params.noise_std * self.noise.draw();
+            (i, self.noise.pos())
         } else {
-            i
+            (i, self.state.noise_pos)
         };
         let result = if self.generic {
-            self.advance_generic(i, t_ext, h, n, hs)
+            self.advance_generic(i, t_ext, h, n, hs, noise_pos)
         } else {
-            self.advance_rigid(i, t_ext, h, n, hs)
+            self.advance_rigid(i, t_ext, h, n, hs, noise_pos)
         };
         if result.is_err() {
-            self.noise.seek(self.state.noise_pos);
+            self.rewind_noise();
         }
         result
     }
 
-    /// The generic path: a flexible drive train and/or a Coulomb ripple (`generic.rs`).
+    /// The generic path: a flexible drive train and/or a Coulomb ripple (`generic.rs`). Kept
+    /// out of line so that the rigid path compiles as before.
+    #[inline(never)]
     fn advance_generic(
         &mut self,
         i: f64,
@@ -295,6 +299,7 @@ impl Plant {
         h: f64,
         n: f64,
         hs: f64,
+        noise_pos: f64,
     ) -> Result<(), StepError> {
         let (state, law) =
             generic::advance(&self.params, &self.state, self.law, i, t_ext, n as u64, hs)?;
@@ -304,11 +309,18 @@ impl Plant {
         }
         self.state = State {
             t,
-            noise_pos: self.noise.pos(),
+            noise_pos,
             ..state
         };
         self.law = law;
         Ok(())
+    }
+
+    /// Puts the noise generator back where the state says (after a rejected step).
+    #[cold]
+    #[inline(never)]
+    fn rewind_noise(&mut self) {
+        self.noise.seek(self.state.noise_pos);
     }
 
     /// The ideal rigid stage (the default, and the hot path).
@@ -320,6 +332,7 @@ impl Plant {
         h: f64,
         n: f64,
         hs: f64,
+        noise_pos: f64,
     ) -> Result<(), StepError> {
         let p = &self.params;
         let mut rhs = Rhs {
@@ -345,7 +358,7 @@ impl Plant {
             branch: rhs.law.b,
             th_m: th,
             w_m: w,
-            noise_pos: self.noise.pos(),
+            noise_pos,
         };
         self.law = rhs.law;
         Ok(())

@@ -10,17 +10,13 @@ use super::parameters::{self, Typed};
 use super::variables;
 use super::{Outputs, Parameters, Plant, PlantError, PlantInfo, PlantOverrides};
 
-/// The embedded model's Real parameters (BallScrewStage's names).
-const REALS: [&str; 8] = [
-    "J",
-    "D",
-    "K_T",
-    "R",
-    "T_c",
-    "x_region",
-    "x_mu",
-    "max_substep",
-];
+/// The embedded model's Real parameters (BallScrewStage's names, the model crate's list),
+/// and `noise_seed`, a Real holding a whole number as in the FMU.
+fn reals() -> Vec<&'static str> {
+    let mut names: Vec<&'static str> = Params::default().reals().map(|(n, _)| n).to_vec();
+    names.push("noise_seed");
+    names
+}
 
 /// The embedded model's variables as a model description: BallScrewStage's names, types and
 /// (SI) units.
@@ -40,7 +36,7 @@ fn model_description() -> ModelDescription {
         real("x", 2, Causality::Output, "m"),
         real("T_f", 4, Causality::Output, "N.m"),
     ];
-    for (k, name) in REALS.iter().enumerate() {
+    for (k, name) in reals().into_iter().enumerate() {
         variables.push(Variable {
             variability: "fixed".into(),
             ..real(name, 5 + k as u32, Causality::Parameter, "1")
@@ -111,20 +107,19 @@ impl EmbeddedPlant {
                     p.friction = FrictionModel::from_index(i64::from(v))
                         .expect("an item of the enumeration");
                 }
-                (name, Typed::Real(v)) => {
-                    let field = match name {
-                        "J" => &mut p.j,
-                        "D" => &mut p.d,
-                        "K_T" => &mut p.k_t,
-                        "R" => &mut p.r,
-                        "T_c" => &mut p.t_c,
-                        "x_region" => &mut p.x_region,
-                        "x_mu" => &mut p.x_mu,
-                        "max_substep" => &mut p.max_substep,
-                        _ => &mut t_ext,
-                    };
-                    *field = v;
+                ("noise_seed", Typed::Real(v)) => {
+                    if !(v.fract() == 0.0 && (0.0..=f64::from(i32::MAX)).contains(&v)) {
+                        return Err(PlantError::Setting(format!(
+                            "noise_seed must be a whole number in [0, {}], got {v}",
+                            i32::MAX
+                        )));
+                    }
+                    p.noise_seed = v as i32;
                 }
+                (name, Typed::Real(v)) => match p.real_mut(name) {
+                    Some(field) => *field = v,
+                    None => t_ext = v,
+                },
                 _ => unreachable!("every variable of the description is handled"),
             }
         }
@@ -176,19 +171,13 @@ impl Plant for EmbeddedPlant {
     /// The parameters under the names BallScrewStage.fmu gives them.
     fn parameters(&mut self) -> Result<Parameters, PlantError> {
         let p = self.plant.params();
-        Ok([
-            ("J", p.j),
-            ("D", p.d),
-            ("K_T", p.k_t),
-            ("R", p.r),
-            ("T_c", p.t_c),
-            ("x_region", p.x_region),
-            ("x_mu", p.x_mu),
-            ("max_substep", p.max_substep),
-            ("friction_model", f64::from(p.friction as i32)),
-        ]
-        .into_iter()
-        .map(|(k, v)| (k.to_string(), v))
-        .collect())
+        Ok(p.reals()
+            .into_iter()
+            .chain([
+                ("noise_seed", f64::from(p.noise_seed)),
+                ("friction_model", f64::from(p.friction as i32)),
+            ])
+            .map(|(k, v)| (k.to_string(), v))
+            .collect())
     }
 }

@@ -9,7 +9,7 @@
 
 use std::collections::BTreeMap;
 
-use ballscrew_model::FrictionModel;
+use ballscrew_model::{FrictionModel, Params};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
@@ -38,6 +38,34 @@ pub struct PlantOverrides {
     /// `none`, `dahl` or `approx`.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub friction_model: Option<FrictionName>,
+    /// Motor-side inertia of the two-inertia drive train [kg m^2] (used when f_res > 0).
+    #[serde(rename = "J_m", skip_serializing_if = "Option::is_none")]
+    pub j_m: Option<f64>,
+    /// Drive-train resonance [Hz]; 0 = rigid.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub f_res: Option<f64>,
+    /// Damping ratio of the drive-train resonance.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub zeta_res: Option<f64>,
+    /// Encoder quantum of x [m]; 0 = none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub q_enc: Option<f64>,
+    /// Standard deviation of the white current noise [A]; 0 = none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_std: Option<f64>,
+    /// Seed of the current noise (a whole number in [0, 2^31 - 1]).
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub noise_seed: Option<i64>,
+    /// Relative amplitude of the Coulomb ripple; 0 = none.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ripple_amplitude: Option<f64>,
+    /// Wavelength of the Coulomb ripple [m].
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub ripple_wavelength: Option<f64>,
+    /// A named set of parameters written before every other `[plant]` key (which win):
+    /// `experiment`, the experiment-like stage of docs/protocol.md.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub preset: Option<PlantPreset>,
     /// Which variables are the current [A], the position [m] and the friction torque [N m]
     /// (BallScrewStage's `i`, `x`, `T_f` by default), with their unit conversion.
     #[serde(skip_serializing_if = "is_default")]
@@ -78,6 +106,35 @@ impl From<FrictionName> for FrictionModel {
     }
 }
 
+/// `[plant] preset`.
+#[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum PlantPreset {
+    /// `Params::experiment()` of the model crate: the parameters where it differs from the
+    /// defaults (drive train, encoder, noise, ripple, max_substep).
+    Experiment,
+}
+
+impl PlantPreset {
+    /// The preset's parameters by BallScrewStage's variable names.
+    pub fn entries(self) -> Vec<(&'static str, ParamValue)> {
+        let (preset, default) = match self {
+            PlantPreset::Experiment => (Params::experiment(), Params::default()),
+        };
+        let mut out: Vec<(&'static str, ParamValue)> = preset
+            .reals()
+            .into_iter()
+            .zip(default.reals())
+            .filter(|(p, d)| p.1.to_bits() != d.1.to_bits())
+            .map(|(p, _)| (p.0, ParamValue::Real(p.1)))
+            .collect();
+        if preset.noise_seed != default.noise_seed {
+            out.push(("noise_seed", ParamValue::Integer(preset.noise_seed.into())));
+        }
+        out
+    }
+}
+
 /// One parameter the config sets: the table it is under, the variable name and the value.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Entry {
@@ -93,7 +150,8 @@ impl PlantOverrides {
     }
 
     /// Every parameter the config sets, by variable name, from all three spellings; a name set
-    /// twice is an error.
+    /// twice is an error. The preset's parameters come first, each left out where a key sets
+    /// the same name.
     pub fn settings(&self) -> Result<Vec<Entry>, String> {
         let own = [
             ("J", self.j),
@@ -103,6 +161,13 @@ impl PlantOverrides {
             ("T_c", self.t_c),
             ("x_region", self.x_region),
             ("x_mu", self.x_mu),
+            ("J_m", self.j_m),
+            ("f_res", self.f_res),
+            ("zeta_res", self.zeta_res),
+            ("q_enc", self.q_enc),
+            ("noise_std", self.noise_std),
+            ("ripple_amplitude", self.ripple_amplitude),
+            ("ripple_wavelength", self.ripple_wavelength),
         ];
         let mut out: Vec<Entry> = own
             .into_iter()
@@ -114,6 +179,13 @@ impl PlantOverrides {
                 })
             })
             .collect();
+        if let Some(seed) = self.noise_seed {
+            out.push(Entry {
+                table: "[plant]",
+                name: "noise_seed".into(),
+                value: ParamValue::Integer(seed),
+            });
+        }
         if let Some(f) = self.friction_model {
             out.push(Entry {
                 table: "[plant]",
@@ -139,6 +211,20 @@ impl PlantOverrides {
                 ));
             }
         }
+        if let Some(preset) = self.preset {
+            let explicit: Vec<Entry> = std::mem::take(&mut out);
+            out = preset
+                .entries()
+                .into_iter()
+                .filter(|(name, _)| explicit.iter().all(|e| e.name != *name))
+                .map(|(name, value)| Entry {
+                    table: "[plant] preset",
+                    name: name.to_string(),
+                    value,
+                })
+                .collect();
+            out.extend(explicit);
+        }
         Ok(out)
     }
 
@@ -146,7 +232,23 @@ impl PlantOverrides {
     /// for the stage's own Real keys, `plant.parameters.<name>` for any other variable
     /// (`friction_model` too, so that a number selects its item by value).
     pub fn parameter_path(name: &str) -> Vec<String> {
-        const OWN: [&str; 7] = ["J", "D", "K_T", "R", "T_c", "x_region", "x_mu"];
+        const OWN: [&str; 15] = [
+            "J",
+            "D",
+            "K_T",
+            "R",
+            "T_c",
+            "x_region",
+            "x_mu",
+            "J_m",
+            "f_res",
+            "zeta_res",
+            "q_enc",
+            "noise_std",
+            "noise_seed",
+            "ripple_amplitude",
+            "ripple_wavelength",
+        ];
         if OWN.contains(&name) {
             vec!["plant".into(), name.into()]
         } else {
@@ -191,6 +293,42 @@ mod tests {
         );
         let p: PlantOverrides = toml::from_str("substeps = 0").unwrap();
         assert!(p.validate().unwrap_err().contains("substeps"));
+    }
+
+    #[test]
+    fn preset_first_and_explicit_keys_win() {
+        let p: PlantOverrides = toml::from_str(
+            "preset = \"experiment\"\nf_res = 120.0\n[parameters]\nnoise_seed = 5\n",
+        )
+        .unwrap();
+        let s = p.settings().unwrap();
+        let find = |n: &str| {
+            s.iter()
+                .find(|e| e.name == n)
+                .map(|e| (e.table, e.value.clone()))
+        };
+        assert_eq!(find("f_res"), Some(("[plant]", ParamValue::Real(120.0))));
+        assert_eq!(
+            find("noise_seed"),
+            Some(("[plant.parameters]", ParamValue::Integer(5)))
+        );
+        let e = Params::experiment();
+        assert_eq!(
+            find("J_m"),
+            Some(("[plant] preset", ParamValue::Real(e.j_m)))
+        );
+        assert_eq!(
+            find("max_substep"),
+            Some(("[plant] preset", ParamValue::Real(e.max_substep)))
+        );
+        // Each name once; the preset's own entries come before the keys.
+        assert_eq!(s.iter().filter(|e| e.name == "f_res").count(), 1);
+        let first_key = s.iter().position(|e| e.table != "[plant] preset").unwrap();
+        assert!(s[first_key..].iter().all(|e| e.table != "[plant] preset"));
+        // Only what differs from the defaults: J, D, K_T, R, T_c stay the plant's.
+        assert!(find("J").is_none() && find("T_c").is_none());
+        let e = toml::from_str::<PlantOverrides>("preset = \"lab\"").unwrap_err();
+        assert!(e.to_string().contains("experiment"), "{e}");
     }
 
     #[test]
