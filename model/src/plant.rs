@@ -45,8 +45,9 @@ pub struct Plant {
     split: (f64, f64, f64),
     /// 1 / J.
     inv_j: f64,
-    /// The current-noise generator, at `state.noise_pos`.
-    noise: CurrentNoise,
+    /// The current-noise generator, at `state.noise_pos` (boxed: 300 bytes the rigid hot path
+    /// need not carry around).
+    noise: Box<CurrentNoise>,
     /// Whether `advance` takes the generic path (flexible drive train or ripple).
     generic: bool,
 }
@@ -214,7 +215,7 @@ impl Plant {
     /// A plant at a given state.
     pub fn with_state(params: Params, state: State) -> Result<Self, ParamError> {
         params.validate()?;
-        let mut noise = CurrentNoise::new(params.noise_seed);
+        let mut noise = Box::new(CurrentNoise::new(params.noise_seed));
         noise.seek(state.noise_pos);
         Ok(Plant {
             params,
