@@ -97,6 +97,64 @@ def test_serialized_state_reproduces_the_remainder(slave, model_description, unz
         other.freeInstance()
 
 
+# The experiment preset of docs/protocol.md section 1a (Params::experiment() of the model crate),
+# written as an importer would: by name, f_res before J_m.
+EXPERIMENT = {
+    "f_res": 150.0,
+    "J_m": 0.010,
+    "zeta_res": 0.03,
+    "q_enc": 10e-9,
+    "noise_std": 0.02,
+    "noise_seed": 16.0,
+    "ripple_amplitude": 0.08,
+    "ripple_wavelength": 2e-3,
+    "max_substep": 5e-5,
+}
+
+
+def initialize_experiment(fmu, vr, **changes):
+    fmu.setupExperiment(startTime=0.0)
+    fmu.enterInitializationMode()
+    values = {**EXPERIMENT, **changes}
+    fmu.setReal([vr[n] for n in values], list(values.values()))
+    fmu.exitInitializationMode()
+
+
+def test_experiment_state_round_trip(slave, model_description, unzipped):
+    """The preset's state (noise generator, motor side) survives get/set and serialization."""
+    vr = vr_of(model_description)
+    initialize_experiment(slave, vr)
+    run(slave, vr, 0, K_SNAPSHOT)
+    state = slave.getFMUstate()
+    data = slave.serializeFMUstate(state)
+    tail = run(slave, vr, K_SNAPSHOT, N)
+    # Whole quanta of 10 nm on x.
+    assert all(abs(r[0] / 10e-9 - round(r[0] / 10e-9)) < 1e-6 for r in tail)
+    slave.setFMUstate(state)
+    assert run(slave, vr, K_SNAPSHOT, N) == tail
+    slave.freeFMUstate(state)
+
+    other = FMU2Slave(
+        guid=model_description.guid,
+        unzipDirectory=unzipped,
+        modelIdentifier=model_description.coSimulation.modelIdentifier,
+        instanceName="fmpy-state-experiment",
+    )
+    other.instantiate()
+    try:
+        initialize(other)  # default parameters: the serialized state brings the preset's
+        other.setFMUstate(other.deSerializeFMUstate(data))
+        assert other.getReal([vr["noise_std"]]) == [0.02]
+        assert run(other, vr, K_SNAPSHOT, N) == tail
+        # The noise matters: the same run without it differs.
+        other.reset()
+        initialize_experiment(other, vr, noise_std=0.0)
+        run(other, vr, 0, K_SNAPSHOT)
+        assert run(other, vr, K_SNAPSHOT, N) != tail
+    finally:
+        other.freeInstance()
+
+
 def test_reset_reproduces_the_run(slave, model_description):
     vr = vr_of(model_description)
     initialize(slave)
