@@ -30,6 +30,16 @@ fn custom_example_parses_and_samples_its_references() {
     }
 }
 
+/// examples/experiment.toml is Case 1 with only the plant preset changed.
+#[test]
+fn experiment_example_is_case1_on_the_preset() {
+    let mut c = Config::from_file(&example("experiment.toml")).unwrap();
+    assert_eq!(c.plant.preset, Some(pilc::plant::PlantPreset::Experiment));
+    c.plant.preset = None;
+    c.name = Config::case(1).unwrap().name;
+    assert_eq!(c, Config::case(1).unwrap());
+}
+
 #[test]
 fn unknown_fields_and_references_are_errors() {
     let e = pilc::error::chain(&Config::from_toml("n_qq = 3").unwrap_err());

@@ -3,7 +3,7 @@
 
 use pilc::config::{Config, Method};
 use pilc::plant::Plant;
-use pilc::plant::{EmbeddedPlant, FmuPlant, FrictionName};
+use pilc::plant::{EmbeddedPlant, FmuPlant, FrictionName, PlantPreset};
 use pilc::schedule::run_schedule;
 use pilc::truth;
 
@@ -59,5 +59,21 @@ fn plant_parameters_reach_the_fmu() {
         (th[2] - 2.0 / 0.715).abs() < 1e-12,
         "T_c/K_T read back {}",
         th[2]
+    );
+}
+
+/// The experiment preset with its current noise: the FMU and the embedded model run the same
+/// trials (same seed, same draws: the noise is the model crate's), and the preset reaches both.
+#[test]
+fn fmu_and_embedded_plant_give_the_same_experiment_run() {
+    let mut c = Config::case(1).unwrap();
+    c.plant.preset = Some(PlantPreset::Experiment);
+    c.set_total_trials(4);
+    compare(&c);
+    let mut fmu = FmuPlant::load(&packaged_fmu(), &c.plant, c.trial_length).unwrap();
+    let p = fmu.parameters().unwrap();
+    assert_eq!(
+        (p["f_res"], p["noise_std"], p["q_enc"]),
+        (150.0, 0.02, 10e-9)
     );
 }

@@ -17,7 +17,7 @@ use serde::{Deserialize, Serialize};
 
 pub use embedded::EmbeddedPlant;
 pub use fmu::{FmuFile, FmuLog, FmuPlant, INSTANCE_NAME};
-pub use overrides::{Entry, FrictionName, PlantOverrides};
+pub use overrides::{Entry, FrictionName, PlantOverrides, PlantPreset};
 
 /// A plant's parameters by name (its FMU variable names), as it uses them.
 pub type Parameters = BTreeMap<String, f64>;
