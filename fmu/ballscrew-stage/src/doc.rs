@@ -90,6 +90,15 @@ x_region of stage travel. Rate-independent, integrated exactly in displacement.<
 its value at rest: T_f = clamp(T_f_rev + 2 T_c R / x_mu (th - th_rev), -T_c, T_c) on each
 monotone branch.</p>
 <p><b>none</b>: T_f = 0.</p>
+<h2>Experiment-like effects (all off by default)</h2>
+<p><b>Two-inertia drive train</b> (<code>f_res</code> &gt; 0): J_m dw_m/dt = K_T i - T_k,
+J_l dw/dt = T_k - D w - T_f(th) - T_ext, T_k = k (th_m - th) + c (w_m - w), J_l = J - J_m,
+k = w_r^2 J_red, c = 2 zeta_res w_r J_red, w_r = 2 pi f_res, J_red = J_m J_l / J: the current
+on the motor side, friction, D, T_ext and the encoder on the table side.
+<b>Encoder</b>: x = q_enc round(x_true / q_enc). <b>Current noise</b>: one sample of
+N(0, noise_std^2) per doStep added to i, from ChaCha8 seeded with <code>noise_seed</code>; its
+position is part of the FMU state. <b>Coulomb ripple</b>: T_f times
+1 + ripple_amplitude sin(2 pi x_true / ripple_wavelength).</p>
 <p>Parameters marked (&gt; 0) must be strictly positive: a value &lt;= 0 is rejected with
 fmi2Error. <code>T_c</code> may be 0: the axis is then frictionless whatever the law.</p>
 <h2>Masters it was run against</h2>

@@ -135,7 +135,13 @@ fn model_description_matches_table_and_model() {
     assert_eq!(reals.len() + 1, VARIABLES.len());
     let mut r = reals.iter();
     let fresh = Stage::new();
-    for (sv, var) in svs.iter().zip(VARIABLES.iter()) {
+    // The rows in table order, the alias (right after friction_model) left out.
+    let rows: Vec<&&El> = svs
+        .iter()
+        .filter(|sv| sv.attrs["name"] != "friction_model_enum")
+        .collect();
+    assert_eq!(rows.len(), VARIABLES.len());
+    for (sv, var) in rows.iter().zip(VARIABLES.iter()) {
         assert_eq!(sv.attrs["name"], var.name);
         assert_eq!(sv.attrs["valueReference"], var.vr.to_string());
         assert_eq!(sv.attrs["causality"], var.causality.as_str());
@@ -146,7 +152,10 @@ fn model_description_matches_table_and_model() {
                 let t = &r.next().unwrap().attrs;
                 let u = t.get("unit").map(String::as_str);
                 assert_eq!(u, *unit);
-                assert!(unit_names.contains(&u.unwrap()), "{:?}", unit);
+                // Every unit is defined; a ratio (zeta_res, ripple_amplitude, noise_seed) has none.
+                if let Some(u) = u {
+                    assert!(unit_names.contains(&u), "{:?}", unit);
+                }
                 if let Some(d) = t.get("displayUnit") {
                     assert!(display.contains(&d.as_str()));
                 }
@@ -174,7 +183,11 @@ fn model_description_matches_table_and_model() {
             }
         }
     }
-    let alias = &svs[VARIABLES.len()].attrs;
+    let k_switch = svs
+        .iter()
+        .position(|sv| sv.attrs["name"] == "friction_model")
+        .unwrap();
+    let alias = &svs[k_switch + 1].attrs;
     assert_eq!(alias["name"], "friction_model_enum");
     assert_eq!(alias["valueReference"], "13", "an alias of friction_model");
     assert_eq!(alias["causality"], "calculatedParameter");
