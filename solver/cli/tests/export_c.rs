@@ -191,20 +191,32 @@ fn parse_f(csv: &str) -> Vec<f64> {
 }
 
 fn check_method(root: &Path, method: &str, c_dir: &str) {
-    check_export(root, method, c_dir, false);
+    check_export(root, method, c_dir, List::Plain);
 }
 
-/// Exports `method` into `c_dir`, runs it on ref1..ref6 and compares with `pilc feedforward`;
-/// `jerk_list`: the list has the jerk and periodic terms (harness with r_dddot, libm, bitwise).
-fn check_export(root: &Path, method: &str, c_dir: &str, jerk_list: bool) {
+/// What a list asks of the harness and the object.
+#[derive(Clone, Copy, PartialEq)]
+enum List {
+    /// r_ddot, r_dot, b_rf: no library call.
+    Plain,
+    /// With the jerk and periodic terms: an r_dddot input, sin/cos, bitwise.
+    Jerk,
+    /// With b_dahl and periodic terms: exp, sin/cos, bitwise.
+    Math,
+}
+
+/// Exports `method` into `c_dir`, runs it on ref1..ref6 and compares with `pilc feedforward`.
+fn check_export(root: &Path, method: &str, c_dir: &str, list: List) {
+    let jerk_list = list == List::Jerk;
     ok(pilc(
         root,
         &["export", "s", "--method", method, "--c", c_dir],
     ));
     let c_dir = root.join(c_dir);
-    let harness = match jerk_list {
-        true => build_with(&c_dir, HARNESS_JERK, &["cos", "sin", "sincos"]),
-        false => build(&c_dir),
+    let harness = match list {
+        List::Jerk => build_with(&c_dir, HARNESS_JERK, &["cos", "sin", "sincos"]),
+        List::Math => build_with(&c_dir, HARNESS, &["exp", "cos", "sin", "sincos"]),
+        List::Plain => build(&c_dir),
     };
     let session = Session::open(&root.join("s")).unwrap();
     let ts = session.config().design.ts;
@@ -256,7 +268,7 @@ fn check_export(root: &Path, method: &str, c_dir: &str, jerk_list: bool) {
             diff <= 1e-12,
             "{method} {name}: C and pilc differ by {diff:e} A"
         );
-        if jerk_list {
+        if list != List::Plain {
             let same = c_f
                 .iter()
                 .zip(&pilc_f)
@@ -308,7 +320,7 @@ fn c_export_of_a_list_with_jerk_and_periodic_terms() {
     )
     .unwrap();
     learned_session_with(root, "prop-pilc", 3, &["--config", "bases.toml"]);
-    check_export(root, "prop-pilc", "c-list", true);
+    check_export(root, "prop-pilc", "c-list", List::Jerk);
     let h = std::fs::read_to_string(root.join("c-list/pilc_feedforward.h")).unwrap();
     for needle in [
         "#define PILC_FF_N_THETA 6",
@@ -345,6 +357,32 @@ fn c_export_of_a_list_with_jerk_and_periodic_terms() {
         "{err}"
     );
     assert!(!root.join("c2").exists() && !root.join("o.fmu").exists());
+}
+
+/// The Dahl-shaped friction term with its own region width next to a periodic one: exp, sin
+/// of the C library, bit for bit against `pilc feedforward`.
+#[test]
+fn c_export_of_b_dahl() {
+    let d = tempfile::tempdir().unwrap();
+    let root = d.path();
+    std::fs::write(
+        root.join("dahl.toml"),
+        "schedule = [{ reference = \"ref2\", trials = 5 }]\n\
+         [bases]\nprop-pilc = [\"r_ddot\", \"r_dot\", { fn = \"b_dahl\", x_region = 8e-6 }, \
+         { fn = \"b_rf_sin\", lambda = 2e-3 }]\n",
+    )
+    .unwrap();
+    learned_session_with(root, "prop-pilc", 3, &["--config", "dahl.toml"]);
+    check_export(root, "prop-pilc", "c-dahl", List::Math);
+    let h = std::fs::read_to_string(root.join("c-dahl/pilc_feedforward.h")).unwrap();
+    let (x_e, x_0) = pilc::basis::dahl_constants(8e-6);
+    for needle in [
+        "T_c/K_T [A]: b_dahl".to_string(),
+        format!("#define PILC_FF_X_E_3 {}", ryu::Buffer::new().format(x_e)),
+        format!("#define PILC_FF_X_0_3 {}", ryu::Buffer::new().format(x_0)),
+    ] {
+        assert!(h.contains(&needle), "{needle}\n{h}");
+    }
 }
 
 #[test]

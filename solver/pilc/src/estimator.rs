@@ -118,9 +118,11 @@ impl EstimatorSettings {
                 "motion-rows" => self.motion_rows = true,
                 "filtered" => self.filtered = true,
                 "average" => self.average = true,
-                other => return Err(ConfigError::invalid(format!(
+                other => {
+                    return Err(ConfigError::invalid(format!(
                     "unknown estimator `{other}` (expected paper, motion-rows, filtered, average)"
-                ))),
+                )))
+                }
             }
         }
         Ok(())
@@ -205,6 +207,7 @@ impl EstimatorSettings {
                             BasisFn::RDdot
                             | BasisFn::RDot
                             | BasisFn::BRf { .. }
+                            | BasisFn::BDahl { .. }
                             | BasisFn::SignRDot,
                             _,
                         ) => lower[k] = 0.0,

@@ -504,7 +504,11 @@ fn trust_warnings(set: &BasisSet, est: &Estimate) -> Vec<String> {
     for (k, ((&th, name), f)) in est.theta.iter().zip(names).zip(set.functions()).enumerate() {
         let signed = matches!(
             f,
-            BasisFn::RDdot | BasisFn::RDot | BasisFn::BRf { .. } | BasisFn::SignRDot
+            BasisFn::RDdot
+                | BasisFn::RDot
+                | BasisFn::BRf { .. }
+                | BasisFn::BDahl { .. }
+                | BasisFn::SignRDot
         );
         if signed && th < 0.0 {
             w.push(format!(

@@ -137,6 +137,64 @@ fn periodic_terms_are_b_rf_times_the_wave_of_r() {
     }
 }
 
+/// b_dahl = s (1 - 2 exp(-x_r / x_e)), x_e = x_region / ln 40, against an implementation here
+/// that finds the reversals from the sign changes of r_dot itself. The formula is the same
+/// expression: equal to 1e-15 (the travel may round differently). Also its defining points:
+/// 0 at the start (the Dahl model from T_f = 0), -0.95 after x_region of travel from a
+/// reversal (the truth's 5 % criterion), and |b_dahl| <= 1 everywhere.
+#[test]
+fn b_dahl_is_the_dahl_shape_of_the_travel_since_the_last_reversal() {
+    let x_region = 10e-6;
+    let x_e = x_region / 40f64.ln();
+    for n in [1, 2] {
+        let sig = sampled(n);
+        let got = column(
+            BasisFn::BDahl {
+                x_region: Some(x_region),
+            },
+            &sig,
+        );
+        let tol = 1e-12 * peak(&sig.r_dot);
+        let (mut last, mut origin) = (0.0, None::<f64>);
+        let mut reversals = 0;
+        for k in 0..=N {
+            let v = sig.r_dot[k];
+            let s = if v.abs() <= tol { 0.0 } else { v.signum() };
+            if s != 0.0 && last != 0.0 && s != last {
+                origin = Some(sig.r[k - 1]);
+                reversals += 1;
+            }
+            if s != 0.0 {
+                last = s;
+            }
+            let x_r = match origin {
+                Some(o) => (sig.r[k] - o).abs(),
+                None => x_e * std::f64::consts::LN_2 + (sig.r[k] - sig.r[0]).abs(),
+            };
+            let want = s * (1.0 - 2.0 * (-x_r / x_e).exp());
+            assert!(
+                (got[k] - want).abs() <= 1e-15,
+                "ref{n} k={k}: {} vs {want}",
+                got[k]
+            );
+            assert!(got[k].abs() <= 1.0);
+        }
+        assert!(reversals > 0, "ref{n} reverses");
+        assert_eq!(got[0], 0.0);
+    }
+    // The 5 % criterion of the Dahl truth: 0.95 after x_region from a reversal, in closed form.
+    let r: Vec<f64> = (0..=30)
+        .map(|k| k as f64 * 1e-6)
+        .chain((0..=20).map(|k| 30e-6 - k as f64 * 1e-6))
+        .collect();
+    let mut r_dot: Vec<f64> = r.windows(2).map(|w| (w[1] - w[0]) / TS).collect();
+    r_dot.push(-1e-3);
+    let b = pilc::basis::b_dahl(&r, &r_dot, x_region);
+    // The reversal is at sample 31 (r_dot turns negative); travel counts from r[30] = 30 um.
+    let at = 31 + 10; // r = 20 um: 10 um of travel
+    assert!((b[at] + 0.95).abs() < 1e-12, "{}", b[at]);
+}
+
 /// A user column of a CSV reference: the CSV values where the grid meets the table's rows,
 /// linear interpolation between them, as r is sampled.
 #[test]
@@ -202,8 +260,8 @@ fn config_errors_are_clear() {
     for (toml, says) in [
         (
             "[bases]\nprop-pilc = [\"r_ddot\", \"jerk\"]",
-            "unknown basis function `jerk` (expected r_ddot, r_dot, b_rf, r_dddot, r_ddddot, \
-             sign_r_dot, b_rf_sin, b_rf_cos, column)",
+            "unknown basis function `jerk` (expected r_ddot, r_dot, b_rf, b_dahl, r_dddot, \
+             r_ddddot, sign_r_dot, b_rf_sin, b_rf_cos, column)",
         ),
         (
             "[bases]\nprop-pilc = [{ fn = \"b_rf_sin\" }]",

@@ -10,7 +10,7 @@ use serde::de::{self, MapAccess, Visitor};
 use serde::ser::SerializeMap;
 use serde::{Deserialize, Deserializer, Serialize, Serializer};
 
-use super::{b_rf, motion_sign};
+use super::{b_dahl, b_rf, motion_sign};
 use crate::reference::RefSignal;
 
 /// A basis function: one column of Psi(r).
@@ -22,6 +22,9 @@ pub enum BasisFn {
     RDot,
     /// b_rf (eq. 18) with its slope width [m] (None: the config's global `x_mu`); theta: T_c/K_T [A].
     BRf { x_mu: Option<f64> },
+    /// The Dahl-shaped friction function with the width of region 1 [m] (None: twice the
+    /// global `x_mu`, the paper's ratio); theta: T_c/K_T [A].
+    BDahl { x_region: Option<f64> },
     /// Jerk r_dddot [m/s^3]; theta [A s^3/m].
     RDddot,
     /// Snap r_ddddot [m/s^4]; theta [A s^4/m].
@@ -37,10 +40,11 @@ pub enum BasisFn {
 }
 
 /// The `fn` names, in the order of the documentation.
-pub const FN_NAMES: [&str; 9] = [
+pub const FN_NAMES: [&str; 10] = [
     "r_ddot",
     "r_dot",
     "b_rf",
+    "b_dahl",
     "r_dddot",
     "r_ddddot",
     "sign_r_dot",
@@ -70,6 +74,7 @@ impl BasisFn {
             BasisFn::RDdot => "r_ddot",
             BasisFn::RDot => "r_dot",
             BasisFn::BRf { .. } => "b_rf",
+            BasisFn::BDahl { .. } => "b_dahl",
             BasisFn::RDddot => "r_dddot",
             BasisFn::RDdddot => "r_ddddot",
             BasisFn::SignRDot => "sign_r_dot",
@@ -84,7 +89,7 @@ impl BasisFn {
         match self {
             BasisFn::RDdot => "J/(R K_T)".into(),
             BasisFn::RDot => "D/(R K_T)".into(),
-            BasisFn::BRf { .. } => "T_c/K_T".into(),
+            BasisFn::BRf { .. } | BasisFn::BDahl { .. } => "T_c/K_T".into(),
             BasisFn::RDddot => "k_jerk".into(),
             BasisFn::RDdddot => "k_snap".into(),
             BasisFn::SignRDot => "k_sign".into(),
@@ -102,6 +107,7 @@ impl BasisFn {
             BasisFn::RDddot => "A s^3/m".into(),
             BasisFn::RDdddot => "A s^4/m".into(),
             BasisFn::BRf { .. }
+            | BasisFn::BDahl { .. }
             | BasisFn::SignRDot
             | BasisFn::BRfSin { .. }
             | BasisFn::BRfCos { .. } => "A".into(),
@@ -114,7 +120,7 @@ impl BasisFn {
         match self {
             BasisFn::RDdot => Some(0),
             BasisFn::RDot => Some(1),
-            BasisFn::BRf { .. } => Some(2),
+            BasisFn::BRf { .. } | BasisFn::BDahl { .. } => Some(2),
             _ => None,
         }
     }
@@ -125,6 +131,7 @@ impl BasisFn {
         matches!(
             self,
             BasisFn::BRf { .. }
+                | BasisFn::BDahl { .. }
                 | BasisFn::SignRDot
                 | BasisFn::BRfSin { .. }
                 | BasisFn::BRfCos { .. }
@@ -141,13 +148,23 @@ impl BasisFn {
         }
     }
 
+    /// Its region-1 width (b_dahl): its own x_region, else twice `global_x_mu`.
+    pub fn x_region_or(&self, global_x_mu: f64) -> f64 {
+        match self {
+            BasisFn::BDahl { x_region: Some(v) } => *v,
+            _ => 2.0 * global_x_mu,
+        }
+    }
+
     /// Its column on the sampled reference `sig`; `x_mu` is the config's global slope width.
     pub fn column(&self, sig: &RefSignal, x_mu: f64) -> Result<Vec<f64>, BasisError> {
+        let x_region = self.x_region_or(x_mu);
         let x_mu = self.x_mu_or(x_mu);
         Ok(match self {
             BasisFn::RDdot => sig.r_ddot.clone(),
             BasisFn::RDot => sig.r_dot.clone(),
             BasisFn::BRf { .. } => b_rf(&sig.r, &sig.r_dot, x_mu),
+            BasisFn::BDahl { .. } => b_dahl(&sig.r, &sig.r_dot, x_region),
             BasisFn::RDddot => sig.r_dddot.clone(),
             BasisFn::RDdddot => sig.r_ddddot.clone(),
             BasisFn::SignRDot => motion_sign(&sig.r_dot),
@@ -179,6 +196,7 @@ impl BasisFn {
         };
         match &self {
             BasisFn::BRf { x_mu } => x_mu.map_or(Ok(()), |v| pos("x_mu", v))?,
+            BasisFn::BDahl { x_region } => x_region.map_or(Ok(()), |v| pos("x_region", v))?,
             BasisFn::BRfSin { lambda, x_mu } | BasisFn::BRfCos { lambda, x_mu } => {
                 pos("lambda", *lambda)?;
                 x_mu.map_or(Ok(()), |v| pos("x_mu", v))?;
@@ -208,6 +226,9 @@ impl fmt::Display for BasisFn {
         let mut settings = Vec::new();
         match self {
             BasisFn::BRf { x_mu } => settings.extend(x_mu.map(|v| format!("x_mu = {v:e}"))),
+            BasisFn::BDahl { x_region } => {
+                settings.extend(x_region.map(|v| format!("x_region = {v:e}")))
+            }
             BasisFn::BRfSin { lambda, x_mu } | BasisFn::BRfCos { lambda, x_mu } => {
                 settings.push(format!("lambda = {lambda:e}"));
                 settings.extend(x_mu.map(|v| format!("x_mu = {v:e}")));
@@ -226,6 +247,7 @@ impl Serialize for BasisFn {
     fn serialize<S: Serializer>(&self, s: S) -> Result<S::Ok, S::Error> {
         let settings: Vec<(&str, Setting)> = match self {
             BasisFn::BRf { x_mu: Some(v) } => vec![("x_mu", Setting::Num(*v))],
+            BasisFn::BDahl { x_region: Some(v) } => vec![("x_region", Setting::Num(*v))],
             BasisFn::BRfSin { lambda, x_mu } | BasisFn::BRfCos { lambda, x_mu } => {
                 let mut v = vec![("lambda", Setting::Num(*lambda))];
                 v.extend(x_mu.map(|x| ("x_mu", Setting::Num(x))));
@@ -269,10 +291,12 @@ fn build(
     name: &str,
     lambda: Option<f64>,
     x_mu: Option<f64>,
+    x_region: Option<f64>,
     column: Option<String>,
 ) -> Result<BasisFn, String> {
     let allowed: &[&str] = match name {
         "b_rf" => &["x_mu"],
+        "b_dahl" => &["x_region"],
         "b_rf_sin" | "b_rf_cos" => &["lambda", "x_mu"],
         "column" => &["name"],
         n if FN_NAMES.contains(&n) => &[],
@@ -281,6 +305,7 @@ fn build(
     for (key, given) in [
         ("lambda", lambda.is_some()),
         ("x_mu", x_mu.is_some()),
+        ("x_region", x_region.is_some()),
         ("name", column.is_some()),
     ] {
         if given && !allowed.contains(&key) {
@@ -303,6 +328,7 @@ fn build(
         "r_ddot" => BasisFn::RDdot,
         "r_dot" => BasisFn::RDot,
         "b_rf" => BasisFn::BRf { x_mu },
+        "b_dahl" => BasisFn::BDahl { x_region },
         "r_dddot" => BasisFn::RDddot,
         "r_ddddot" => BasisFn::RDdddot,
         "sign_r_dot" => BasisFn::SignRDot,
@@ -333,26 +359,28 @@ impl<'de> Visitor<'de> for EntryVisitor {
     }
 
     fn visit_str<E: de::Error>(self, v: &str) -> Result<BasisFn, E> {
-        build(v, None, None, None).map_err(E::custom)
+        build(v, None, None, None, None).map_err(E::custom)
     }
 
     fn visit_map<A: MapAccess<'de>>(self, mut map: A) -> Result<BasisFn, A::Error> {
-        let (mut name, mut lambda, mut x_mu, mut column) = (None, None, None, None);
+        let (mut name, mut lambda, mut x_mu, mut x_region, mut column) =
+            (None, None, None, None, None);
         while let Some(key) = map.next_key::<String>()? {
             match key.as_str() {
                 "fn" => name = Some(map.next_value::<String>()?),
                 "lambda" => lambda = Some(map.next_value::<f64>()?),
                 "x_mu" => x_mu = Some(map.next_value::<f64>()?),
+                "x_region" => x_region = Some(map.next_value::<f64>()?),
                 "name" => column = Some(map.next_value::<String>()?),
                 other => {
                     return Err(de::Error::custom(format!(
-                    "unknown key `{other}` in a basis function (expected fn, lambda, x_mu, name)"
+                    "unknown key `{other}` in a basis function (expected fn, lambda, x_mu, x_region, name)"
                 )))
                 }
             }
         }
         let name = name.ok_or_else(|| de::Error::custom("a basis function table needs `fn`"))?;
-        build(&name, lambda, x_mu, column).map_err(de::Error::custom)
+        build(&name, lambda, x_mu, x_region, column).map_err(de::Error::custom)
     }
 }
 
@@ -361,17 +389,20 @@ impl<'de> Visitor<'de> for EntryVisitor {
 #[serde(untagged)]
 #[allow(dead_code)]
 pub(super) enum EntrySchema {
-    /// A function without settings: r_ddot, r_dot, b_rf, r_dddot, r_ddddot, sign_r_dot.
+    /// A function without settings: r_ddot, r_dot, b_rf, b_dahl, r_dddot, r_ddddot, sign_r_dot.
     Name(String),
     /// A function with settings.
     Table {
-        /// One of r_ddot, r_dot, b_rf, r_dddot, r_ddddot, sign_r_dot, b_rf_sin, b_rf_cos, column.
+        /// One of r_ddot, r_dot, b_rf, b_dahl, r_dddot, r_ddddot, sign_r_dot, b_rf_sin, b_rf_cos,
+        /// column.
         #[serde(rename = "fn")]
         function: String,
         /// b_rf_sin, b_rf_cos: the period of the ripple in r [m] (> 0).
         lambda: Option<f64>,
         /// b_rf, b_rf_sin, b_rf_cos: the slope width [m] (default: the global `x_mu`).
         x_mu: Option<f64>,
+        /// b_dahl: the width of region 1 [m] (default: twice the global `x_mu`).
+        x_region: Option<f64>,
         /// column: the CSV column's name.
         name: Option<String>,
     },

@@ -49,6 +49,42 @@ pub fn b_rf(r: &[f64], r_dot: &[f64], x_mu: f64) -> Vec<f64> {
         .collect()
 }
 
+/// The Dahl-shaped friction basis function: `b_dahl = sign(r_dot) (1 - 2 exp(-x_r / x_e))` with
+/// `x_e = x_region / ln 40`, so it is within 5 % of +-1 after `x_region` of travel from a
+/// reversal: the shape of the Dahl model (exponent 1) after a reversal from saturated friction,
+/// where b_rf (17) is a ramp. x_r is b_rf's travel since the last reversal; before the first
+/// it is `x_e ln 2 + |r - r[0]|`, so b_dahl starts from 0, as the Dahl model from T_f = 0.
+pub fn b_dahl(r: &[f64], r_dot: &[f64], x_region: f64) -> Vec<f64> {
+    assert_eq!(r.len(), r_dot.len(), "r and r_dot lengths differ");
+    assert!(x_region > 0.0, "x_region must be > 0");
+    let (x_e, x_0) = dahl_constants(x_region);
+    let sign = motion_sign(r_dot);
+    let mut last = 0.0;
+    let mut origin: Option<f64> = None; // r[k-1] at the last reversal
+    sign.iter()
+        .enumerate()
+        .map(|(k, &s)| {
+            if s != 0.0 {
+                if last != 0.0 && s != last {
+                    origin = Some(r[k - 1]);
+                }
+                last = s;
+            }
+            let x_r = match origin {
+                Some(r0) => (r[k] - r0).abs(),
+                None => x_0 + (r[k] - r[0]).abs(),
+            };
+            s * (1.0 - 2.0 * (-x_r / x_e).exp())
+        })
+        .collect()
+}
+
+/// `(x_e, x_e ln 2)` of [`b_dahl`] for `x_region` (the C export writes the same two doubles).
+pub fn dahl_constants(x_region: f64) -> (f64, f64) {
+    let x_e = x_region / 40f64.ln();
+    (x_e, x_e * std::f64::consts::LN_2)
+}
+
 /// f = Psi theta (24).
 pub fn feedforward(cols: &[Vec<f64>], theta: &[f64]) -> Vec<f64> {
     assert_eq!(

@@ -53,11 +53,14 @@ impl CExport<'_> {
         self.bases.functions()
     }
 
-    /// True when a periodic term needs sin or cos of the C library.
+    /// True when a periodic term needs sin or cos, or b_dahl exp, of the C library.
     fn uses_math(&self) -> bool {
-        self.functions()
-            .iter()
-            .any(|f| matches!(f, BasisFn::BRfSin { .. } | BasisFn::BRfCos { .. }))
+        self.functions().iter().any(|f| {
+            matches!(
+                f,
+                BasisFn::BRfSin { .. } | BasisFn::BRfCos { .. } | BasisFn::BDahl { .. }
+            )
+        })
     }
 
     /// The arguments of `pilc_ff_step` after r, r_dot, r_ddot: jerk, snap, then each user
@@ -107,6 +110,10 @@ impl CExport<'_> {
             BasisFn::RDdot => format!("r_ddot * {th}"),
             BasisFn::RDot => format!("r_dot * {th}"),
             BasisFn::BRf { .. } => format!("{} * {th}", level()),
+            BasisFn::BDahl { .. } => format!(
+                "pilc_ff_dahl(s, sign, PILC_FF_X_E_{0}, PILC_FF_X_0_{0}) * {th}",
+                k + 1
+            ),
             BasisFn::RDddot => format!("r_dddot * {th}"),
             BasisFn::RDdddot => format!("r_ddddot * {th}"),
             BasisFn::SignRDot => format!("sign * {th}"),
@@ -162,6 +169,16 @@ pub fn c_header(e: &CExport) -> String {
                 k + 1
             );
         }
+        if let BasisFn::BDahl { .. } = f {
+            let (x_e, x_0) = crate::basis::dahl_constants(f.x_region_or(e.x_mu));
+            defines += &format!(
+                "#define PILC_FF_X_E_{0} {1}  /* term {0}'s b_dahl: x_region / ln 40 [m] */\n\
+                 #define PILC_FF_X_0_{0} {2}  /* its travel before the first reversal: x_e ln 2 [m] */\n",
+                k + 1,
+                lit(x_e),
+                lit(x_0)
+            );
+        }
         if let BasisFn::BRfSin { lambda, .. } | BasisFn::BRfCos { lambda, .. } = f {
             defines += &format!(
                 "#define PILC_FF_LAMBDA_{} {}  /* period in r of term {} [m] */\n",
@@ -185,7 +202,7 @@ pub fn c_header(e: &CExport) -> String {
         .collect();
     let extra_call: String = extra.iter().map(|i| format!(", {}[k]", i.name)).collect();
     let math = if e.uses_math() {
-        "Dependency-free C99 but for sin and cos of the C library (link with -lm); no allocation,\n \
+        "Dependency-free C99 but for sin, cos and exp of the C library (link with -lm); no allocation,\n \
          * constant time per sample. Equal to pilc's to the last bit where both use the same libm."
     } else {
         "Dependency-free C99: no library call, no allocation, constant time per sample."
@@ -200,7 +217,8 @@ pub fn c_header(e: &CExport) -> String {
  * b_rf[k] = s[k] min(2 x_r[k] / x_mu - 1, 1), with s[k] the sign of r_dot[k] (0 at rest:
  * |r_dot[k]| <= rest_speed) and x_r[k] the travel since the last reversal of the motion (before
  * the first: x_mu/2 + |r[k] - r[0]|); sign_r_dot[k] = s[k]; b_rf_sin[k] = b_rf[k]
- * sin(2 pi r[k] / lambda), b_rf_cos likewise. pilc counts r_dot as rest where |r_dot| <= 1e-12
+ * sin(2 pi r[k] / lambda), b_rf_cos likewise; b_dahl[k] = s[k] (1 - 2 exp(-x_r[k] / x_e)) with
+ * x_e = x_region / ln 40 (before the first reversal x_r = x_e ln 2 + |r[k] - r[0]|). pilc counts r_dot as rest where |r_dot| <= 1e-12
  * times the motion's peak |r_dot|: pass rest_speed = PILC_FF_REST_REL_TOL * peak speed to
  * reproduce `pilc feedforward` exactly, or a standstill threshold of the drive. The reference's
  * derivatives (and user columns) are inputs, as the trajectory generator gives them.
@@ -356,7 +374,7 @@ static double pilc_ff_level(const pilc_ff_state *s, double sign, double x_mu)
     return sign * level;
 }}
 
-double pilc_ff_b_rf(pilc_ff_state *s, double r, double r_dot)
+{dahl}double pilc_ff_b_rf(pilc_ff_state *s, double r, double r_dot)
 {{
     double sign = pilc_ff_track(s, r, r_dot);
     return pilc_ff_level(s, sign, PILC_FF_X_MU);
@@ -370,8 +388,24 @@ double pilc_ff_step(pilc_ff_state *s, double r, double r_dot, double r_ddot{extr
         version = env!("CARGO_PKG_VERSION"),
         id = e.id(),
         extra_params = e.extra_params(),
+        dahl = if used(|f| matches!(f, BasisFn::BDahl { .. })) {
+            DAHL_C
+        } else {
+            ""
+        },
     )
 }
+
+/// b_dahl in C, in the operations of `basis::b_dahl`.
+const DAHL_C: &str =
+    "/* b_dahl of the tracked sample for x_e = x_region / ln 40 and x_0 = x_e ln 2. */
+static double pilc_ff_dahl(const pilc_ff_state *s, double sign, double x_e, double x_0)
+{
+    double x_r = s->reversed ? s->travel : x_0 + s->travel;
+    return sign * (1.0 - 2.0 * exp(-x_r / x_e));
+}
+
+";
 
 #[cfg(test)]
 mod tests {
