@@ -30,12 +30,15 @@ fn custom_example_parses_and_samples_its_references() {
     }
 }
 
-/// examples/experiment.toml is Case 1 with only the plant preset changed.
+/// examples/experiment.toml is Case 1 with only the plant preset changed (and the rigid fit of
+/// `pilc identify` kept below the mode).
 #[test]
 fn experiment_example_is_case1_on_the_preset() {
     let mut c = Config::from_file(&example("experiment.toml")).unwrap();
     assert_eq!(c.plant.preset, Some(pilc::plant::PlantPreset::Experiment));
     c.plant.preset = None;
+    assert_eq!(c.identify.frf.fit_max_hz, Some(60.0));
+    c.identify = Default::default();
     c.name = Config::case(1).unwrap().name;
     assert_eq!(c, Config::case(1).unwrap());
 }

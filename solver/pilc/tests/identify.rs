@@ -204,3 +204,41 @@ fn an_interrupt_stops_at_the_next_sample() {
         .contains("interrupted"));
     assert!(out.frf_record.is_some());
 }
+
+/// The experiment preset (docs/protocol.md section 1a): `pilc identify` finds its 150 Hz
+/// drive-train mode within 2 % (the issue's check of the resonance; the lines are 17 % apart,
+/// so it is the fit of the mode, not the nearest line, that gets there), and eq. (12) of the
+/// learning design, evaluated on the response it measured, passes 1 near the mode, with the
+/// warning. The ideal stage, through the same code, has no mode (`dahl_truth_within_the_issue_goals`
+/// asserts no warning at all).
+#[test]
+fn the_experiment_presets_mode_and_measured_convergence() {
+    let mut config: Config =
+        toml::from_str("[plant]\npreset = \"experiment\"\n[identify.frf]\nfit_max_hz = 60.0\n")
+            .unwrap();
+    config.validate().unwrap();
+    let mut plant = EmbeddedPlant::new(&config.plant).unwrap();
+    let out = identify(
+        &mut plant,
+        &config,
+        &config.identify.clone(),
+        &AtomicBool::new(false),
+        |_| {},
+    )
+    .unwrap();
+    let s = &out.summary;
+    let mode = s.resonance.as_ref().expect("a mode");
+    assert!((mode.frequency_hz / 150.0 - 1.0).abs() <= 0.02, "{mode:?}");
+    let m = s.convergence_measured.as_ref().expect("eq. (12) measured");
+    assert!(
+        m.max_gain >= 1.0 && (100.0..150.0).contains(&m.max_gain_freq_hz),
+        "{m:?}"
+    );
+    assert!(
+        s.warnings
+            .iter()
+            .any(|w| w.starts_with("eq. (12) on the frequency response")),
+        "{:?}",
+        s.warnings
+    );
+}
