@@ -86,7 +86,7 @@ def main():
                 c1, c2 = claims(s)
                 yes = lambda b: "yes" if b else "no"
                 print(f"| {plant} | {label} | {1e6 * rms[0]:.3f} / {1e6 * rms[1]:.3f} "
-                      f"| {rms[0] / base[0]:.2f}x / {rms[1] / base[1]:.2f}x "
+                      f"| {rms[0] / base[0]:.3f}x / {rms[1] / base[1]:.3f}x "
                       f"| {100 * (tc - tc_true) / tc_true:+.2f} | {yes(c1)}, {yes(c2)} "
                       f"| " + " / ".join(f"{1e6 * si[j]['rms_m']:.3f}" for j in (5, 6, 7, 10))
                       + " |")

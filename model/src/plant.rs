@@ -238,6 +238,15 @@ impl Plant {
         self.law = self.params.law(state.branch);
         self.noise.seek(state.noise_pos);
     }
+    /// Draws the current noise from stream `stream` of `noise_seed` from now on (0 at
+    /// construction; the state's word position is kept). Not part of [`State`]: an input.
+    pub fn set_noise_stream(&mut self, stream: u64) {
+        self.noise.set_stream(stream);
+    }
+    /// The noise stream drawn from.
+    pub fn noise_stream(&self) -> u64 {
+        self.noise.stream()
+    }
     /// Back to [`State::initial`].
     pub fn reset(&mut self) {
         self.set_state(State::initial());

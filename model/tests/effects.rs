@@ -153,6 +153,34 @@ fn noise_is_seeded() {
     );
 }
 
+/// The seed's streams: stream 0 is the plant's default (a new plant draws from it), another
+/// stream gives other noise, and a stream set before a reset survives it (it is an input,
+/// not state) and repeats bitwise.
+#[test]
+fn noise_streams_are_independent_and_survive_a_reset() {
+    let p = Params::experiment();
+    let draws = |plant: &mut Plant| -> Vec<f64> {
+        (0..200)
+            .map(|_| {
+                plant.advance(0.0, 0.0, TS).unwrap();
+                plant.x_true()
+            })
+            .collect()
+    };
+    let mut fresh = Plant::new(p).unwrap();
+    let stream0 = draws(&mut fresh);
+    let mut plant = Plant::new(p).unwrap();
+    plant.set_noise_stream(0);
+    assert_eq!(draws(&mut plant), stream0);
+    plant.set_noise_stream(1);
+    plant.reset();
+    assert_eq!(plant.noise_stream(), 1);
+    let stream1 = draws(&mut plant);
+    assert!(max_abs_diff(&stream0, &stream1) > 0.0);
+    plant.reset();
+    assert_eq!(draws(&mut plant), stream1);
+}
+
 /// A state saved mid-trial (branch, motor side and noise position) continues bitwise the same
 /// in another plant; the array form rejects a noise position that is no whole word count.
 #[test]

@@ -5,7 +5,7 @@
 
 use ballscrew_model::{FrictionModel, Params, Plant, State, STATE_LEN};
 use fmu_export::fmi2::vars::Causality::{Input, Output, Parameter};
-use fmu_export::fmi2::vars::Variability::{Continuous, Fixed};
+use fmu_export::fmi2::vars::Variability::{Continuous, Discrete, Fixed};
 use fmu_export::fmi2::vars::*;
 use fmu_export::fmi2::Model;
 
@@ -26,6 +26,8 @@ pub struct StageSnapshot {
     pub params: Params,
     pub i: f64,
     pub t_ext: f64,
+    /// The noise stream input.
+    pub noise_stream: u64,
     pub state: State,
 }
 
@@ -38,7 +40,8 @@ impl Stage {
         let mut params = self.params;
         change(&mut params);
         params.validate_each().map_err(|e| e.0)?;
-        if let Ok(plant) = Plant::new(params) {
+        if let Ok(mut plant) = Plant::new(params) {
+            plant.set_noise_stream(self.plant.noise_stream());
             self.plant = plant;
         }
         self.params = params;
@@ -117,7 +120,7 @@ macro_rules! ratio {
 
 /// THE variable table (value reference = position). Start values are those of a fresh
 /// [`Stage`], i.e. `Params::default()` (every experiment-like effect off) and zero inputs.
-pub static VARIABLES: [Variable<Stage>; 22] = [
+pub static VARIABLES: [Variable<Stage>; 23] = [
     Variable {
         name: "i",
         vr: 0,
@@ -330,7 +333,44 @@ pub static VARIABLES: [Variable<Stage>; 22] = [
         Some("mm"),
         "Wavelength of the Coulomb ripple (> 0)"
     ),
+    Variable {
+        name: "noise_stream",
+        vr: 22,
+        description: "Which of the seed's independent noise sequences the current noise is drawn \
+                      from: a whole number in [0, 2^53] (0 by default). A master that restarts \
+                      the stage for every trial sets it per trial (pilc: the trial number - 1)",
+        causality: Input,
+        variability: Discrete,
+        initial: None,
+        kind: Kind::Real {
+            unit: None,
+            display_unit: None,
+            min: Some(0.0),
+            max: Some(MAX_STREAM),
+            get: |s| s.plant.noise_stream() as f64,
+            set: Some(|s, v| {
+                let stream = stream_of(v)?;
+                s.plant.set_noise_stream(stream);
+                Ok(())
+            }),
+        },
+        depends_on: NO_DEPS,
+    },
 ];
+
+/// The stream a Real `noise_stream` holds: a whole number in [0, 2^53] (exact as a double).
+fn stream_of(v: f64) -> Result<u64, String> {
+    if v.fract() == 0.0 && (0.0..=MAX_STREAM).contains(&v) {
+        Ok(v as u64)
+    } else {
+        Err(format!(
+            "noise_stream must be a whole number in [0, 2^53], got {v}"
+        ))
+    }
+}
+
+/// Largest `noise_stream`: doubles hold every integer up to 2^53.
+const MAX_STREAM: f64 = 9007199254740992.0;
 
 /// The seed a Real `noise_seed` holds: a whole number in [0, i32::MAX].
 fn seed_of(v: f64) -> Result<i32, String> {
@@ -434,8 +474,9 @@ pub static FRICTION_TYPE: [EnumType; 1] = [EnumType {
     ],
 }];
 
-/// Values of a snapshot before the plant state: the parameters, `i` and `T_ext`.
-const PARAMS_LEN: usize = 19;
+/// Values of a snapshot before the plant state: the parameters, `i`, `T_ext` and
+/// `noise_stream`.
+const PARAMS_LEN: usize = 20;
 
 impl Model for Stage {
     const MODEL_IDENTIFIER: &'static str = MODEL_IDENTIFIER;
@@ -479,7 +520,9 @@ impl Model for Stage {
         self.params
             .validate()
             .map_err(|e| format!("invalid parameters: {}", e.0))?;
+        let stream = self.plant.noise_stream();
         self.plant = Plant::new(self.params).map_err(|e| e.0)?;
+        self.plant.set_noise_stream(stream);
         Ok(())
     }
 
@@ -493,12 +536,14 @@ impl Model for Stage {
             params: self.params,
             i: self.i,
             t_ext: self.t_ext,
+            noise_stream: self.plant.noise_stream(),
             state: *self.plant.state(),
         }
     }
 
     fn restore(&mut self, s: &StageSnapshot) -> Result<(), String> {
         let mut plant = Plant::new(s.params).map_err(|e| e.0)?;
+        plant.set_noise_stream(s.noise_stream);
         plant.set_state(s.state);
         *self = Stage {
             params: s.params,
@@ -531,6 +576,7 @@ impl Model for Stage {
             f64::from(p.noise_seed),
             p.ripple_amplitude,
             p.ripple_wavelength,
+            s.noise_stream as f64,
         ]);
         out[PARAMS_LEN..PARAMS_LEN + STATE_LEN].copy_from_slice(&s.state.to_array());
     }
@@ -570,6 +616,7 @@ impl Model for Stage {
             params,
             i: a[9],
             t_ext: a[10],
+            noise_stream: stream_of(a[19])?,
             state,
         })
     }

@@ -183,8 +183,9 @@ fn malformed_serialized_states_are_rejected() {
     patch(value(3), &0.5f64.to_le_bytes(), "stop-time flag");
     patch(value(5), &(-1.0f64).to_le_bytes(), "J must be"); // model value 0 = J
     patch(value(5 + 7), &9.0f64.to_le_bytes(), "friction model");
-    patch(value(5 + 19 + 5), &0.5f64.to_le_bytes(), "direction"); // plant dir
-    patch(value(5 + 19 + 8), &0.5f64.to_le_bytes(), "noise position");
+    patch(value(5 + 20 + 5), &0.5f64.to_le_bytes(), "direction"); // plant dir
+    patch(value(5 + 20 + 8), &0.5f64.to_le_bytes(), "noise position");
+    patch(value(5 + 19), &0.5f64.to_le_bytes(), "noise_stream");
     patch(value(5 + 16), &(-2.0f64).to_le_bytes(), "noise_seed");
     patch(value(5 + 17), &1.5f64.to_le_bytes(), "ripple_amplitude");
     for (bytes, needle) in &cases {

@@ -388,6 +388,7 @@ impl Learner {
             None => state.f_next.clone(),
             Some(cols) => basis::feedforward(cols, &state.theta_next),
         };
+        plant.set_trial(j);
         let series = run_closed_loop(plant, &self.design, &sig.r, f, self.config.divergence_bound)
             .map_err(|source| LearnError::Trial {
                 trial: j,

@@ -157,8 +157,7 @@ fn b_dahl_is_the_dahl_shape_of_the_travel_since_the_last_reversal() {
         let tol = 1e-12 * peak(&sig.r_dot);
         let (mut last, mut origin) = (0.0, None::<f64>);
         let mut reversals = 0;
-        for k in 0..=N {
-            let v = sig.r_dot[k];
+        for (k, (&v, &g)) in sig.r_dot.iter().zip(&got).enumerate() {
             let s = if v.abs() <= tol { 0.0 } else { v.signum() };
             if s != 0.0 && last != 0.0 && s != last {
                 origin = Some(sig.r[k - 1]);
@@ -172,12 +171,8 @@ fn b_dahl_is_the_dahl_shape_of_the_travel_since_the_last_reversal() {
                 None => x_e * std::f64::consts::LN_2 + (sig.r[k] - sig.r[0]).abs(),
             };
             let want = s * (1.0 - 2.0 * (-x_r / x_e).exp());
-            assert!(
-                (got[k] - want).abs() <= 1e-15,
-                "ref{n} k={k}: {} vs {want}",
-                got[k]
-            );
-            assert!(got[k].abs() <= 1.0);
+            assert!((g - want).abs() <= 1e-15, "ref{n} k={k}: {g} vs {want}");
+            assert!(g.abs() <= 1.0);
         }
         assert!(reversals > 0, "ref{n} reverses");
         assert_eq!(got[0], 0.0);

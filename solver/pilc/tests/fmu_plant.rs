@@ -77,3 +77,38 @@ fn fmu_and_embedded_plant_give_the_same_experiment_run() {
         (150.0, 0.02, 10e-9)
     );
 }
+
+/// The trial input: every trial restarts the plant, yet with `noise_stream` = trial - 1 each
+/// draws its own noise. Trial 2's noise differs from trial 1's, trial 1 again repeats itself
+/// bitwise, and the FMU (fmu-state reset: the input is set after the restore) and the embedded
+/// model agree sample by sample (1e-12 m: same code, same draws).
+#[test]
+fn each_trial_draws_its_own_noise() {
+    let mut c = Config::case(1).unwrap();
+    c.plant.preset = Some(PlantPreset::Experiment);
+    let design = pilc::design::Design::new(&c.nominal, &c.design).unwrap();
+    let sig = pilc::reference::Reference::builtin(1)
+        .unwrap()
+        .sample(c.design.ts, c.n_samples())
+        .unwrap();
+    let f = vec![0.0; sig.r.len()];
+    let mut fmu = FmuPlant::load(&packaged_fmu(), &c.plant, c.trial_length).unwrap();
+    let mut emb = EmbeddedPlant::new(&c.plant).unwrap();
+    let run = |plant: &mut dyn Plant, trial: usize| {
+        plant.set_trial(trial);
+        pilc::closed_loop::run_closed_loop(plant, &design, &sig.r, f.clone(), 0.05)
+            .unwrap()
+            .e
+    };
+    let (f1, f2, f1_again) = (run(&mut fmu, 1), run(&mut fmu, 2), run(&mut fmu, 1));
+    let (e1, e2) = (run(&mut emb, 1), run(&mut emb, 2));
+    assert_eq!(f1, f1_again, "a trial's noise is reproducible");
+    let moved = f1.iter().zip(&f2).filter(|(a, b)| a != b).count();
+    assert!(
+        moved > f1.len() / 2,
+        "trial 2 has other noise: {moved} samples differ"
+    );
+    for (a, b) in f1.iter().zip(&e1).chain(f2.iter().zip(&e2)) {
+        assert!((a - b).abs() <= 1e-12, "{a} vs {b}");
+    }
+}

@@ -213,7 +213,7 @@ fn an_interrupt_stops_at_the_next_sample() {
 /// asserts no warning at all).
 #[test]
 fn the_experiment_presets_mode_and_measured_convergence() {
-    let mut config: Config =
+    let config: Config =
         toml::from_str("[plant]\npreset = \"experiment\"\n[identify.frf]\nfit_max_hz = 60.0\n")
             .unwrap();
     config.validate().unwrap();

@@ -45,6 +45,7 @@ fn axis_plant() -> PlantOverrides {
             current: name("drive.iq"),
             position: name("table.position"),
             friction: name("table.friction"),
+            trial: None,
         },
         substeps: Some(2),
         ..PlantOverrides::default()

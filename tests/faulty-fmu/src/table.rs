@@ -11,7 +11,7 @@ use crate::model::{FaultKind, FaultyStage};
 
 const N: usize = STAGE.len();
 const _: () = assert!(
-    N == 22,
+    N == 23,
     "the stage's table changed: lift each of its rows below"
 );
 const _: () = assert!(
@@ -119,6 +119,7 @@ pub static VARIABLES: [Variable<FaultyStage>; N + 3] = [
     lift::<19>(),
     lift::<20>(),
     lift::<21>(),
+    lift::<22>(),
     Variable {
         name: "fault_time",
         vr: N as u32,

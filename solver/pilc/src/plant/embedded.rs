@@ -148,6 +148,11 @@ impl Plant for EmbeddedPlant {
         Ok(())
     }
 
+    fn set_trial(&mut self, trial: usize) {
+        // The model keeps its noise stream across resets, as the FMU's input does.
+        self.plant.set_noise_stream(trial.saturating_sub(1) as u64);
+    }
+
     fn outputs(&mut self) -> Result<Outputs, PlantError> {
         Ok(Outputs {
             x: self.plant.x(),

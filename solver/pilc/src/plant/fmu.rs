@@ -178,6 +178,7 @@ impl FmuFile {
             strategy: self.shared.first_strategy(),
             stop_time,
             time: 0.0,
+            trial_value: 0.0,
         };
         plant.instantiate()?;
         plant.initialise()?;
@@ -212,6 +213,8 @@ pub struct FmuPlant {
     stop_time: f64,
     /// End of the last completed step (the time of the outputs).
     time: f64,
+    /// The trial input's value after each reset (`Plant::set_trial`): trial - 1.
+    trial_value: f64,
 }
 
 fn call_err(call: &'static str, time: f64, detail: String, source: Fmi2Error) -> PlantError {
@@ -229,6 +232,36 @@ fn init_err(call: &'static str) -> impl FnOnce(Fmi2Error) -> PlantError {
 }
 
 impl FmuPlant {
+    /// Back to the initial state by the current strategy, falling back to the next one.
+    fn restart(&mut self) -> Result<(), PlantError> {
+        self.time = 0.0;
+        if self.strategy == ResetStrategy::FmuState {
+            let restored = match &self.initial {
+                Some(s) => self
+                    .instance
+                    .as_mut()
+                    .expect("instantiated")
+                    .set_fmu_state(s)
+                    .ok(),
+                None => Err(Fmi2Error::Error),
+            };
+            if restored.is_ok() {
+                return Ok(());
+            }
+            // From now on, and in summary.json, the next way.
+            self.initial = None;
+            self.strategy = ResetStrategy::Reset;
+        }
+        if self.strategy == ResetStrategy::Reset {
+            if self.instance().reset().is_ok() {
+                return self.initialise();
+            }
+            self.strategy = ResetStrategy::Reinstantiate;
+        }
+        self.instantiate()?;
+        self.initialise()
+    }
+
     /// Loads `path`, checks it (see [`FmuFile::open`]), instantiates it for co-simulation
     /// (problem log categories only) and initialises it. `stop_time` is the trial length passed
     /// to `fmi2SetupExperiment`. To open several instances, use [`FmuFile`].
@@ -422,32 +455,20 @@ impl Plant for FmuPlant {
     }
 
     fn reset(&mut self) -> Result<(), PlantError> {
-        self.time = 0.0;
-        if self.strategy == ResetStrategy::FmuState {
-            let restored = match &self.initial {
-                Some(s) => self
-                    .instance
-                    .as_mut()
-                    .expect("instantiated")
-                    .set_fmu_state(s)
-                    .ok(),
-                None => Err(Fmi2Error::Error),
-            };
-            if restored.is_ok() {
-                return Ok(());
-            }
-            // From now on, and in summary.json, the next way.
-            self.initial = None;
-            self.strategy = ResetStrategy::Reset;
-        }
-        if self.strategy == ResetStrategy::Reset {
-            if self.instance().reset().is_ok() {
-                return self.initialise();
-            }
-            self.strategy = ResetStrategy::Reinstantiate;
-        }
-        self.instantiate()?;
-        self.initialise()
+        self.restart()?;
+        let Some(trial) = &self.shared.mapping.trial else {
+            return Ok(());
+        };
+        let (vr, raw) = (trial.value_reference, trial.from_si(self.trial_value));
+        let name = trial.name.clone();
+        self.instance()
+            .set_real(&[vr], &[raw])
+            .map_err(|e| call_err("fmi2SetReal", 0.0, format!(": {name} = {raw}"), e))?;
+        Ok(())
+    }
+
+    fn set_trial(&mut self, trial: usize) {
+        self.trial_value = trial.saturating_sub(1) as f64;
     }
 
     fn outputs(&mut self) -> Result<Outputs, PlantError> {

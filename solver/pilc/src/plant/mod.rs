@@ -81,6 +81,12 @@ pub trait Plant {
     fn describe(&self) -> PlantInfo;
     /// Puts the plant into its initial state at t = 0, ready to step.
     fn reset(&mut self) -> Result<(), PlantError>;
+    /// Tells the plant which trial (1-based) the next [`Plant::reset`] starts; a plant with a
+    /// trial input (`[plant.variables] trial`, BallScrewStage's `noise_stream`) gets
+    /// `trial - 1` there after every reset. Others ignore it.
+    fn set_trial(&mut self, trial: usize) {
+        let _ = trial;
+    }
     /// Outputs at the current time.
     fn outputs(&mut self) -> Result<Outputs, PlantError>;
     /// Holds current `i` [A] over [t, t + h) and advances to t + h.

@@ -58,6 +58,11 @@ pub struct VariableMap {
     /// optional: without it the trial CSVs leave the column empty).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub friction: Option<VariableSpec>,
+    /// Real input set to the trial number - 1 before every trial (default `noise_stream`,
+    /// BallScrewStage's choice of noise sequence, and optional), so that a plant restarted for
+    /// every trial can still draw independent noise in each.
+    #[serde(skip_serializing_if = "Option::is_none")]
+    pub trial: Option<VariableSpec>,
 }
 
 /// What each of the three is.
@@ -66,6 +71,7 @@ pub enum Quantity {
     Current,
     Position,
     Friction,
+    Trial,
 }
 
 impl Quantity {
@@ -74,6 +80,7 @@ impl Quantity {
             Quantity::Current => "current",
             Quantity::Position => "position",
             Quantity::Friction => "friction",
+            Quantity::Trial => "trial",
         }
     }
 
@@ -83,12 +90,13 @@ impl Quantity {
             Quantity::Current => "i",
             Quantity::Position => "x",
             Quantity::Friction => "T_f",
+            Quantity::Trial => "noise_stream",
         }
     }
 
     fn causality(self) -> Causality {
         match self {
-            Quantity::Current => Causality::Input,
+            Quantity::Current | Quantity::Trial => Causality::Input,
             _ => Causality::Output,
         }
     }
@@ -99,6 +107,7 @@ impl Quantity {
             Quantity::Current => ("A", "a current", [0, 0, 0, 1, 0, 0, 0, 0]),
             Quantity::Position => ("m", "a length", [0, 1, 0, 0, 0, 0, 0, 0]),
             Quantity::Friction => ("N m", "a torque", [1, 2, -2, 0, 0, 0, 0, 0]),
+            Quantity::Trial => ("1", "a number", [0; 8]),
         }
     }
 }
@@ -128,6 +137,8 @@ pub struct Mapping {
     pub current: Channel,
     pub position: Channel,
     pub friction: Option<Channel>,
+    /// The trial-number input, when the plant has one.
+    pub trial: Option<Channel>,
 }
 
 fn listing(md: &ModelDescription, causality: Causality) -> String {
@@ -158,7 +169,7 @@ fn channel(
     let key = q.key();
     let name = spec.map_or(q.default_name(), |s| s.name());
     let Some(var) = md.variable(name) else {
-        if spec.is_none() && q == Quantity::Friction {
+        if spec.is_none() && matches!(q, Quantity::Friction | Quantity::Trial) {
             return Ok(None);
         }
         let how = if spec.is_none() {
@@ -242,10 +253,12 @@ pub fn resolve(md: &ModelDescription, map: &VariableMap) -> Result<Mapping, Stri
     let current = channel(md, Quantity::Current, map.current.as_ref())?.expect("required");
     let position = channel(md, Quantity::Position, map.position.as_ref())?.expect("required");
     let friction = channel(md, Quantity::Friction, map.friction.as_ref())?;
+    let trial = channel(md, Quantity::Trial, map.trial.as_ref())?;
     Ok(Mapping {
         current,
         position,
         friction,
+        trial,
     })
 }
 
@@ -276,6 +289,7 @@ mod tests {
             current: Some(VariableSpec::Name(current.into())),
             position: Some(VariableSpec::Name(position.into())),
             friction: None,
+            trial: None,
         }
     }
 
