@@ -31,7 +31,12 @@ fn rms(s: &Summary, j: usize) -> f64 {
 
 /// T_c/K_T of Prop. P-ILC after trial `j`, relative to the truth (the plant's mean level).
 fn coulomb_error(s: &Summary, j: usize) -> f64 {
-    let theta = s.trial(Method::PropPilc, j).unwrap().theta_next.clone().unwrap();
+    let theta = s
+        .trial(Method::PropPilc, j)
+        .unwrap()
+        .theta_next
+        .clone()
+        .unwrap();
     let truth = s.theta_true.as_ref().unwrap()[2];
     theta[2] / truth - 1.0
 }
@@ -66,13 +71,19 @@ fn the_best_bases_reach_the_goals() {
     let e = coulomb_error(&best, 10);
     assert!(e.abs() <= 0.05, "T_c/K_T {:+.2} %", 100.0 * e);
     let t = ClaimTrials::of(&best);
-    assert_eq!((claim_1(&best, t), claim_2(&best, t)), (Some(true), Some(true)));
+    assert_eq!(
+        (claim_1(&best, t), claim_2(&best, t)),
+        (Some(true), Some(true))
+    );
 
     let mut ideal_best = best_config;
     ideal_best.plant = Default::default();
     let ideal_best = run(&ideal_best);
     let ideal_paper = run(&Config::case(1).unwrap());
     for j in [5, 10] {
-        assert!(rms(&ideal_best, j) <= rms(&ideal_paper, j), "ideal trial {j}");
+        assert!(
+            rms(&ideal_best, j) <= rms(&ideal_paper, j),
+            "ideal trial {j}"
+        );
     }
 }
