@@ -156,9 +156,9 @@ fn reference(rows: &[(f64, f64)]) -> Result<Vec<[f64; 4]>> {
 }
 
 fn input_csv(rows: &[(f64, f64)]) -> String {
-    let mut s = String::from("\"time\",\"i\",\"T_ext\"\n");
+    let mut s = String::from("\"time\",\"i\",\"T_ext\",\"noise_stream\"\n");
     for (t, i) in rows {
-        s += &format!("{t:?},{i:?},0.0\n");
+        s += &format!("{t:?},{i:?},0.0,0.0\n");
     }
     s
 }
@@ -184,7 +184,7 @@ fn readme() -> String {
          - `{MODEL_IDENTIFIER}_in.csv`: motor current `i` [A], continuous: linear between rows, \
          no two rows at one time (no steps). A slow ramp starts the stage through the presliding \
          region (breakaway at 4.48 A); 3 ms ramps and a slow ramp reverse it four times. \
-         `T_ext` = 0.\n\
+         `T_ext` = 0, `noise_stream` = 0 (no noise at the default parameters).\n\
          - `{MODEL_IDENTIFIER}_ref.csv`: `x` [m], `v` [m/s], `T_f` [N m] at every communication \
          point t_k = k h, computed with `ballscrew_model::Plant` (no FMU): the input interpolated \
          at t_k is held over [t_k, t_k + h], as a master holds what it sets before `fmi2DoStep`.\n\

@@ -115,12 +115,22 @@ impl Harness<'_> {
             }
             Op::ExitInit { slot } => {
                 let slot = slot % INSTANCES;
-                // Parameters are validated when set and when restored, so this never fails.
+                // Each parameter is validated when set and when restored; what ties J_m to J
+                // and f_res is checked here, so this fails exactly when the set is inconsistent.
+                let params = self.insts[slot]
+                    .as_ref()
+                    .map(|live| live.shadow.params(&fx.vars));
+                let expect = match params {
+                    None => ok, // no live instance: the call is not made
+                    Some(Some(p)) if p.validate().is_ok() => ok,
+                    Some(Some(_)) => err,
+                    Some(None) => (Expect::OkOrError, OnError::ToError),
+                };
                 let done = self.call(
                     slot,
                     Func::Exit,
                     what,
-                    |_| ok,
+                    move |_| expect,
                     |c| unsafe { ((api.exit_initialization_mode)(c), ()) },
                 );
                 if done.ok() {

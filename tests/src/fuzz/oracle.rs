@@ -173,20 +173,17 @@ impl Shadow {
 /// Writes parameter `name` of `p`; None for an unknown name or friction index.
 pub fn set_param(p: &mut Params, name: &str, v: f64) -> Option<()> {
     match name {
-        "J" => p.j = v,
-        "D" => p.d = v,
-        "K_T" => p.k_t = v,
-        "R" => p.r = v,
-        "T_c" => p.t_c = v,
-        "x_region" => p.x_region = v,
-        "x_mu" => p.x_mu = v,
-        "max_substep" => p.max_substep = v,
         "friction_model" => {
             p.friction = Some(v)
                 .filter(|v| v.fract() == 0.0 && v.abs() < 1e3)
                 .and_then(|v| FrictionModel::from_index(v as i64))?
         }
-        _ => return None,
+        "noise_seed" => {
+            p.noise_seed = Some(v)
+                .filter(|v| v.fract() == 0.0 && (0.0..=f64::from(i32::MAX)).contains(v))
+                .map(|v| v as i32)?
+        }
+        _ => *p.real_mut(name)? = v,
     }
     Some(())
 }

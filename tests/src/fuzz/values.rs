@@ -281,10 +281,17 @@ fn predict_set(
         if !settable || !x.is_finite() {
             return Expect::Error;
         }
+        // The stage's one constrained input: a stream number, a whole number in [0, 2^53].
+        if var.name == "noise_stream"
+            && !(x.fract() == 0.0 && (0.0..=9007199254740992.0).contains(&x))
+        {
+            return Expect::Error;
+        }
         if var.role == Role::FixedParameter {
             if let Some(p) = params.as_mut() {
-                // Each value is applied and validated in turn.
-                if set_param(p, &var.name, x).is_none() || p.validate().is_err() {
+                // Each value is applied and validated in turn, on its own: the FMU checks
+                // J_m against J and f_res when initialization ends (any order of setting).
+                if set_param(p, &var.name, x).is_none() || p.validate_each().is_err() {
                     return Expect::Error;
                 }
             } else if var.ty == Ty::Real && x < 0.0 {

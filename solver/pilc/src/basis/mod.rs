@@ -170,7 +170,7 @@ mod tests {
         for (list, says) in [
             (
                 r#"["r_ddot", "jerk"]"#,
-                "unknown basis function `jerk` (expected r_ddot, r_dot, b_rf, r_dddot",
+                "unknown basis function `jerk` (expected r_ddot, r_dot, b_rf, b_dahl, r_dddot",
             ),
             (
                 r#"[{ fn = "b_rf_sin" }]"#,
