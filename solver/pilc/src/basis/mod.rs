@@ -26,27 +26,10 @@ pub fn motion_sign(r_dot: &[f64]) -> Vec<f64> {
 /// from rest); from there x_r = |r - r[k-1]|. Before the first reversal x_r = x_mu/2 + |r - r[0]|,
 /// so b_rf starts from 0.
 pub fn b_rf(r: &[f64], r_dot: &[f64], x_mu: f64) -> Vec<f64> {
-    assert_eq!(r.len(), r_dot.len(), "r and r_dot lengths differ");
     assert!(x_mu > 0.0, "x_mu must be > 0");
-    let sign = motion_sign(r_dot);
-    let mut last = 0.0;
-    let mut origin: Option<f64> = None; // r[k-1] at the last reversal
-    sign.iter()
-        .enumerate()
-        .map(|(k, &s)| {
-            if s != 0.0 {
-                if last != 0.0 && s != last {
-                    origin = Some(r[k - 1]);
-                }
-                last = s;
-            }
-            let x_r = match origin {
-                Some(r0) => (r[k] - r0).abs(),
-                None => 0.5 * x_mu + (r[k] - r[0]).abs(),
-            };
-            s * (2.0 * x_r / x_mu - 1.0).min(1.0)
-        })
-        .collect()
+    shaped_by_travel(r, r_dot, 0.5 * x_mu, |x_r| {
+        (2.0 * x_r / x_mu - 1.0).min(1.0)
+    })
 }
 
 /// The Dahl-shaped friction basis function: `b_dahl = sign(r_dot) (1 - 2 exp(-x_r / x_e))` with
@@ -55,9 +38,15 @@ pub fn b_rf(r: &[f64], r_dot: &[f64], x_mu: f64) -> Vec<f64> {
 /// where b_rf (17) is a ramp. x_r is b_rf's travel since the last reversal; before the first
 /// it is `x_e ln 2 + |r - r[0]|`, so b_dahl starts from 0, as the Dahl model from T_f = 0.
 pub fn b_dahl(r: &[f64], r_dot: &[f64], x_region: f64) -> Vec<f64> {
-    assert_eq!(r.len(), r_dot.len(), "r and r_dot lengths differ");
     assert!(x_region > 0.0, "x_region must be > 0");
     let (x_e, x_0) = dahl_constants(x_region);
+    shaped_by_travel(r, r_dot, x_0, |x_r| 1.0 - 2.0 * (-x_r / x_e).exp())
+}
+
+/// `sign(r_dot) shape(x_r)` per sample, x_r the travel since the last reversal (b_rf's rule)
+/// and `x_0 + |r - r[0]|` before the first.
+fn shaped_by_travel(r: &[f64], r_dot: &[f64], x_0: f64, shape: impl Fn(f64) -> f64) -> Vec<f64> {
+    assert_eq!(r.len(), r_dot.len(), "r and r_dot lengths differ");
     let sign = motion_sign(r_dot);
     let mut last = 0.0;
     let mut origin: Option<f64> = None; // r[k-1] at the last reversal
@@ -74,7 +63,7 @@ pub fn b_dahl(r: &[f64], r_dot: &[f64], x_region: f64) -> Vec<f64> {
                 Some(r0) => (r[k] - r0).abs(),
                 None => x_0 + (r[k] - r[0]).abs(),
             };
-            s * (1.0 - 2.0 * (-x_r / x_e).exp())
+            s * shape(x_r)
         })
         .collect()
 }
