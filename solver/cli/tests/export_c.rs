@@ -378,8 +378,8 @@ fn c_export_of_b_dahl() {
     let (x_e, x_0) = pilc::basis::dahl_constants(8e-6);
     for needle in [
         "T_c/K_T [A]: b_dahl".to_string(),
-        format!("#define PILC_FF_X_E_3 {}", ryu::Buffer::new().format(x_e)),
-        format!("#define PILC_FF_X_0_3 {}", ryu::Buffer::new().format(x_0)),
+        format!("#define PILC_FF_X_E_3 {}", zmij::Buffer::new().format(x_e)),
+        format!("#define PILC_FF_X_0_3 {}", zmij::Buffer::new().format(x_0)),
     ] {
         assert!(h.contains(&needle), "{needle}\n{h}");
     }

@@ -29,7 +29,7 @@ fn machine(dir: &Path, trial: usize, method: Method, plant: &mut dyn Plant, out:
     plant.reset().unwrap();
     let (mut s0, mut s1) = (0.0, 0.0);
     let mut csv = String::from("t_s,x_m,i_A\n");
-    let mut buf = ryu::Buffer::new();
+    let mut buf = zmij::Buffer::new();
     for (k, [t, r, f]) in rows.iter().enumerate() {
         let x = plant.outputs().unwrap().x;
         let e = r - x;

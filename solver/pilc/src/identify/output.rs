@@ -37,7 +37,7 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> RunFolderError + '_ {
 
 fn csv_bytes(header: &[&str], rows: impl Iterator<Item = Vec<f64>>) -> Vec<u8> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let mut buf = ryu::Buffer::new();
+    let mut buf = zmij::Buffer::new();
     w.write_record(header).expect("in memory");
     for row in rows {
         let fields: Vec<String> = row

@@ -472,10 +472,12 @@ impl Plant for FmuPlant {
     }
 
     fn outputs(&mut self) -> Result<Outputs, PlantError> {
-        let (time, shared) = (self.time, Arc::clone(&self.shared));
-        let m = &shared.mapping;
+        // Fields borrowed apart, not `Arc::clone(&self.shared)`: the plants of parallel
+        // workers share that Arc, and a count changed at every step bounces its cache line
+        // between the cores.
+        let (time, m) = (self.time, &self.shared.mapping);
         let mut v = [0.0, f64::NAN];
-        let inst = self.instance();
+        let inst = self.instance.as_mut().expect("instantiated");
         match &m.friction {
             Some(f) => inst.get_real(&[m.position.value_reference, f.value_reference], &mut v),
             None => inst.get_real(&[m.position.value_reference], &mut v[..1]),

@@ -131,30 +131,38 @@ pub fn summary_json(summary: &Summary) -> String {
     serde_json::to_string_pretty(summary).expect("a summary always serialises")
 }
 
+/// Bytes of CSV text gathered before one write: large enough that the writer's buffer is
+/// bypassed (no second copy), small enough that a long trial is never held whole.
+const CSV_CHUNK: usize = 1 << 18;
+
 /// Writes the CSV of one trial to `out`: header [`TRIAL_CSV_HEADER`], numbers in their shortest
-/// round-trip form (`ryu`: exact, and as short as can be), an empty compensation field where the
-/// method has none. The header goes through the `csv` crate (it quotes what needs quoting); a
-/// number never needs quoting, so the rows are written directly, which is most of the speed.
+/// round-trip form (`zmij`: exact, as short as can be, and about twice as fast as `ryu`), an
+/// empty compensation field where the method has none. The header goes through the `csv` crate
+/// (it quotes what needs quoting); a number never needs quoting, so the rows are formatted
+/// directly into chunks of [`CSV_CHUNK`] bytes, which is most of the speed.
 pub fn write_trial_csv<W: Write>(series: &TrialSeries, out: W) -> std::io::Result<W> {
     let mut header = csv::Writer::from_writer(Vec::new());
     header.write_record(TRIAL_CSV_HEADER)?;
     let mut out = out;
     out.write_all(&header.into_inner().map_err(|e| e.into_error())?)?;
     let s = series;
-    let mut buf = ryu::Buffer::new();
-    let mut line = Vec::with_capacity(256);
+    let mut buf = zmij::Buffer::new();
+    let mut chunk = Vec::with_capacity(CSV_CHUNK + 512);
     for k in 0..s.len() {
-        line.clear();
         for v in [s.t[k], s.r[k], s.x[k], s.e[k], s.f[k], s.i[k], s.t_f[k]] {
-            line.extend_from_slice(buf.format(v).as_bytes());
-            line.push(b',');
+            chunk.extend_from_slice(buf.format(v).as_bytes());
+            chunk.push(b',');
         }
         if let Some(c) = &s.compensation {
-            line.extend_from_slice(buf.format(c[k]).as_bytes());
+            chunk.extend_from_slice(buf.format(c[k]).as_bytes());
         }
-        line.push(b'\n');
-        out.write_all(&line)?;
+        chunk.push(b'\n');
+        if chunk.len() >= CSV_CHUNK {
+            out.write_all(&chunk)?;
+            chunk.clear();
+        }
     }
+    out.write_all(&chunk)?;
     Ok(out)
 }
 
@@ -310,7 +318,7 @@ mod tests {
             let s = series(comp);
             let mut w = csv::Writer::from_writer(Vec::new());
             w.write_record(TRIAL_CSV_HEADER).unwrap();
-            let mut b = ryu::Buffer::new();
+            let mut b = zmij::Buffer::new();
             for k in 0..s.len() {
                 let mut row: Vec<String> =
                     [s.t[k], s.r[k], s.x[k], s.e[k], s.f[k], s.i[k], s.t_f[k]]

@@ -137,7 +137,7 @@ fn column_arg(name: &str) -> String {
 /// A double as a C literal that reads back as the same double (shortest round trip).
 fn lit(v: f64) -> String {
     assert!(v.is_finite(), "C literals of finite values only");
-    ryu::Buffer::new().format(v).to_string()
+    zmij::Buffer::new().format(v).to_string()
 }
 
 /// `pilc_feedforward.h`.

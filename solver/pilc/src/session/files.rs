@@ -50,7 +50,7 @@ pub fn table_csv(ts: f64, columns: &[(&str, &[f64])]) -> Vec<u8> {
         out.extend_from_slice(name.as_bytes());
     }
     out.push(b'\n');
-    let mut buf = ryu::Buffer::new();
+    let mut buf = zmij::Buffer::new();
     for k in 0..n {
         out.extend_from_slice(buf.format(k as f64 * ts).as_bytes());
         for (_, c) in columns {

@@ -126,7 +126,7 @@ pub fn failed_rows(
 /// `rows` as CSV records (no header), numbers in their shortest round-trip form.
 pub fn csv_records(rows: &[Row]) -> Vec<u8> {
     let mut w = csv::Writer::from_writer(Vec::new());
-    let mut buf = ryu::Buffer::new();
+    let mut buf = zmij::Buffer::new();
     let mut num = |v: Option<f64>| v.map_or_else(String::new, |v| buf.format(v).to_string());
     for r in rows {
         let mut rec = vec![r.run.to_string()];
