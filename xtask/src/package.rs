@@ -357,8 +357,16 @@ fn write_zip(path: &Path, entries: &[(&str, &[u8], u32)]) -> Result<()> {
     let file = std::fs::File::create(path).map_err(|e| err(&e))?;
     let mut zip = ZipWriter::new(file);
     for (name, data, mode) in entries {
+        // The library is stored, not deflated (FMI allows both): every importer unpacks it
+        // before each load, and inflating it was half of `pilc run`'s FMU opening (2 ms of
+        // 4); the FMU grows from 0.29 to 0.62 MB.
+        let method = if name.starts_with("binaries/") {
+            CompressionMethod::Stored
+        } else {
+            CompressionMethod::Deflated
+        };
         let options = SimpleFileOptions::default()
-            .compression_method(CompressionMethod::Deflated)
+            .compression_method(method)
             .unix_permissions(*mode);
         zip.start_file(*name, options).map_err(|e| err(&e))?;
         zip.write_all(data).map_err(|e| err(&e))?;

@@ -565,17 +565,21 @@ fn case1(out: &mut String, config: &Config, fmu: &Path, tmp: &Path) -> Result<()
 
     // The outputs of one run.
     let output = run_parallel(config, &source, jobs, |_| {}, &Default::default())?;
-    // A folder per format: a folder holds the signals of one format only (the report of the
-    // CSV one refuses files its summary.json does not name).
-    let dir_of = |format: SignalFormat| tmp.join(format!("outputs-{format:?}"));
-    let out_dir = dir_of(SignalFormat::Csv);
+    // A fresh folder per format and repetition, as `pilc run` writes into a new folder (into
+    // the same one, each write would also free the last one's files); a folder holds the
+    // signals of one format only (the report of the CSV one refuses files its summary.json
+    // does not name).
+    let dir_of = |format: SignalFormat, rep: usize| tmp.join(format!("outputs-{format:?}-{rep}"));
+    let out_dir = dir_of(SignalFormat::Csv, 0);
     let err = std::cell::RefCell::new(None::<Failure>);
     let write = |format: SignalFormat| {
-        let (output, out_dir, err) = (&output, dir_of(format), &err);
+        let (output, err) = (&output, &err);
+        let mut rep = 0;
         move || {
-            if let Err(e) = output.write_as(&out_dir, format) {
+            if let Err(e) = output.write_as(&dir_of(format, rep), format) {
                 err.borrow_mut().get_or_insert(e.into());
             }
+            rep += 1;
         }
     };
     let t = interleaved(
@@ -789,7 +793,21 @@ fn walk_size(dir: &Path) -> u64 {
 
 /// `pilc bench [--fmu PATH]`: everything through the FMU (the packaged one by default); the
 /// learning update alone when there is none.
-pub fn cmd_bench(fmu: Option<&Path>) -> Result<(), Failure> {
+/// A part of `pilc bench` (`--only`).
+#[derive(Clone, Copy, PartialEq, Eq, clap::ValueEnum)]
+pub enum Part {
+    /// The learning update against numpy and scipy, and its memory.
+    Update,
+    /// Case 1: the trial loop, whole processes, the outputs and the report.
+    Case1,
+    /// 1000 Case 1 runs through `pilc sweep`.
+    Sweep,
+    /// Trials of N = 1e6 samples with each signal format.
+    Long,
+}
+
+pub fn cmd_bench(fmu: Option<&Path>, only: &[Part]) -> Result<(), Failure> {
+    let wanted = |p: Part| only.is_empty() || only.contains(&p);
     let config = Config::case(1).expect("case 1");
     let fmu_path = fmu
         .map(Path::to_path_buf)
@@ -803,19 +821,33 @@ pub fn cmd_bench(fmu: Option<&Path>) -> Result<(), Failure> {
          | what | pilc | anchor | ratio | target |\n|---|---|---|---|---|\n",
         cores()
     );
-    learning_update(&mut out, &config)?;
-    if fmu_path.is_file() {
-        let tmp = std::env::temp_dir().join(format!("pilc-bench-{}", std::process::id()));
-        let result = case1(&mut out, &config, &fmu_path, &tmp)
-            .and_then(|()| sweep_runs(&mut out, &config, &fmu_path, &tmp))
-            .and_then(|()| long_trials(&mut out, &fmu_path, &tmp));
-        let _ = std::fs::remove_dir_all(&tmp);
-        result?;
-    } else {
-        eprintln!(
-            "note: {} not found; only the learning update was measured",
-            fmu_path.display()
-        );
+    if wanted(Part::Update) {
+        learning_update(&mut out, &config)?;
+    }
+    let with_fmu = [Part::Case1, Part::Sweep, Part::Long];
+    if with_fmu.iter().any(|&p| wanted(p)) {
+        if !fmu_path.is_file() {
+            eprintln!(
+                "note: {} not found; only the learning update was measured",
+                fmu_path.display()
+            );
+        } else {
+            let tmp = std::env::temp_dir().join(format!("pilc-bench-{}", std::process::id()));
+            let result = (|| {
+                if wanted(Part::Case1) {
+                    case1(&mut out, &config, &fmu_path, &tmp)?;
+                }
+                if wanted(Part::Sweep) {
+                    sweep_runs(&mut out, &config, &fmu_path, &tmp)?;
+                }
+                if wanted(Part::Long) {
+                    long_trials(&mut out, &fmu_path, &tmp)?;
+                }
+                Ok::<(), Failure>(())
+            })();
+            let _ = std::fs::remove_dir_all(&tmp);
+            result?;
+        }
     }
     crate::out::say_raw(&out);
     Ok(())

@@ -52,6 +52,9 @@ enum Command {
         /// Plant FMU for the Case 1 timing (default: the packaged one, if it exists).
         #[arg(long)]
         fmu: Option<PathBuf>,
+        /// Measure only these parts, comma-separated (default: all).
+        #[arg(long, value_enum, value_delimiter = ',')]
+        only: Vec<bench::Part>,
     },
     /// Identify the axis (the paper's Section 2): frequency response and rigid model (Fig. 4),
     /// rolling friction (Fig. 5); writes identified.json and nominal.toml into --out.
@@ -119,7 +122,7 @@ fn main() -> ExitCode {
         Command::Identify(args) => identify::cmd_identify(args),
         Command::Report { dir } => write_report(dir),
         Command::Design { config } => cmd_design(config.as_deref()),
-        Command::Bench { fmu } => bench::cmd_bench(fmu.as_deref()),
+        Command::Bench { fmu, only } => bench::cmd_bench(fmu.as_deref(), only),
         Command::Init(args) => init::cmd_init(args),
         Command::Step(args) => step::cmd_step(args),
         Command::Feedforward(args) => feedforward::cmd_feedforward(args),

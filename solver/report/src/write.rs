@@ -56,6 +56,18 @@ struct Job {
 }
 
 impl Job {
+    /// Roughly how long the job takes, for drawing the longest first: its pixels (an SVG,
+    /// text with no pixels, takes about a twentieth of its PNG).
+    fn cost(&self) -> u64 {
+        let (w, h) = self.fig.size();
+        let pixels = u64::from(w) * u64::from(h);
+        if self.png {
+            pixels
+        } else {
+            pixels / 20
+        }
+    }
+
     fn path(&self, dir: &Path) -> PathBuf {
         let ext = if self.png { "png" } else { "svg" };
         dir.join(format!("{}.{ext}", self.fig.id))
@@ -84,7 +96,6 @@ impl Queue {
 
     fn push(&self, fig: Arc<Figure>) {
         let mut q = self.lock();
-        // The PNG first: it takes longer.
         q.jobs.push_back(Job {
             fig: fig.clone(),
             png: true,
@@ -98,14 +109,17 @@ impl Queue {
         self.ready.notify_all();
     }
 
-    /// The next job; None when the queue is closed and empty, or a job failed.
+    /// The next job, the longest of those waiting (so that the last ones to finish are
+    /// short, and the threads end together); None when the queue is closed and empty, or a
+    /// job failed.
     fn pop(&self) -> Option<Job> {
         let mut q = self.lock();
         loop {
             if q.failure.is_some() {
                 return None;
             }
-            if let Some(j) = q.jobs.pop_front() {
+            let longest = (0..q.jobs.len()).max_by_key(|&k| q.jobs[k].cost());
+            if let Some(j) = longest.and_then(|k| q.jobs.remove(k)) {
                 return Some(j);
             }
             if q.closed {
