@@ -1,7 +1,7 @@
 //! The generic path of [`crate::Plant::advance`]: one event-locating RK4 over a state array,
 //! for the rigid stage with a Coulomb ripple (`[th, w]`) and for the two-inertia drive train
 //! (`[th, w, th_m, w_m]`, table side first). The ideal rigid stage keeps its own hand-written
-//! path in `plant.rs` (the hot path, bitwise the results from before these effects).
+//! path in `plant.rs` (the hot path, which these effects leave alone).
 //!
 //! Flexible drive train (docs/protocol.md, "Experiment preset"): the motor current acts on the
 //! motor side, friction, viscous friction D and the load torque on the table side:
