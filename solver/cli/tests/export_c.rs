@@ -205,6 +205,21 @@ enum List {
     Math,
 }
 
+/// A Prop. P-ILC session learned with the basis list `bases` (a `[bases]` value), exported
+/// into `c_dir` and checked by [`check_export`]; returns the header written.
+fn export_list(root: &Path, bases: &str, c_dir: &str, list: List) -> String {
+    std::fs::write(
+        root.join("bases.toml"),
+        format!(
+            "schedule = [{{ reference = \"ref2\", trials = 5 }}]\n[bases]\nprop-pilc = {bases}\n"
+        ),
+    )
+    .unwrap();
+    learned_session_with(root, "prop-pilc", 3, &["--config", "bases.toml"]);
+    check_export(root, "prop-pilc", c_dir, list);
+    std::fs::read_to_string(root.join(c_dir).join("pilc_feedforward.h")).unwrap()
+}
+
 /// Exports `method` into `c_dir`, runs it on ref1..ref6 and compares with `pilc feedforward`.
 fn check_export(root: &Path, method: &str, c_dir: &str, list: List) {
     let jerk_list = list == List::Jerk;
@@ -311,17 +326,15 @@ fn c_export_reproduces_pilc_feedforward() {
 fn c_export_of_a_list_with_jerk_and_periodic_terms() {
     let d = tempfile::tempdir().unwrap();
     let root = d.path();
-    std::fs::write(
-        root.join("bases.toml"),
-        // On Ref. 1 (one cosine) the jerk is -w^2 r_dot: not identifiable; Ref. 2 separates them.
-        "schedule = [{ reference = \"ref2\", trials = 5 }]\n\
-         [bases]\nprop-pilc = [\"r_ddot\", \"r_dot\", \"b_rf\", \"r_dddot\", \
-         { fn = \"b_rf_sin\", lambda = 2e-3, x_mu = 1e-5 }, { fn = \"b_rf_cos\", lambda = 2e-3 }]\n",
-    )
-    .unwrap();
-    learned_session_with(root, "prop-pilc", 3, &["--config", "bases.toml"]);
-    check_export(root, "prop-pilc", "c-list", List::Jerk);
-    let h = std::fs::read_to_string(root.join("c-list/pilc_feedforward.h")).unwrap();
+    // On Ref. 1 (one cosine) the jerk is -w^2 r_dot: not identifiable; Ref. 2 (the schedule
+    // of export_list) separates them.
+    let h = export_list(
+        root,
+        "[\"r_ddot\", \"r_dot\", \"b_rf\", \"r_dddot\", \
+         { fn = \"b_rf_sin\", lambda = 2e-3, x_mu = 1e-5 }, { fn = \"b_rf_cos\", lambda = 2e-3 }]",
+        "c-list",
+        List::Jerk,
+    );
     for needle in [
         "#define PILC_FF_N_THETA 6",
         "k_jerk [A s^3/m]: r_dddot",
@@ -365,16 +378,13 @@ fn c_export_of_a_list_with_jerk_and_periodic_terms() {
 fn c_export_of_b_dahl() {
     let d = tempfile::tempdir().unwrap();
     let root = d.path();
-    std::fs::write(
-        root.join("dahl.toml"),
-        "schedule = [{ reference = \"ref2\", trials = 5 }]\n\
-         [bases]\nprop-pilc = [\"r_ddot\", \"r_dot\", { fn = \"b_dahl\", x_region = 8e-6 }, \
-         { fn = \"b_rf_sin\", lambda = 2e-3 }]\n",
-    )
-    .unwrap();
-    learned_session_with(root, "prop-pilc", 3, &["--config", "dahl.toml"]);
-    check_export(root, "prop-pilc", "c-dahl", List::Math);
-    let h = std::fs::read_to_string(root.join("c-dahl/pilc_feedforward.h")).unwrap();
+    let h = export_list(
+        root,
+        "[\"r_ddot\", \"r_dot\", { fn = \"b_dahl\", x_region = 8e-6 }, \
+         { fn = \"b_rf_sin\", lambda = 2e-3 }]",
+        "c-dahl",
+        List::Math,
+    );
     let (x_e, x_0) = pilc::basis::dahl_constants(8e-6);
     for needle in [
         "T_c/K_T [A]: b_dahl".to_string(),

@@ -218,23 +218,6 @@ pub fn fit_rigid(frf: &Frf, ts: f64, max_hz: Option<f64>) -> Result<RigidFit, Fi
 mod tests {
     use super::*;
 
-    fn frf_of(
-        m: f64,
-        c: f64,
-        ts: f64,
-        freq: &[f64],
-        model: &dyn Fn(&[f64]) -> Vec<Complex<f64>>,
-    ) -> Frf {
-        let _ = (m, c, ts);
-        let h = model(freq);
-        Frf {
-            freq_hz: freq.to_vec(),
-            re: h.iter().map(|v| v.re).collect(),
-            im: h.iter().map(|v| v.im).collect(),
-            std: vec![0.0; freq.len()],
-        }
-    }
-
     fn lines() -> Vec<f64> {
         (0..30).map(|k| 0.5 * 1.2f64.powi(k)).collect()
     }
@@ -245,7 +228,7 @@ mod tests {
     fn recovers_exact_zoh_data() {
         let (m, c, ts) = (10.984, 73.225, 1e-3);
         let freq = lines();
-        let frf = frf_of(m, c, ts, &freq, &|f| zoh_response(m, c, ts, f));
+        let frf = Frf::exact(&freq, &zoh_response(m, c, ts, &freq));
         let fit = fit_rigid(&frf, ts, None).unwrap();
         assert!((fit.m / m - 1.0).abs() < 1e-9, "{fit:?}");
         assert!((fit.c / c - 1.0).abs() < 1e-9, "{fit:?}");
@@ -260,7 +243,7 @@ mod tests {
     fn continuous_data_is_not_a_zoh_model() {
         let (m, c, ts) = (10.984, 73.225, 1e-3);
         let freq = lines();
-        let frf = frf_of(m, c, ts, &freq, &|f| continuous_response(m, c, f));
+        let frf = Frf::exact(&freq, &continuous_response(m, c, &freq));
         let fit = fit_rigid(&frf, ts, None).unwrap();
         assert!(fit.rms_relative_misfit > 1e-3, "{fit:?}");
     }
@@ -269,11 +252,11 @@ mod tests {
     fn a_spring_is_not_a_rigid_body() {
         // x/i = 1/(k + c s): no integrator, no inertia.
         let freq = lines();
-        let frf = frf_of(0.0, 0.0, 1e-3, &freq, &|f| {
-            f.iter()
-                .map(|f| 1.0 / Complex::new(1e4, 2.0 * std::f64::consts::PI * f))
-                .collect()
-        });
+        let h: Vec<_> = freq
+            .iter()
+            .map(|f| 1.0 / Complex::new(1e4, 2.0 * std::f64::consts::PI * f))
+            .collect();
+        let frf = Frf::exact(&freq, &h);
         assert!(matches!(
             fit_rigid(&frf, 1e-3, None),
             Err(FitError::NotRigid { .. })

@@ -22,6 +22,17 @@ pub struct Frf {
 }
 
 impl Frf {
+    /// Exact data (no standard error): the response `h` at the lines `freq_hz`.
+    #[cfg(test)]
+    pub(crate) fn exact(freq_hz: &[f64], h: &[Complex<f64>]) -> Self {
+        Frf {
+            freq_hz: freq_hz.to_vec(),
+            re: h.iter().map(|v| v.re).collect(),
+            im: h.iter().map(|v| v.im).collect(),
+            std: vec![0.0; freq_hz.len()],
+        }
+    }
+
     pub fn value(&self, l: usize) -> Complex<f64> {
         Complex::new(self.re[l], self.im[l])
     }

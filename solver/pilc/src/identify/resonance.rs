@@ -209,15 +209,6 @@ mod tests {
     use super::*;
     use crate::identify::fit::fit_rigid;
 
-    fn frf_of(h: Vec<Complex<f64>>, freq: &[f64]) -> Frf {
-        Frf {
-            freq_hz: freq.to_vec(),
-            re: h.iter().map(|v| v.re).collect(),
-            im: h.iter().map(|v| v.im).collect(),
-            std: vec![0.0; freq.len()],
-        }
-    }
-
     /// The default identification's 40 log-spaced lines from 0.5 to 250 Hz.
     fn lines() -> Vec<f64> {
         let ratio: f64 = (250.0f64 / 0.5).powf(1.0 / 39.0);
@@ -232,7 +223,7 @@ mod tests {
         let (m, c, ts) = (10.984, 73.225, 1e-3);
         let freq = lines();
         assert!(freq.iter().all(|f| (f - 143.0).abs() > 10.0));
-        let frf = frf_of(zoh_response(m, c, 143.0, 0.03, ts, &freq), &freq);
+        let frf = Frf::exact(&freq, &zoh_response(m, c, 143.0, 0.03, ts, &freq));
         let rigid = fit_rigid(&frf, ts, Some(50.0)).unwrap();
         let fit = fit_resonance(&frf, ts, &rigid).expect("a mode");
         assert!((fit.frequency_hz / 143.0 - 1.0).abs() < 1e-6, "{fit:?}");
@@ -253,7 +244,7 @@ mod tests {
             .enumerate()
             .map(|(k, v)| v * (1.0 + 1e-3 * ((k * 7919) % 13) as f64 / 13.0))
             .collect();
-        let frf = frf_of(h, &freq);
+        let frf = Frf::exact(&freq, &h);
         let rigid = fit_rigid(&frf, ts, None).unwrap();
         assert_eq!(fit_resonance(&frf, ts, &rigid), None);
     }
