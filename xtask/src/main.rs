@@ -5,13 +5,16 @@
 //!   (FMI 2.0, the generic controller that `pilc export --fmu` copies).
 //! - `cargo xtask fixtures`: packages the test-only FMUs into `<target>/fmu/fixtures/`.
 //! - `cargo xtask cross-check`: writes the FMI Cross-Check kit under `<target>/cross-check/`.
+//! - `cargo xtask modules [--graph]`: fails on a circle between sibling modules of any crate;
+//!   `--graph` prints every crate's module graph too.
 
 mod cross_check;
 mod fixtures;
+mod modules;
 mod package;
 
 use std::env;
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
 use package::FmuSpec;
@@ -23,7 +26,9 @@ const USAGE: &str = "usage: cargo xtask <task>
                bash scripts/zigbuild.sh) and write <target>/fmu/BallScrewStage.fmu (FMI 2.0),
                <target>/fmu/fmi3/BallScrewStage.fmu and <target>/fmu/PilcController.fmu
   fixtures     package the test-only FMUs into <target>/fmu/fixtures/
-  cross-check  write the FMI Cross-Check kit under <target>/cross-check/";
+  cross-check  write the FMI Cross-Check kit under <target>/cross-check/
+  modules      fail on a circle between sibling modules of any workspace crate
+               (--graph: print each crate's module graph too)";
 
 /// The FMU users get.
 pub fn stage_spec() -> FmuSpec {
@@ -90,6 +95,16 @@ fn main() -> ExitCode {
                 .map(|paths| paths.concat()),
         ),
         ("cross-check", _) => print_paths(cross_check::run(rest)),
+        ("modules", _) if rest.iter().all(|a| a == "--graph") => {
+            let root = Path::new(env!("CARGO_MANIFEST_DIR")).join("..");
+            match modules::run(&root, !rest.is_empty()) {
+                Ok(()) => ExitCode::SUCCESS,
+                Err(e) => {
+                    eprintln!("error: {e}");
+                    ExitCode::FAILURE
+                }
+            }
+        }
         _ => {
             eprintln!("{USAGE}");
             ExitCode::from(2)
