@@ -4,6 +4,11 @@
 //! * the reference trajectory, computed with `ballscrew_model::Plant` directly ([`reference`]);
 //! * a thin binding of the FMI 2.0 C ABI of the packaged shared library ([`capi`]), used by the
 //!   negative tests that the `fmi` crate cannot express (NULL pointers, bad states, raw bytes).
+//!
+//! Its public items are the tests' own vocabulary (the C ABI's functions and the fuzzer's
+//! operations, named as the FMI standard names them), not an API for users: `missing_docs` is
+//! off here, and the modules say what each part is.
+#![allow(missing_docs)]
 
 use std::path::{Path, PathBuf};
 

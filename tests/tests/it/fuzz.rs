@@ -4,12 +4,11 @@
 //!
 //! `FUZZ_CASES` (default 3000) sets the number of sequences, `FUZZ_LEN` (default 120) the most
 //! calls generated per sequence, `FUZZ_SEED` (u64) the seed. A long run:
-//! `FUZZ_CASES=100000 FUZZ_SEED=1 cargo test -p cross-tests --test fuzz fuzz_c_abi -- --nocapture`
+//! `FUZZ_CASES=100000 FUZZ_SEED=1 cargo test -p cross-tests --test it fuzz::fuzz_c_abi -- --nocapture`
 //! (`FUZZ_STATS=1` adds the statuses per operation, `FUZZ_TRACE=1` prints every call).
 //! A failure is shrunk by proptest and printed as the minimal sequence of operations; keep it
 //! as a test below.
 
-#[path = "fuzz/strategy.rs"]
 mod strategy;
 
 use std::cell::{Cell, RefCell};
