@@ -5,7 +5,7 @@
 set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
-bash scripts/deps.sh
+bash scripts/deps.sh main
 bash scripts/zigbuild.sh >/dev/null
 cargo xtask fmu
 TARGET_DIR="$(cargo metadata --no-deps --format-version 1 \

@@ -188,7 +188,7 @@ fn zigbuild_command(target: &Path) -> Result<Command> {
     let missing = |what: &str, var: &str, path: &Path| {
         format!(
             "{what} not found (not in {var}, not at {}, not on PATH): install it with \
-             `{ZIGBUILD_SCRIPT}` (cargo-zigbuild from crates.io, zig from PyPI, into {})",
+             `{ZIGBUILD_SCRIPT}` (cargo-zigbuild and zig from PyPI, into {})",
             path.display(),
             tools.display()
         )
