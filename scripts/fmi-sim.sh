@@ -1,37 +1,26 @@
 #!/usr/bin/env bash
-# Installs fmi-sim (a command-line FMI master from crates.io, the second master of the cross-check
-# tests) into <target>/tools/ unless it is already there, and prints the path of the binary.
-#   bash scripts/fmi-sim.sh          # -> <target>/tools/bin/fmi-sim
-# <target> is cargo's target directory (CARGO_TARGET_DIR or ./target); FMI_SIM_ROOT overrides the
-# install root. The first install compiles fmi-sim (several minutes, needs libclang: deps.sh).
+# Builds fmi-sim (rust-fmi's command-line FMI master, the second master of the cross-check tests)
+# from the workspace crate tests/fmi-sim, which runs the `fmi-sim` library of crates.io as its own
+# binary does, and prints the path of the binary:
+#   bash scripts/fmi-sim.sh          # -> <target>/debug/fmi-sim
+# scripts/test.sh takes the same binary from its `cargo test --workspace` build instead.
+# BALLSCREW_FMI_SIM, if set, names a binary to use instead (for example a `cargo install fmi-sim`).
 set -euo pipefail
-
-VERSION="0.7.0" # the version checked with this toolchain (shared/FMI-NOTES.md)
 
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
-if [[ -z "${FMI_SIM_ROOT:-}" ]]; then
-    target="$(cargo metadata --no-deps --format-version 1 \
-        | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')"
-    FMI_SIM_ROOT="${target:-${CARGO_TARGET_DIR:-$ROOT/target}}/tools"
-fi
-BIN="$FMI_SIM_ROOT/bin/fmi-sim"
-
-# `fmi-sim --version` prints "Error: fmi-sim 0.7.0" on stderr and exits 1 (clap's version
-# request goes through anyhow): match its text, not its status.
-if [[ -x "$BIN" ]] && [[ "$("$BIN" --version 2>&1 || true)" == *"fmi-sim $VERSION"* ]]; then
-    echo "$BIN"
+if [[ -n "${BALLSCREW_FMI_SIM:-}" ]]; then
+    echo "$BALLSCREW_FMI_SIM"
     exit 0
 fi
-
-mkdir -p "$FMI_SIM_ROOT"
-# Build outside the workspace's target dir (cargo install honours CARGO_TARGET_DIR otherwise).
+target="$(cargo metadata --no-deps --format-version 1 \
+    | sed -n 's/.*"target_directory":"\([^"]*\)".*/\1/p')"
+BIN="${target:-${CARGO_TARGET_DIR:-$ROOT/target}}/debug/fmi-sim"
 # stdout carries only the path: cargo's progress goes to stderr.
-env -u CARGO_TARGET_DIR cargo install fmi-sim --version "=$VERSION" --locked \
-    --root "$FMI_SIM_ROOT" --force >&2
+cargo build --quiet -p fmi-sim-runner >&2
 if [[ ! -x "$BIN" ]]; then
-    echo "fmi-sim.sh: cargo install did not produce $BIN" >&2
+    echo "fmi-sim.sh: cargo build -p fmi-sim-runner did not produce $BIN" >&2
     exit 1
 fi
 echo "$BIN"

@@ -1,13 +1,16 @@
 #!/usr/bin/env bash
 # The project's test command:  bash scripts/test.sh
-#   0. system packages (scripts/deps.sh), cargo-zigbuild and zig (scripts/zigbuild.sh)
+#   0. system packages (scripts/deps.sh), cargo-zigbuild and zig (scripts/zigbuild.sh); the
+#      Python venv (scripts/venv.sh) is set up in the background meanwhile
 #   1. package the FMU, FMI 2.0 and FMI 3.0, its library built for glibc 2.17
 #      (cargo xtask fmu), the test-only fixture FMUs (cargo xtask fixtures) and the C test
 #      FMUs (tests/c-axis-fmu/build.sh, with the FMI headers of fmpy in .venv)
-#   2. build the `trajectory` example (the plant on its own, for the fmpy comparison), write the
-#      FMI Cross-Check kit (cargo xtask cross-check) and install fmi-sim (scripts/fmi-sim.sh)
+#   2. write the FMI Cross-Check kit (cargo xtask cross-check)
 #   3. cargo test --workspace (Rust unit tests, the cross-tool tests in tests/tests/, the fuzz
-#      harness of the C ABI with its fixed seed and case budget)
+#      harness of the C ABI with its fixed seed and case budget); its build also makes the
+#      `trajectory` example (the plant on its own, for the fmpy comparison), the pilc binary
+#      and fmi-sim (tests/fmi-sim) that the Python tests run; then the module graph
+#      (cargo xtask modules: no circle between sibling modules of any crate)
 #   4. the Python cross-tool tests (fmpy 2.0/3.0, fmi-sim, libcosim) in tests/python/, in .venv
 #      (scripts/venv.sh)
 #   5. valgrind memcheck of VALGRIND_CYCLES FMU life cycles (default 2000; the full check is
@@ -23,8 +26,11 @@ set -euo pipefail
 ROOT="$(cd "$(dirname "${BASH_SOURCE[0]}")/.." && pwd)"
 cd "$ROOT"
 
+# Each banner also says how long the stage before it took (where the time goes).
+stage_start=$SECONDS
 banner() {
-    printf '\n==== %s ====\n' "$*"
+    printf '\n==== [%ds; previous stage %ds] %s ====\n' "$SECONDS" "$((SECONDS - stage_start))" "$*"
+    stage_start=$SECONDS
 }
 
 # Where cargo puts its output (CARGO_TARGET_DIR, a config's build.target-dir, or ./target).
@@ -36,6 +42,11 @@ fi
 
 banner "0/6 system packages (scripts/deps.sh), cargo-zigbuild and zig (scripts/zigbuild.sh)"
 bash scripts/deps.sh
+# The Python venv downloads while cargo compiles; the C fixtures (stage 1) need its fmpy headers.
+venv_log="$(mktemp)"
+trap 'rm -f "$venv_log"' EXIT
+bash scripts/venv.sh >"$venv_log" 2>&1 &
+venv_pid=$!
 bash scripts/zigbuild.sh
 
 banner "1/6 package the FMU and the fixtures: cargo xtask fmu, cargo xtask fixtures"
@@ -50,27 +61,30 @@ echo "FMU: $BALLSCREW_FMU (FMI 3.0: $BALLSCREW_FMU3)"
 cargo xtask fixtures
 export BALLSCREW_FAULTY_FMU="${BALLSCREW_FAULTY_FMU:-$TARGET_DIR/fmu/fixtures/FaultyStage.fmu}"
 echo "fixture: $BALLSCREW_FAULTY_FMU"
+if ! wait "$venv_pid"; then
+    cat "$venv_log" >&2
+    echo "test.sh: scripts/venv.sh failed" >&2
+    exit 1
+fi
 c_fmus="$(bash tests/c-axis-fmu/build.sh)"
 export FEED_AXIS_FMU="${FEED_AXIS_FMU:-$(sed -n 1p <<<"$c_fmus")}"
 export FEED_AXIS_NO_RESET_FMU="${FEED_AXIS_NO_RESET_FMU:-$(sed -n 2p <<<"$c_fmus")}"
 echo "C fixtures: $FEED_AXIS_FMU $FEED_AXIS_NO_RESET_FMU"
 
-banner "2/6 trajectory example, cross-check kit, fmi-sim"
-cargo build -p ballscrew-model --example trajectory
-export BALLSCREW_TRAJECTORY="${BALLSCREW_TRAJECTORY:-$TARGET_DIR/debug/examples/trajectory}"
-echo "trajectory: $BALLSCREW_TRAJECTORY"
+banner "2/6 cross-check kit"
 kit="$(cargo xtask cross-check | tail -n 1)"
 export BALLSCREW_CROSS_CHECK="${BALLSCREW_CROSS_CHECK:-$kit}"
 echo "cross-check kit: $BALLSCREW_CROSS_CHECK"
-fmi_sim="$(bash scripts/fmi-sim.sh)"
-export BALLSCREW_FMI_SIM="${BALLSCREW_FMI_SIM:-$fmi_sim}"
-echo "fmi-sim: $BALLSCREW_FMI_SIM"
 
 # Stages 3 to 6 all run even if one fails; the script fails at the end if any did.
 failed=()
 
-banner "3/6 cargo test --workspace"
+banner "3/6 cargo test --workspace, the module graph (cargo xtask modules)"
 cargo test --workspace --no-fail-fast || failed+=("cargo test --workspace")
+cargo xtask modules || failed+=("cargo xtask modules")
+export BALLSCREW_TRAJECTORY="${BALLSCREW_TRAJECTORY:-$TARGET_DIR/debug/examples/trajectory}"
+export BALLSCREW_FMI_SIM="${BALLSCREW_FMI_SIM:-$TARGET_DIR/debug/fmi-sim}"
+echo "trajectory: $BALLSCREW_TRAJECTORY; fmi-sim: $BALLSCREW_FMI_SIM"
 
 banner "4/6 Python cross-tool tests (fmpy 2.0/3.0, fmi-sim, libcosim)"
 bash scripts/venv.sh

@@ -6,7 +6,7 @@ The artefacts under test come from the environment (scripts/test.sh sets them):
   BALLSCREW_TRAJECTORY   the trajectory example (default: <repo>/target/debug/examples/trajectory)
   BALLSCREW_CROSS_CHECK  the cross-check kit folder (default: <target>/cross-check/fmus/2.0/cs/
                          linux64/ballscrew-stage/<workspace version>/BallScrewStage)
-  BALLSCREW_FMI_SIM      the fmi-sim binary     (default: <target>/tools/bin/fmi-sim)
+  BALLSCREW_FMI_SIM      the fmi-sim binary     (default: <target>/debug/fmi-sim)
   PILC                   the pilc binary        (default: <target>/debug/pilc, built by cargo test)
 A missing artefact is a failure, never a skip.
 """
@@ -114,6 +114,6 @@ def cross_check_kit() -> pathlib.Path:
 def fmi_sim_bin() -> pathlib.Path:
     return _artefact(
         "BALLSCREW_FMI_SIM",
-        _target_dir() / "tools" / "bin" / "fmi-sim",
-        "install it with `bash scripts/fmi-sim.sh`",
+        _target_dir() / "debug" / "fmi-sim",
+        "build it with `bash scripts/fmi-sim.sh`",
     )

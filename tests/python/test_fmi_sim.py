@@ -1,5 +1,5 @@
-"""A second master: fmi-sim 0.7 (crates.io, on the rust-fmi importer; BALLSCREW_FMI_SIM, installed
-by scripts/fmi-sim.sh) runs the cross-check kit's FMU on the kit's `_in.csv`.
+"""A second master: fmi-sim 0.7 (crates.io, on the rust-fmi importer; BALLSCREW_FMI_SIM, built
+from tests/fmi-sim by scripts/fmi-sim.sh) runs the cross-check kit's FMU on the kit's `_in.csv`.
 
 How the two masters feed the input to the FMU (read in fmi-sim 0.7's sim/fmi2/cs.rs and
 sim/interpolation.rs, fmpy 0.3.32's simulateCS and Input; measured below). Both set the input at
