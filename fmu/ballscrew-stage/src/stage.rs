@@ -1,13 +1,15 @@
 //! The ball-screw stage bound to the FMI glue: THE variable table and the model adapter.
 //!
 //! The table below is the single source of the value references, of get/set dispatch, of
-//! modelDescription.xml ([`fmu_export::fmi2::xml::model_description`]) and of documentation/index.html.
+//! modelDescription.xml ([`fmu_export::fmi2::xml::model_description`],
+//! [`fmu_export::fmi3::xml::model_description`]) and of documentation/index.html.
 
+use crate::error::StageError;
 use ballscrew_model::{FrictionModel, Params, Plant, State, STATE_LEN};
-use fmu_export::fmi2::vars::Causality::{Input, Output, Parameter};
-use fmu_export::fmi2::vars::Variability::{Continuous, Discrete, Fixed};
-use fmu_export::fmi2::vars::*;
-use fmu_export::fmi2::Model;
+use fmu_export::model::vars::Causality::{Input, Output, Parameter};
+use fmu_export::model::vars::Variability::{Continuous, Discrete, Fixed};
+use fmu_export::model::vars::*;
+use fmu_export::model::Model;
 
 /// Model identifier: name of the library in `binaries/<platform>/` and of the .fmu.
 pub const MODEL_IDENTIFIER: &str = "BallScrewStage";
@@ -23,11 +25,15 @@ pub struct Stage {
 /// A complete copy of a [`Stage`].
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct StageSnapshot {
+    /// The parameters.
     pub params: Params,
+    /// The motor current input.
     pub i: f64,
+    /// The external load torque input.
     pub t_ext: f64,
     /// The noise stream input.
     pub noise_stream: u64,
+    /// The plant state.
     pub state: State,
 }
 
@@ -36,10 +42,10 @@ impl Stage {
     /// called before initialization ends, when the plant is at its initial state. J_m against
     /// J and f_res is checked when initialization ends (any order of setting must work); until
     /// the set is consistent the plant keeps its last valid parameters.
-    fn set_param(&mut self, change: impl FnOnce(&mut Params)) -> Result<(), String> {
+    fn set_param(&mut self, change: impl FnOnce(&mut Params)) -> Result<(), StageError> {
         let mut params = self.params;
         change(&mut params);
-        params.validate_each().map_err(|e| e.0)?;
+        params.validate_each().map_err(StageError::Param)?;
         if let Ok(mut plant) = Plant::new(params) {
             plant.set_noise_stream(self.plant.noise_stream());
             self.plant = plant;
@@ -254,7 +260,7 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
             get: |s| s.params.friction as i32,
             set: Some(|s, v| {
                 let model = FrictionModel::from_index(i64::from(v))
-                    .ok_or_else(|| format!("{v} is not a friction model (0, 1 or 2)"))?;
+                    .ok_or(StageError::FrictionModel(v))?;
                 s.set_param(|p| p.friction = model)
             }),
         },
@@ -359,13 +365,11 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
 ];
 
 /// The stream a Real `noise_stream` holds: a whole number in [0, 2^53] (exact as a double).
-fn stream_of(v: f64) -> Result<u64, String> {
+fn stream_of(v: f64) -> Result<u64, StageError> {
     if v.fract() == 0.0 && (0.0..=MAX_STREAM).contains(&v) {
         Ok(v as u64)
     } else {
-        Err(format!(
-            "noise_stream must be a whole number in [0, 2^53], got {v}"
-        ))
+        Err(StageError::NoiseStream(v))
     }
 }
 
@@ -373,14 +377,11 @@ fn stream_of(v: f64) -> Result<u64, String> {
 const MAX_STREAM: f64 = 9007199254740992.0;
 
 /// The seed a Real `noise_seed` holds: a whole number in [0, i32::MAX].
-fn seed_of(v: f64) -> Result<i32, String> {
+fn seed_of(v: f64) -> Result<i32, StageError> {
     if v.fract() == 0.0 && (0.0..=f64::from(i32::MAX)).contains(&v) {
         Ok(v as i32)
     } else {
-        Err(format!(
-            "noise_seed must be a whole number in [0, {}], got {v}",
-            i32::MAX
-        ))
+        Err(StageError::NoiseSeed(v))
     }
 }
 
@@ -399,6 +400,7 @@ const fn du(name: &'static str, factor: f64) -> DisplayUnit {
     DisplayUnit { name, factor }
 }
 
+/// The units of the table.
 pub static UNITS: [UnitDef; 10] = [
     UnitDef {
         name: "A",
@@ -452,6 +454,7 @@ pub static UNITS: [UnitDef; 10] = [
     },
 ];
 
+/// The enumeration type of `friction_model`.
 pub static FRICTION_TYPE: [EnumType; 1] = [EnumType {
     name: "FrictionModel",
     description: "Rolling-friction law of the plant",
@@ -500,6 +503,7 @@ impl Model for Stage {
     };
     const SNAPSHOT_LEN: usize = PARAMS_LEN + STATE_LEN;
     type Snapshot = StageSnapshot;
+    type Error = StageError;
 
     fn new() -> Self {
         let params = Params::default();
@@ -516,19 +520,19 @@ impl Model for Stage {
         &VARIABLES
     }
 
-    fn exit_initialization(&mut self) -> Result<(), String> {
-        self.params
-            .validate()
-            .map_err(|e| format!("invalid parameters: {}", e.0))?;
+    fn exit_initialization(&mut self) -> Result<(), StageError> {
+        self.params.validate().map_err(StageError::Params)?;
         let stream = self.plant.noise_stream();
-        self.plant = Plant::new(self.params).map_err(|e| e.0)?;
+        self.plant = Plant::new(self.params).map_err(StageError::Plant)?;
         self.plant.set_noise_stream(stream);
         Ok(())
     }
 
     #[inline]
-    fn do_step(&mut self, h: f64) -> Result<(), String> {
-        self.plant.advance(self.i, self.t_ext, h).map_err(|e| e.0)
+    fn do_step(&mut self, h: f64) -> Result<(), StageError> {
+        self.plant
+            .advance(self.i, self.t_ext, h)
+            .map_err(StageError::Step)
     }
 
     fn snapshot(&self) -> StageSnapshot {
@@ -541,8 +545,8 @@ impl Model for Stage {
         }
     }
 
-    fn restore(&mut self, s: &StageSnapshot) -> Result<(), String> {
-        let mut plant = Plant::new(s.params).map_err(|e| e.0)?;
+    fn restore(&mut self, s: &StageSnapshot) -> Result<(), StageError> {
+        let mut plant = Plant::new(s.params).map_err(StageError::Plant)?;
         plant.set_noise_stream(s.noise_stream);
         plant.set_state(s.state);
         *self = Stage {
@@ -581,11 +585,11 @@ impl Model for Stage {
         out[PARAMS_LEN..PARAMS_LEN + STATE_LEN].copy_from_slice(&s.state.to_array());
     }
 
-    fn snapshot_from_f64(a: &[f64]) -> Result<StageSnapshot, String> {
+    fn snapshot_from_f64(a: &[f64]) -> Result<StageSnapshot, StageError> {
         let friction = Some(a[7])
             .filter(|f| f.fract() == 0.0 && f.abs() < 1e6)
             .and_then(|f| FrictionModel::from_index(f as i64))
-            .ok_or_else(|| format!("invalid friction model {}", a[7]))?;
+            .ok_or(StageError::SnapshotFriction(a[7]))?;
         let params = Params {
             j: a[0],
             d: a[1],
@@ -605,13 +609,10 @@ impl Model for Stage {
             ripple_amplitude: a[17],
             ripple_wavelength: a[18],
         };
-        params
-            .validate()
-            .map_err(|e| format!("invalid parameters: {}", e.0))?;
+        params.validate().map_err(StageError::Params)?;
         let mut state = [0.0; STATE_LEN];
         state.copy_from_slice(&a[PARAMS_LEN..]);
-        let state =
-            State::from_array(&state).map_err(|e| format!("invalid plant state: {}", e.0))?;
+        let state = State::from_array(&state).map_err(StageError::State)?;
         Ok(StageSnapshot {
             params,
             i: a[9],

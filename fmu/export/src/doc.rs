@@ -1,9 +1,9 @@
 //! `documentation/index.html` of an FMU: the model's own text (equations, modes) between a
 //! generated header and the variable table, both taken from the [`Model`]'s table.
 
-use crate::fmi2::vars::{enum_alias_name, Kind, Variable};
-use crate::fmi2::xml::{real, switch_description};
-use crate::fmi2::Model;
+use crate::model::vars::{enum_alias_name, Kind, Variable};
+use crate::model::Model;
+use crate::xml::{real, switch_description};
 
 /// Escapes text for HTML.
 pub fn esc(s: &str) -> String {

@@ -5,7 +5,7 @@
 use std::path::Path;
 use std::process::ExitCode;
 
-use crate::fmi2::Model;
+use crate::model::Model;
 
 /// Name of the file holding the GUID (for the packager's consistency check).
 pub const GUID_FILE: &str = "guid.txt";

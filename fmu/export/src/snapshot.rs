@@ -6,34 +6,86 @@
 //! time | model values, every number an f64. Deserialization checks size, magic, version,
 //! length, GUID, and that every value is finite and valid.
 
-use crate::fmi2::Model;
+use crate::model::{BoxError, Model};
 
 /// The state machine of one FMI version's glue, as a snapshot stores it.
-pub trait StateMachine: Copy + std::fmt::Debug {
+pub trait StateMachine: Copy + PartialEq + std::fmt::Debug + 'static {
     /// Written first in every live snapshot; cleared when freed (catches stale pointers).
     const LIVE_MAGIC: u64;
     /// First bytes of a serialized snapshot.
     const SERIAL_MAGIC: [u8; 8];
+    /// The state's code: one bit per state, so that a call can name the states it allows.
     fn code(self) -> u8;
+    /// The state of a code, if it is one.
     fn from_code(code: u8) -> Option<Self>;
 }
 
+/// Version of the serialized layout.
 pub const SERIAL_VERSION: u32 = 1;
 const HEADER: usize = 16;
 const GLUE_VALUES: usize = 5;
 
+/// Why a serialized state was not read.
+#[derive(Debug, thiserror::Error)]
+pub enum SnapshotError {
+    /// Not as many bytes as a state of this FMU has.
+    #[error("serialized state has {got} bytes, expected {expected}")]
+    Size {
+        /// The bytes given.
+        got: usize,
+        /// The bytes of a state.
+        expected: usize,
+    },
+    /// Another FMI version's state, or no state at all.
+    #[error("serialized state: wrong magic (not a state of this FMU)")]
+    Magic,
+    /// Another layout version.
+    #[error("serialized state: version {0}, this FMU reads version {SERIAL_VERSION}")]
+    Version(u32),
+    /// The header's payload length disagrees with the size.
+    #[error("serialized state: payload length {got}, expected {expected}")]
+    Length {
+        /// The length in the header.
+        got: usize,
+        /// The length of a state.
+        expected: usize,
+    },
+    /// Saved by another FMU.
+    #[error("serialized state: saved by an FMU with another GUID")]
+    Guid,
+    /// A NaN or an infinity.
+    #[error("serialized state: value {0} is not finite")]
+    NotFinite(usize),
+    /// Not a state of the state machine.
+    #[error("serialized state: invalid FMU state code {0}")]
+    StateCode(f64),
+    /// Neither 0 nor 1.
+    #[error("serialized state: invalid stop-time flag {0}")]
+    StopFlag(f64),
+    /// The model rejected its values.
+    #[error(transparent)]
+    Model(BoxError),
+}
+
 /// Everything an instance is: its state-machine state, times and the model's data.
 #[repr(C)]
 pub struct Snapshot<M: Model, F: StateMachine> {
+    /// [`StateMachine::LIVE_MAGIC`] while the snapshot lives.
     pub magic: u64,
+    /// The state-machine state.
     pub fsm: F,
+    /// The current time.
     pub time: f64,
+    /// The start time of the experiment.
     pub start_time: f64,
+    /// Its stop time, if defined.
     pub stop_time: Option<f64>,
+    /// The model's data.
     pub model: M::Snapshot,
 }
 
 impl<M: Model, F: StateMachine> Snapshot<M, F> {
+    /// A live snapshot of these glue values and of `model`.
     pub fn new(fsm: F, time: f64, start_time: f64, stop_time: Option<f64>, model: &M) -> Self {
         Snapshot {
             magic: F::LIVE_MAGIC,
@@ -45,6 +97,7 @@ impl<M: Model, F: StateMachine> Snapshot<M, F> {
         }
     }
 
+    /// Bytes of the serialized form.
     pub fn serialized_size() -> usize {
         HEADER + M::GUID.len() + 8 * (GLUE_VALUES + M::SNAPSHOT_LEN)
     }
@@ -69,49 +122,48 @@ impl<M: Model, F: StateMachine> Snapshot<M, F> {
         }
     }
 
-    pub fn deserialize(bytes: &[u8]) -> Result<Self, String> {
+    /// Reads [`Snapshot::serialize`]'s bytes back, checking every part.
+    pub fn deserialize(bytes: &[u8]) -> Result<Self, SnapshotError> {
         let size = Self::serialized_size();
         if bytes.len() != size {
-            return Err(format!(
-                "serialized state has {} bytes, expected {size}",
-                bytes.len()
-            ));
+            return Err(SnapshotError::Size {
+                got: bytes.len(),
+                expected: size,
+            });
         }
         if bytes[..8] != F::SERIAL_MAGIC {
-            return Err("serialized state: wrong magic (not a state of this FMU)".into());
+            return Err(SnapshotError::Magic);
         }
         let version = u32::from_le_bytes(bytes[8..12].try_into().expect("4 bytes"));
         if version != SERIAL_VERSION {
-            return Err(format!(
-                "serialized state: version {version}, this FMU reads version {SERIAL_VERSION}"
-            ));
+            return Err(SnapshotError::Version(version));
         }
         let length = u32::from_le_bytes(bytes[12..16].try_into().expect("4 bytes")) as usize;
         if length != size - HEADER {
-            return Err(format!(
-                "serialized state: payload length {length}, expected {}",
-                size - HEADER
-            ));
+            return Err(SnapshotError::Length {
+                got: length,
+                expected: size - HEADER,
+            });
         }
         let g = HEADER + M::GUID.len();
         if &bytes[HEADER..g] != M::GUID.as_bytes() {
-            return Err("serialized state: saved by an FMU with another GUID".into());
+            return Err(SnapshotError::Guid);
         }
         let values: Vec<f64> = bytes[g..]
             .chunks_exact(8)
             .map(|c| f64::from_le_bytes(c.try_into().expect("8 bytes")))
             .collect();
         if let Some(k) = values.iter().position(|v| !v.is_finite()) {
-            return Err(format!("serialized state: value {k} is not finite"));
+            return Err(SnapshotError::NotFinite(k));
         }
         let fsm = Some(values[0])
             .filter(|c| c.fract() == 0.0 && (0.0..=255.0).contains(c))
             .and_then(|c| F::from_code(c as u8))
-            .ok_or_else(|| format!("serialized state: invalid FMU state code {}", values[0]))?;
+            .ok_or(SnapshotError::StateCode(values[0]))?;
         let stop_time = match values[3] {
             0.0 => None,
             1.0 => Some(values[4]),
-            other => return Err(format!("serialized state: invalid stop-time flag {other}")),
+            other => return Err(SnapshotError::StopFlag(other)),
         };
         Ok(Snapshot {
             magic: F::LIVE_MAGIC,
@@ -119,7 +171,8 @@ impl<M: Model, F: StateMachine> Snapshot<M, F> {
             time: values[1],
             start_time: values[2],
             stop_time,
-            model: M::snapshot_from_f64(&values[GLUE_VALUES..])?,
+            model: M::snapshot_from_f64(&values[GLUE_VALUES..])
+                .map_err(|e| SnapshotError::Model(Box::new(e)))?,
         })
     }
 }

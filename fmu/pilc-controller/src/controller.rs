@@ -11,15 +11,45 @@
 //! the state of the samples before. fmi2DoStep(t_k, Ts) commits sample k: C(z) and b_rf take it
 //! into their state. This is `pilc`'s closed loop, sample for sample.
 
-use fmu_export::fmi2::vars::Causality::{Input, Output, Parameter};
-use fmu_export::fmi2::vars::Variability::{Continuous, Fixed};
-use fmu_export::fmi2::vars::*;
-use fmu_export::fmi2::Model;
+use fmu_export::model::vars::Causality::{Input, Output, Parameter};
+use fmu_export::model::vars::Variability::{Continuous, Fixed};
+use fmu_export::model::vars::*;
+use fmu_export::model::{InstantiateError, Model};
 
 use crate::brf::BrfState;
 
 /// Model identifier: name of the library in `binaries/<platform>/` and of the .fmu.
 pub const MODEL_IDENTIFIER: &str = "PilcController";
+
+/// Why the controller rejects a parameter, a step or a snapshot.
+#[derive(Debug, thiserror::Error)]
+pub enum ControllerError {
+    /// A parameter that must be positive.
+    #[error("{what} must be > 0, got {value}")]
+    NotPositive {
+        /// The parameter.
+        what: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// A negative `rest_speed`.
+    #[error("rest_speed must be >= 0, got {0}")]
+    NegativeRestSpeed(f64),
+    /// A communication step other than `ts`.
+    #[error("communication step {h} s: C(z) is discrete at ts = {ts} s, every step must be ts")]
+    StepLength {
+        /// The step.
+        h: f64,
+        /// The sample time.
+        ts: f64,
+    },
+    /// A snapshot flag that is neither 0 nor 1.
+    #[error("invalid flag {0}")]
+    Flag(f64),
+    /// A snapshot direction that is not -1, 0 or 1.
+    #[error("invalid direction {0}")]
+    Direction(f64),
+}
 
 /// The parameters, in the order of the variable table.
 #[derive(Clone, Copy, Debug, PartialEq)]
@@ -34,6 +64,7 @@ pub struct Params {
     pub ts: f64,
     /// C(z) = (b0 z^2 + b1 z + b2) / (z^2 + a1 z + a2) [A/m].
     pub b: [f64; 3],
+    /// C(z)'s denominator a1, a2.
     pub a: [f64; 2],
 }
 
@@ -55,23 +86,31 @@ impl Default for Params {
 /// The inputs of the current communication point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Inputs {
+    /// Position reference [m].
     pub r: f64,
+    /// Its first derivative [m/s].
     pub r_dot: f64,
+    /// Its second derivative [m/s^2].
     pub r_ddot: f64,
+    /// Measured position [m].
     pub x: f64,
 }
 
 /// Model data of one FMU instance.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Controller {
+    /// The parameters.
     pub params: Params,
+    /// The inputs of this point.
     pub inputs: Inputs,
     /// Direct form II transposed state of C(z).
     pub s: [f64; 2],
+    /// b_rf's state.
     pub brf: BrfState,
 }
 
 impl Controller {
+    /// The tracking error e = r - x at this point.
     pub fn e(&self) -> f64 {
         self.inputs.r - self.inputs.x
     }
@@ -88,17 +127,23 @@ impl Controller {
             .at(self.inputs.r, self.inputs.r_dot, p.x_mu, p.rest_speed)
     }
 
+    /// The feedforward f = theta_1 r_ddot + theta_2 r_dot + theta_3 b_rf at this point.
     pub fn f(&self) -> f64 {
         let th = &self.params.theta;
         let i = &self.inputs;
         i.r_ddot * th[0] + i.r_dot * th[1] + self.brf_now().0 * th[2]
     }
 
+    /// The current command i = u + f at this point.
     pub fn i(&self) -> f64 {
         self.u() + self.f()
     }
 
-    fn set_param(&mut self, change: impl FnOnce(&mut Params), check: Check) -> Result<(), String> {
+    fn set_param(
+        &mut self,
+        change: impl FnOnce(&mut Params),
+        check: Check,
+    ) -> Result<(), ControllerError> {
         let mut p = self.params;
         change(&mut p);
         check(&p)?;
@@ -107,33 +152,33 @@ impl Controller {
     }
 }
 
-type Check = fn(&Params) -> Result<(), String>;
+type Check = fn(&Params) -> Result<(), ControllerError>;
 
-fn any(_: &Params) -> Result<(), String> {
+fn any(_: &Params) -> Result<(), ControllerError> {
     Ok(())
 }
 
-fn positive(v: f64, what: &str) -> Result<(), String> {
-    if v > 0.0 {
+fn positive(value: f64, what: &'static str) -> Result<(), ControllerError> {
+    if value > 0.0 {
         Ok(())
     } else {
-        Err(format!("{what} must be > 0, got {v}"))
+        Err(ControllerError::NotPositive { what, value })
     }
 }
 
-fn check_x_mu(p: &Params) -> Result<(), String> {
+fn check_x_mu(p: &Params) -> Result<(), ControllerError> {
     positive(p.x_mu, "x_mu")
 }
 
-fn check_ts(p: &Params) -> Result<(), String> {
+fn check_ts(p: &Params) -> Result<(), ControllerError> {
     positive(p.ts, "ts")
 }
 
-fn check_rest(p: &Params) -> Result<(), String> {
+fn check_rest(p: &Params) -> Result<(), ControllerError> {
     if p.rest_speed >= 0.0 {
         Ok(())
     } else {
-        Err(format!("rest_speed must be >= 0, got {}", p.rest_speed))
+        Err(ControllerError::NegativeRestSpeed(p.rest_speed))
     }
 }
 
@@ -304,6 +349,7 @@ const fn base(kg: i32, m: i32, s: i32, a: i32) -> BaseUnit {
     }
 }
 
+/// The units of the table.
 pub static UNITS: [UnitDef; 8] = [
     UnitDef {
         name: "A",
@@ -370,6 +416,7 @@ impl Model for Controller {
     };
     const SNAPSHOT_LEN: usize = 22;
     type Snapshot = Controller;
+    type Error = ControllerError;
 
     fn new() -> Self {
         Controller {
@@ -386,23 +433,25 @@ impl Model for Controller {
 
     /// The start values are those of the FMU's modelDescription.xml (a session's, written by
     /// `pilc export --fmu`), whatever the master sets.
-    fn instantiate(guid: &str, resources: Option<&std::path::Path>) -> Result<Self, String> {
+    fn instantiate(
+        guid: &str,
+        resources: Option<&std::path::Path>,
+    ) -> Result<Self, InstantiateError> {
         fmu_export::fmi2::starts::model_from_description::<Self>(guid, resources)
+            .map_err(|e| InstantiateError::Model(Box::new(e)))
     }
 
-    fn exit_initialization(&mut self) -> Result<(), String> {
+    fn exit_initialization(&mut self) -> Result<(), ControllerError> {
         let p = &self.params;
         check_x_mu(p)?;
         check_ts(p)?;
         check_rest(p)
     }
 
-    fn do_step(&mut self, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, h: f64) -> Result<(), ControllerError> {
         let ts = self.params.ts;
         if (h - ts).abs() > STEP_REL_TOL * ts {
-            return Err(format!(
-                "communication step {h} s: C(z) is discrete at ts = {ts} s, every step must be ts"
-            ));
+            return Err(ControllerError::StepLength { h, ts });
         }
         let (e, u) = (self.e(), self.u());
         let (b, a) = (self.params.b, self.params.a);
@@ -415,7 +464,7 @@ impl Model for Controller {
         *self
     }
 
-    fn restore(&mut self, s: &Controller) -> Result<(), String> {
+    fn restore(&mut self, s: &Controller) -> Result<(), ControllerError> {
         *self = *s;
         Ok(())
     }
@@ -449,14 +498,14 @@ impl Model for Controller {
         ]);
     }
 
-    fn snapshot_from_f64(v: &[f64]) -> Result<Controller, String> {
+    fn snapshot_from_f64(v: &[f64]) -> Result<Controller, ControllerError> {
         let flag = |x: f64| match x {
             0.0 => Ok(false),
             1.0 => Ok(true),
-            _ => Err(format!("invalid flag {x}")),
+            _ => Err(ControllerError::Flag(x)),
         };
         if ![-1.0, 0.0, 1.0].contains(&v[19]) {
-            return Err(format!("invalid direction {}", v[19]));
+            return Err(ControllerError::Direction(v[19]));
         }
         let params = Params {
             theta: [v[0], v[1], v[2]],

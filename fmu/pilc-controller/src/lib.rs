@@ -3,7 +3,7 @@
 //! `f = theta_1 r_ddot + theta_2 r_dot + theta_3 b_rf` computed causally,
 //! `i = C(r - x) + f` with direct feedthrough.
 //!
-//! - [`controller`]: THE variable table and the [`fmu_export::fmi2::Model`] adapter;
+//! - [`controller`]: THE variable table and the [`fmu_export::model::Model`] adapter;
 //! - [`brf`]: the friction basis function b_rf (eq. 18), sample by sample;
 //! - the `fmi2*` C functions, exported once here by [`fmu_export::export_fmi2!`].
 //!

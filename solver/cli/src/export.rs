@@ -11,6 +11,7 @@ use std::path::{Path, PathBuf};
 use clap::Args;
 
 use fmu_export::fmi2::starts;
+use fmu_export::log::chain;
 use pilc::basis::{BasisFn, REST_REL_TOL};
 use pilc::config::Method;
 use pilc::run_folder::write_atomic;
@@ -204,8 +205,8 @@ fn export_fmu(
     if !xml.contains("modelName=\"PilcController\"") {
         return Err(bad(&"not a PilcController FMU").into());
     }
-    let new = starts::with_starts(&xml, &values).map_err(|e| bad(&e))?;
-    let (guid, _) = starts::read_starts(&new).map_err(|e| bad(&e))?;
+    let new = starts::with_starts(&xml, &values).map_err(|e| bad(&chain(&e)))?;
+    let (guid, _) = starts::read_starts(&new).map_err(|e| bad(&chain(&e)))?;
     md.2 = new.into_bytes();
     let mut buf = std::io::Cursor::new(Vec::new());
     {

@@ -13,6 +13,9 @@
 //!
 //! Packaged by `cargo xtask fixtures` (with the files the `faulty-stage-files` binary writes) into `<target>/fmu/fixtures/FaultyStage.fmu`.
 
+/// The stage's errors, compiled in with the binding that gives them.
+#[path = "../../../fmu/ballscrew-stage/src/error.rs"]
+mod error;
 mod model;
 /// The stage's binding (variable table and model adapter) compiled into this crate: a cdylib
 /// cannot link the `ballscrew-stage` crate, whose `fmi2*` symbols would clash with these.
@@ -21,7 +24,7 @@ mod model;
 mod stage;
 mod table;
 
-pub use model::{FaultKind, FaultyStage};
+pub use model::{FaultError, FaultKind, FaultyStage};
 
 /// Model identifier: name of the library in `binaries/<platform>/` and of the .fmu.
 pub const MODEL_IDENTIFIER: &str = "FaultyStage";

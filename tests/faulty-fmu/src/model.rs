@@ -1,19 +1,59 @@
 //! The stage model with the fault injection (see the crate documentation).
 
+use crate::error::StageError;
 use crate::stage::{Stage, StageSnapshot};
-use fmu_export::fmi2::vars::{DefaultExperiment, ModelInfo, Variable};
-use fmu_export::fmi2::{Discard, Model, StepEnd};
+use fmu_export::model::vars::{DefaultExperiment, ModelInfo, Variable};
+use fmu_export::model::{Discard, Model, StepEnd};
 
 /// What goes wrong at `fault_time`.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum FaultKind {
+    /// Nothing: the stage itself.
     None = 0,
+    /// fmi2DoStep returns fmi2Error.
     Error = 1,
+    /// fmi2DoStep integrates half the step, then returns fmi2Discard.
     Discard = 2,
+    /// Every output reads NaN.
     Nan = 3,
 }
 
+/// Why the fixture rejects a value, a step or a snapshot, or fails on purpose.
+#[derive(Debug, thiserror::Error)]
+pub enum FaultError {
+    /// The stage's own reason.
+    #[error(transparent)]
+    Stage(#[from] StageError),
+    /// The injected `error` fault.
+    #[error("injected fault ({kind:?}) from fault_time = {time} s")]
+    Injected {
+        /// The fault.
+        kind: FaultKind,
+        /// Its time.
+        time: f64,
+    },
+    /// `fault_run` that is not a count.
+    #[error("{0} is not a run number (1, 2, ...)")]
+    RunNumber(f64),
+    /// `fault_kind` that is not one.
+    #[error("{0} is not a fault kind (0 to 3)")]
+    FaultKind(i32),
+    /// A row of the stage without setter.
+    #[error("{0} cannot be set")]
+    NoSetter(&'static str),
+    /// A snapshot flag that is neither 0 nor 1.
+    #[error("invalid flag {0}")]
+    Flag(f64),
+    /// A snapshot fault kind that is none.
+    #[error("invalid fault kind {0}")]
+    SnapshotKind(f64),
+    /// A snapshot fault time that is negative or not finite.
+    #[error("invalid fault time {0}")]
+    Time(f64),
+}
+
 impl FaultKind {
+    /// The kind of an index, if it is one.
     pub fn from_index(v: i64) -> Option<Self> {
         [Self::None, Self::Error, Self::Discard, Self::Nan]
             .into_iter()
@@ -25,14 +65,15 @@ impl FaultKind {
 const TIME_TOL: f64 = 1e-9;
 
 /// `fault_run` is a count (a Real variable: the glue has no Integer variables).
-fn run_number(v: f64) -> Result<f64, String> {
+fn run_number(v: f64) -> Result<f64, FaultError> {
     if v.fract() == 0.0 && (1.0..=1e9).contains(&v) {
         Ok(v)
     } else {
-        Err(format!("{v} is not a run number (1, 2, ...)"))
+        Err(FaultError::RunNumber(v))
     }
 }
 
+/// The stage with its fault parameters and the run count.
 pub struct FaultyStage {
     pub(crate) stage: Stage,
     pub(crate) fault_time: f64,
@@ -47,6 +88,7 @@ pub struct FaultyStage {
     runs: u32,
 }
 
+/// A complete copy of a [`FaultyStage`] but its run count.
 #[derive(Clone, Debug)]
 pub struct FaultySnapshot {
     stage: StageSnapshot,
@@ -63,7 +105,7 @@ impl FaultyStage {
         self.active && self.fault_kind == FaultKind::Nan
     }
 
-    pub(crate) fn set_fault_run(&mut self, v: f64) -> Result<(), String> {
+    pub(crate) fn set_fault_run(&mut self, v: f64) -> Result<(), FaultError> {
         self.fault_run = run_number(v)?;
         Ok(())
     }
@@ -99,6 +141,7 @@ impl Model for FaultyStage {
     };
     const SNAPSHOT_LEN: usize = Stage::SNAPSHOT_LEN + 5;
     type Snapshot = FaultySnapshot;
+    type Error = FaultError;
 
     fn new() -> Self {
         FaultyStage {
@@ -116,22 +159,22 @@ impl Model for FaultyStage {
         &crate::table::VARIABLES
     }
 
-    fn exit_initialization(&mut self) -> Result<(), String> {
-        self.stage.exit_initialization()
+    fn exit_initialization(&mut self) -> Result<(), FaultError> {
+        Ok(self.stage.exit_initialization()?)
     }
 
-    fn do_step(&mut self, h: f64) -> Result<(), String> {
-        self.stage.do_step(h)
+    fn do_step(&mut self, h: f64) -> Result<(), FaultError> {
+        Ok(self.stage.do_step(h)?)
     }
 
-    fn step(&mut self, t: f64, h: f64) -> Result<StepEnd, String> {
+    fn step(&mut self, t: f64, h: f64) -> Result<StepEnd, FaultError> {
         self.check(t);
         if self.active {
             let kind = self.fault_kind;
-            let why = format!(
-                "injected fault ({kind:?}) from fault_time = {} s",
-                self.fault_time
-            );
+            let why = FaultError::Injected {
+                kind,
+                time: self.fault_time,
+            };
             match kind {
                 FaultKind::Error => return Err(why),
                 FaultKind::Discard => {
@@ -139,7 +182,7 @@ impl Model for FaultyStage {
                     return Ok(StepEnd::Discard(Discard {
                         advanced: h / 2.0,
                         terminate: true,
-                        reason: why,
+                        reason: why.to_string(),
                     }));
                 }
                 FaultKind::None | FaultKind::Nan => {}
@@ -161,7 +204,7 @@ impl Model for FaultyStage {
         }
     }
 
-    fn restore(&mut self, s: &FaultySnapshot) -> Result<(), String> {
+    fn restore(&mut self, s: &FaultySnapshot) -> Result<(), FaultError> {
         self.stage.restore(&s.stage)?;
         self.fault_time = s.fault_time;
         self.fault_kind = s.fault_kind;
@@ -183,19 +226,19 @@ impl Model for FaultyStage {
         ]);
     }
 
-    fn snapshot_from_f64(v: &[f64]) -> Result<FaultySnapshot, String> {
+    fn snapshot_from_f64(v: &[f64]) -> Result<FaultySnapshot, FaultError> {
         let n = Stage::SNAPSHOT_LEN;
         let flag = |x: f64| match x {
             0.0 => Ok(false),
             1.0 => Ok(true),
-            other => Err(format!("invalid flag {other}")),
+            other => Err(FaultError::Flag(other)),
         };
         let kind = Some(v[n + 1])
             .filter(|k| k.fract() == 0.0 && k.abs() < 1e6)
             .and_then(|k| FaultKind::from_index(k as i64))
-            .ok_or_else(|| format!("invalid fault kind {}", v[n + 1]))?;
+            .ok_or(FaultError::SnapshotKind(v[n + 1]))?;
         if !(v[n] >= 0.0 && v[n].is_finite()) {
-            return Err(format!("invalid fault time {}", v[n]));
+            return Err(FaultError::Time(v[n]));
         }
         Ok(FaultySnapshot {
             stage: Stage::snapshot_from_f64(&v[..n])?,
@@ -212,8 +255,11 @@ impl Model for FaultyStage {
 mod tests {
     use super::*;
 
+    /// Each step's end, or its error's message.
     fn run(m: &mut FaultyStage, steps: usize) -> Vec<Result<StepEnd, String>> {
-        (0..steps).map(|k| m.step(k as f64 * 0.1, 0.1)).collect()
+        (0..steps)
+            .map(|k| m.step(k as f64 * 0.1, 0.1).map_err(|e| e.to_string()))
+            .collect()
     }
 
     #[test]

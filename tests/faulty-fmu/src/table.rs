@@ -3,11 +3,11 @@
 //! parameters.
 
 use crate::stage::{FRICTION_TYPE, VARIABLES as STAGE};
-use fmu_export::fmi2::vars::Causality::{Output, Parameter};
-use fmu_export::fmi2::vars::Variability::Fixed;
-use fmu_export::fmi2::vars::*;
+use fmu_export::model::vars::Causality::{Output, Parameter};
+use fmu_export::model::vars::Variability::Fixed;
+use fmu_export::model::vars::*;
 
-use crate::model::{FaultKind, FaultyStage};
+use crate::model::{FaultError, FaultKind, FaultyStage};
 
 const N: usize = STAGE.len();
 const _: () = assert!(
@@ -27,10 +27,10 @@ fn real_get<const K: usize>(m: &FaultyStage) -> f64 {
     }
 }
 
-fn real_set<const K: usize>(m: &mut FaultyStage, v: f64) -> Result<(), String> {
+fn real_set<const K: usize>(m: &mut FaultyStage, v: f64) -> Result<(), FaultError> {
     match &STAGE[K].kind {
-        Kind::Real { set: Some(set), .. } => set(&mut m.stage, v),
-        _ => Err(format!("{} cannot be set", STAGE[K].name)),
+        Kind::Real { set: Some(set), .. } => Ok(set(&mut m.stage, v)?),
+        _ => Err(FaultError::NoSetter(STAGE[K].name)),
     }
 }
 
@@ -41,10 +41,10 @@ fn enum_get<const K: usize>(m: &FaultyStage) -> i32 {
     }
 }
 
-fn enum_set<const K: usize>(m: &mut FaultyStage, v: i32) -> Result<(), String> {
+fn enum_set<const K: usize>(m: &mut FaultyStage, v: i32) -> Result<(), FaultError> {
     match &STAGE[K].kind {
-        Kind::Switch { set: Some(set), .. } => set(&mut m.stage, v),
-        _ => Err(format!("{} cannot be set", STAGE[K].name)),
+        Kind::Switch { set: Some(set), .. } => Ok(set(&mut m.stage, v)?),
+        _ => Err(FaultError::NoSetter(STAGE[K].name)),
     }
 }
 
@@ -151,8 +151,8 @@ pub static VARIABLES: [Variable<FaultyStage>; N + 3] = [
             declared_type: "FaultKind",
             get: |m| m.fault_kind as i32,
             set: Some(|m, v| {
-                m.fault_kind = FaultKind::from_index(i64::from(v))
-                    .ok_or_else(|| format!("{v} is not a fault kind (0 to 3)"))?;
+                m.fault_kind =
+                    FaultKind::from_index(i64::from(v)).ok_or(FaultError::FaultKind(v))?;
                 Ok(())
             }),
         },
@@ -178,6 +178,7 @@ pub static VARIABLES: [Variable<FaultyStage>; N + 3] = [
     },
 ];
 
+/// The stage's friction law and the fault kinds.
 pub static ENUMS: [EnumType; 2] = [
     EnumType {
         name: FRICTION_TYPE[0].name,
@@ -215,7 +216,9 @@ pub static ENUMS: [EnumType; 2] = [
 #[cfg(test)]
 mod tests {
     use super::*;
-    use fmu_export::fmi2::Model;
+    use fmu_export::fmi2::Fmi2;
+    use fmu_export::glue::Version;
+    use fmu_export::model::Model;
 
     #[test]
     fn the_stage_rows_are_lifted_unchanged() {
@@ -225,7 +228,7 @@ mod tests {
                 (a.name, a.vr, a.causality, a.initial),
                 (b.name, b.vr, b.causality, b.initial)
             );
-            assert_eq!(a.type_name(), b.type_name());
+            assert_eq!(Fmi2::type_name(&a.kind), Fmi2::type_name(&b.kind));
             match (&a.kind, &b.kind) {
                 (
                     Kind::Real {

@@ -1,30 +1,42 @@
-//! The instance behind an `fmi2Component`: FSM, time, logging, and the model.
+//! The FMI 2.0 side of the shared instance: its states, its logger and its [`Version`].
 
-use super::model::Model;
 use super::types::*;
-use std::ffi::{CStr, CString};
+use crate::glue::{self, Version};
+use crate::log::Category;
+use crate::model::vars::Kind;
+use crate::model::Model;
+use crate::snapshot::StateMachine;
+use std::ffi::{c_void, CStr, CString};
 
-/// Written first in every live instance; cleared when freed (catches stale pointers early).
-pub const INSTANCE_MAGIC: u64 = 0x4649_4d32_494e_5354; // "FIM2INST"
+/// The instance behind an `fmi2Component`.
+pub type Instance<M> = glue::Instance<M, Fmi2>;
 
 /// The FMI 2.0 co-simulation states (each a bit, so that a call can name the states it allows).
 /// `StepFailed` follows an fmi2Discard of fmi2DoStep (the FMI 2.0 state "slaveStepFailed").
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Fsm {
+    /// After fmi2Instantiate and fmi2Reset.
     Instantiated = 1,
+    /// Between fmi2EnterInitializationMode and fmi2ExitInitializationMode.
     Initialization = 2,
+    /// Stepping.
     StepComplete = 4,
+    /// After fmi2Terminate.
     Terminated = 8,
+    /// After fmi2Error.
     Error = 16,
+    /// After an fmi2Discard of fmi2DoStep.
     StepFailed = 32,
 }
 
-impl Fsm {
-    pub fn code(self) -> u8 {
+impl StateMachine for Fsm {
+    const LIVE_MAGIC: u64 = 0x4649_4d32_5354_4154; // "FIM2STAT"
+    const SERIAL_MAGIC: [u8; 8] = *b"RSFMI2ST";
+    fn code(self) -> u8 {
         self as u8
     }
-    pub fn from_code(code: u8) -> Option<Self> {
+    fn from_code(code: u8) -> Option<Self> {
         [
             Fsm::Instantiated,
             Fsm::Initialization,
@@ -38,42 +50,7 @@ impl Fsm {
     }
 }
 
-/// Log categories declared in modelDescription.xml (`logAll` switches on every other one).
-pub const CATEGORIES: [(&str, &str); 6] = [
-    ("logEvents", "Calls of the FMI functions and mode changes"),
-    ("logStatusWarning", "Messages with status fmi2Warning"),
-    ("logStatusDiscard", "Messages with status fmi2Discard"),
-    (
-        "logStatusError",
-        "Messages with status fmi2Error (always logged)",
-    ),
-    (
-        "logStatusFatal",
-        "Messages with status fmi2Fatal (always logged)",
-    ),
-    ("logAll", "Every message"),
-];
-pub(crate) const CATEGORY_NAMES: [&CStr; CATEGORIES.len()] = [
-    c"logEvents",
-    c"logStatusWarning",
-    c"logStatusDiscard",
-    c"logStatusError",
-    c"logStatusFatal",
-    c"logAll",
-];
-
-#[derive(Clone, Copy, Debug, PartialEq, Eq)]
-pub enum Category {
-    Events = 0,
-    StatusWarning = 1,
-    StatusDiscard = 2,
-    StatusError = 3,
-    StatusFatal = 4,
-}
-
-/// Index of `logAll` in [`CATEGORIES`].
-pub(crate) const LOG_ALL: usize = CATEGORIES.len() - 1;
-
+/// The master's `fmi2CallbackLogger`.
 pub type Logger = unsafe extern "C" fn(
     fmi2ComponentEnvironment,
     fmi2String,
@@ -83,134 +60,56 @@ pub type Logger = unsafe extern "C" fn(
     ...
 );
 
-#[repr(C)]
-pub struct Instance<M: Model> {
-    pub magic: u64,
-    pub name: CString,
-    pub env: fmi2ComponentEnvironment,
-    pub logger: Logger,
-    pub logging_on: bool,
-    pub categories: [bool; CATEGORIES.len()],
-    pub fsm: Fsm,
-    pub time: f64,
-    pub start_time: f64,
-    pub stop_time: Option<f64>,
-    /// fmi2Terminated status: the last fmi2DoStep discarded and the model cannot continue.
-    pub terminate_requested: bool,
-    pub model: M,
-    /// The model as fmi2Instantiate made it.
-    pub initial: M::Snapshot,
-}
+/// FMI 2.0 for the shared glue.
+pub struct Fmi2;
 
-impl<M: Model> Instance<M> {
-    /// An instance of `model` (from [`Model::instantiate`]; fmi2Reset returns to it).
-    pub fn new(
-        name: CString,
-        env: fmi2ComponentEnvironment,
+impl Version for Fmi2 {
+    type Status = fmi2Status;
+    type Fsm = Fsm;
+    type Logger = Logger;
+    const INSTANCE_MAGIC: u64 = 0x4649_4d32_494e_5354; // "FIM2INST"
+    const OK: fmi2Status = fmi2Status::fmi2OK;
+    const DISCARD: fmi2Status = fmi2Status::fmi2Discard;
+    const ERROR: fmi2Status = fmi2Status::fmi2Error;
+    const FATAL: fmi2Status = fmi2Status::fmi2Fatal;
+    const INSTANTIATED: Fsm = Fsm::Instantiated;
+    const ERROR_STATE: Fsm = Fsm::Error;
+    const SETUP: u8 = Fsm::Instantiated as u8 | Fsm::Initialization as u8;
+    const COUNT: &'static str = "nvr";
+    const FMU_STATE: &'static str = "FMUstate";
+
+    fn type_name<M: Model>(kind: &Kind<M>) -> &'static str {
+        match kind {
+            Kind::Real { .. } => "Real",
+            Kind::Switch { .. } => "Integer",
+        }
+    }
+
+    /// The text goes as the format string with `%` escaped (no variadic arguments), so loggers
+    /// that format and loggers that print it both show it right. Never passes fmi2Pending
+    /// (some importers abort on it).
+    unsafe fn emit(
         logger: Logger,
-        on: bool,
-        model: M,
-    ) -> Self {
-        Instance {
-            magic: INSTANCE_MAGIC,
-            name,
-            env,
-            logger,
-            logging_on: on,
-            categories: [on; CATEGORIES.len()],
-            fsm: Fsm::Instantiated,
-            time: 0.0,
-            start_time: 0.0,
-            stop_time: None,
-            terminate_requested: false,
-            initial: model.snapshot(),
-            model,
-        }
+        env: *mut c_void,
+        name: &CStr,
+        status: fmi2Status,
+        category: Category,
+        message: &str,
+    ) {
+        let status = if status == fmi2Status::fmi2Pending {
+            fmi2Status::fmi2Warning
+        } else {
+            status
+        };
+        let escaped: String = message
+            .chars()
+            .filter(|&c| c != '\0')
+            .flat_map(|c| if c == '%' { vec!['%', '%'] } else { vec![c] })
+            .collect();
+        let text = CString::new(escaped).unwrap_or_default();
+        let cat = category.name();
+        // SAFETY: the master gave us this logger for exactly this use; every string is
+        // NUL-terminated.
+        unsafe { logger(env, name.as_ptr(), status, cat.as_ptr(), text.as_ptr()) }
     }
-
-    /// Back to the state right after fmi2Instantiate (logging settings kept).
-    pub fn reset(&mut self) {
-        self.fsm = Fsm::Instantiated;
-        self.time = 0.0;
-        self.start_time = 0.0;
-        self.stop_time = None;
-        self.terminate_requested = false;
-        if self.model.restore(&self.initial).is_err() {
-            // A snapshot of the model itself always restores; never leave it half-reset.
-            self.model = M::new();
-        }
-    }
-
-    /// Whether a message of this category would be passed to the logger.
-    #[inline]
-    pub fn wants(&self, category: Category) -> bool {
-        match category {
-            Category::StatusError | Category::StatusFatal => true,
-            _ => {
-                self.logging_on && (self.categories[category as usize] || self.categories[LOG_ALL])
-            }
-        }
-    }
-
-    /// Passes a message to the master's logger with this instance's name and environment.
-    pub fn log(&self, status: fmi2Status, category: Category, message: &str) {
-        if self.wants(category) {
-            // SAFETY: logger and env are the master's, stored at fmi2Instantiate.
-            unsafe { call_logger(self.logger, self.env, &self.name, status, category, message) };
-        }
-    }
-
-    pub fn log_error(&self, message: &str) {
-        self.log(fmi2Status::fmi2Error, Category::StatusError, message);
-    }
-
-    /// fmi2SetDebugLogging; `names` = None sets every category.
-    pub fn set_debug_logging(&mut self, on: bool, names: Option<&[&CStr]>) -> Result<(), String> {
-        self.logging_on = on;
-        match names {
-            None => self.categories = [on; CATEGORIES.len()],
-            Some(names) => {
-                for name in names {
-                    let k = CATEGORY_NAMES
-                        .iter()
-                        .position(|c| c == name)
-                        .ok_or_else(|| {
-                            format!("fmi2SetDebugLogging: unknown log category {name:?}")
-                        })?;
-                    self.categories[k] = on;
-                }
-            }
-        }
-        Ok(())
-    }
-}
-
-/// Calls an FMI logger. The text goes as the format string with `%` escaped (no variadic
-/// arguments), so loggers that format and loggers that print it both show it right.
-/// Never passes fmi2Pending (some importers abort on it).
-///
-/// # Safety
-/// `logger` and `env` are the master's, from its `fmi2CallbackFunctions`.
-pub unsafe fn call_logger(
-    logger: Logger,
-    env: fmi2ComponentEnvironment,
-    name: &CStr,
-    status: fmi2Status,
-    category: Category,
-    message: &str,
-) {
-    let status = if status == fmi2Status::fmi2Pending {
-        fmi2Status::fmi2Warning
-    } else {
-        status
-    };
-    let escaped: String = message
-        .chars()
-        .filter(|&c| c != '\0')
-        .flat_map(|c| if c == '%' { vec!['%', '%'] } else { vec![c] })
-        .collect();
-    let text = CString::new(escaped).unwrap_or_default();
-    let cat = CATEGORY_NAMES[category as usize];
-    // SAFETY: the master gave us this logger for exactly this use; every string is NUL-terminated.
-    unsafe { logger(env, name.as_ptr(), status, cat.as_ptr(), text.as_ptr()) }
 }

@@ -1,17 +1,16 @@
-//! Generic FMI 2.0 Co-Simulation glue: C types, state machine, argument checks, logging,
-//! FMU states, modelDescription.xml. It knows nothing of the model it exports: a binding
-//! implements [`Model`] and invokes [`export_fmi2!`](crate::export_fmi2) once.
+//! The FMI 2.0 Co-Simulation glue: its C types, states and logger ([`instance::Fmi2`] for the
+//! shared [`crate::glue`]), the bodies only FMI 2.0 has ([`api`]), its modelDescription.xml
+//! ([`xml`]) and FMUs that share one library and differ in their start values ([`starts`]). A
+//! binding implements [`crate::model::Model`] and invokes [`export_fmi2!`](crate::export_fmi2)
+//! once.
 
 pub mod api;
 pub mod instance;
-pub mod model;
 pub mod starts;
-pub mod state;
 pub mod types;
-pub mod vars;
 pub mod xml;
 
-pub use model::{Discard, Model, StepEnd};
+pub use instance::Fmi2;
 
 /// Every function of the FMI 2.0 standard (common, co-simulation, model exchange): each is
 /// exported, since importers such as fmpy refuse a library that lacks any.
@@ -62,24 +61,50 @@ pub const FUNCTIONS: [&str; 44] = [
     "fmi2GetStringStatus",
 ];
 
-/// Exports the FMI 2.0 C functions for one [`Model`] type, in a module `exports` (re-exported).
-/// Invoke it once, in the model's own `cdylib` crate: a library holds one set of these symbols.
+/// The getters and setters of the types the model has no variable of, inside
+/// [`export_fmi2!`](crate::export_fmi2): `fmi2GetBoolean(*mut fmi2Boolean) get "Boolean";`.
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi2_none_of_type {
+    ($($name:ident($value:ty) $dir:ident $type_name:literal;)*) => {
+        $(
+            #[no_mangle]
+            pub unsafe extern "C" fn $name(
+                c: fmi2Component,
+                vr: *const fmi2ValueReference,
+                nvr: usize,
+                value: $value,
+            ) -> fmi2Status {
+                let setter = stringify!($dir) == "set";
+                let value = value as *const ();
+                api::none_of_type::<M>(c, stringify!($name), setter, $type_name, vr, nvr, value)
+            }
+        )*
+    };
+}
+
+/// Exports the FMI 2.0 C functions for one [`Model`](crate::model::Model) type, in a module
+/// `exports` (re-exported). Invoke it once, in the model's own `cdylib` crate: a library holds
+/// one set of these symbols.
 #[macro_export]
 macro_rules! export_fmi2 {
     ($model:ty) => {
         /// The exported FMI 2.0 functions (also callable from Rust through the rlib).
         #[allow(
             non_snake_case,
+            missing_docs,
             clippy::missing_safety_doc,
-            reason = "FMI 2.0 names; the safety contract is the FMI 2.0 standard's"
+            reason = "the functions of the FMI 2.0 standard, documented and named there; the safety contract is the standard's"
         )]
         pub mod exports {
             use $crate::fmi2::api;
             use $crate::fmi2::types::*;
+            use $crate::glue::{modes, state};
             type M = $model;
+            type V = $crate::fmi2::Fmi2;
 
-            fn me(c: fmi2Component, func: &str) -> fmi2Status {
-                api::unsupported::<M>(c, func, "this FMU is co-simulation only")
+            fn unsupported(c: fmi2Component, func: &str, why: &'static str) -> fmi2Status {
+                $crate::glue::unsupported::<M, V>(c, func, why)
             }
 
             #[no_mangle]
@@ -97,7 +122,8 @@ macro_rules! export_fmi2 {
                 n: usize,
                 categories: *const fmi2String,
             ) -> fmi2Status {
-                api::set_debug_logging::<M>(c, on, n, categories)
+                let func = "fmi2SetDebugLogging";
+                modes::set_debug_logging::<M, V>(c, func, on != 0, n, categories, true)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2Instantiate(
@@ -115,7 +141,7 @@ macro_rules! export_fmi2 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeInstance(c: fmi2Component) {
-                api::free_instance::<M>(c)
+                $crate::glue::free_instance::<M, V>(c, "fmi2FreeInstance")
             }
             #[no_mangle]
             pub extern "C" fn fmi2SetupExperiment(
@@ -170,24 +196,6 @@ macro_rules! export_fmi2 {
                 api::get_integer::<M>(c, vr, nvr, value)
             }
             #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetBoolean(
-                c: fmi2Component,
-                vr: *const fmi2ValueReference,
-                nvr: usize,
-                value: *mut fmi2Boolean,
-            ) -> fmi2Status {
-                api::get_boolean::<M>(c, vr, nvr, value)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetString(
-                c: fmi2Component,
-                vr: *const fmi2ValueReference,
-                nvr: usize,
-                value: *mut fmi2String,
-            ) -> fmi2Status {
-                api::get_string::<M>(c, vr, nvr, value)
-            }
-            #[no_mangle]
             pub unsafe extern "C" fn fmi2SetReal(
                 c: fmi2Component,
                 vr: *const fmi2ValueReference,
@@ -205,186 +213,60 @@ macro_rules! export_fmi2 {
             ) -> fmi2Status {
                 api::set_integer::<M>(c, vr, nvr, value)
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetBoolean(
-                c: fmi2Component,
-                vr: *const fmi2ValueReference,
-                nvr: usize,
-                value: *const fmi2Boolean,
-            ) -> fmi2Status {
-                api::set_boolean::<M>(c, vr, nvr, value)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetString(
-                c: fmi2Component,
-                vr: *const fmi2ValueReference,
-                nvr: usize,
-                value: *const fmi2String,
-            ) -> fmi2Status {
-                api::set_string::<M>(c, vr, nvr, value)
+            $crate::__fmi2_none_of_type! {
+                fmi2GetBoolean(*mut fmi2Boolean) get "Boolean";
+                fmi2GetString(*mut fmi2String) get "String";
+                fmi2SetBoolean(*const fmi2Boolean) set "Boolean";
+                fmi2SetString(*const fmi2String) set "String";
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetFMUstate(
                 c: fmi2Component,
-                state: *mut fmi2FMUstate,
+                s: *mut fmi2FMUstate,
             ) -> fmi2Status {
-                api::get_fmu_state::<M>(c, state)
+                state::get_fmu_state::<M, V>(c, "fmi2GetFMUstate", s)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SetFMUstate(
                 c: fmi2Component,
-                state: fmi2FMUstate,
+                s: fmi2FMUstate,
             ) -> fmi2Status {
-                api::set_fmu_state::<M>(c, state)
+                state::set_fmu_state::<M, V>(c, "fmi2SetFMUstate", s)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2FreeFMUstate(
                 c: fmi2Component,
-                state: *mut fmi2FMUstate,
+                s: *mut fmi2FMUstate,
             ) -> fmi2Status {
-                api::free_fmu_state::<M>(c, state)
+                state::free_fmu_state::<M, V>(c, "fmi2FreeFMUstate", s)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
                 c: fmi2Component,
-                state: fmi2FMUstate,
+                s: fmi2FMUstate,
                 size: *mut usize,
             ) -> fmi2Status {
-                api::serialized_fmu_state_size::<M>(c, state, size)
+                state::serialized_size::<M, V>(c, "fmi2SerializedFMUstateSize", s, size)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2SerializeFMUstate(
                 c: fmi2Component,
-                state: fmi2FMUstate,
+                s: fmi2FMUstate,
                 bytes: *mut fmi2Byte,
                 size: usize,
             ) -> fmi2Status {
-                api::serialize_fmu_state::<M>(c, state, bytes, size)
+                let func = "fmi2SerializeFMUstate";
+                state::serialize::<M, V>(c, func, s, bytes as *mut u8, size)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
                 c: fmi2Component,
                 bytes: *const fmi2Byte,
                 size: usize,
-                state: *mut fmi2FMUstate,
+                s: *mut fmi2FMUstate,
             ) -> fmi2Status {
-                api::deserialize_fmu_state::<M>(c, bytes, size, state)
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2GetDirectionalDerivative(
-                c: fmi2Component,
-                _unknown: *const fmi2ValueReference,
-                _n_unknown: usize,
-                _known: *const fmi2ValueReference,
-                _n_known: usize,
-                _dv_known: *const fmi2Real,
-                _dv_unknown: *mut fmi2Real,
-            ) -> fmi2Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi2GetDirectionalDerivative",
-                    "providesDirectionalDerivative is false",
-                )
-            }
-
-            // Model exchange: not provided (the library must still have the symbols).
-            #[no_mangle]
-            pub extern "C" fn fmi2EnterEventMode(c: fmi2Component) -> fmi2Status {
-                me(c, "fmi2EnterEventMode")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2NewDiscreteStates(
-                c: fmi2Component,
-                _info: *mut ::std::ffi::c_void,
-            ) -> fmi2Status {
-                me(c, "fmi2NewDiscreteStates")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2EnterContinuousTimeMode(c: fmi2Component) -> fmi2Status {
-                me(c, "fmi2EnterContinuousTimeMode")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2CompletedIntegratorStep(
-                c: fmi2Component,
-                _no_set_fmu_state_prior: fmi2Boolean,
-                _enter_event_mode: *mut fmi2Boolean,
-                _terminate_simulation: *mut fmi2Boolean,
-            ) -> fmi2Status {
-                me(c, "fmi2CompletedIntegratorStep")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2SetTime(c: fmi2Component, _time: fmi2Real) -> fmi2Status {
-                me(c, "fmi2SetTime")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2SetContinuousStates(
-                c: fmi2Component,
-                _x: *const fmi2Real,
-                _nx: usize,
-            ) -> fmi2Status {
-                me(c, "fmi2SetContinuousStates")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2GetDerivatives(
-                c: fmi2Component,
-                _dx: *mut fmi2Real,
-                _nx: usize,
-            ) -> fmi2Status {
-                me(c, "fmi2GetDerivatives")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2GetEventIndicators(
-                c: fmi2Component,
-                _indicators: *mut fmi2Real,
-                _ni: usize,
-            ) -> fmi2Status {
-                me(c, "fmi2GetEventIndicators")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2GetContinuousStates(
-                c: fmi2Component,
-                _x: *mut fmi2Real,
-                _nx: usize,
-            ) -> fmi2Status {
-                me(c, "fmi2GetContinuousStates")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2GetNominalsOfContinuousStates(
-                c: fmi2Component,
-                _x_nominal: *mut fmi2Real,
-                _nx: usize,
-            ) -> fmi2Status {
-                me(c, "fmi2GetNominalsOfContinuousStates")
-            }
-
-            // Co-simulation.
-            #[no_mangle]
-            pub extern "C" fn fmi2SetRealInputDerivatives(
-                c: fmi2Component,
-                _vr: *const fmi2ValueReference,
-                _nvr: usize,
-                _order: *const fmi2Integer,
-                _value: *const fmi2Real,
-            ) -> fmi2Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi2SetRealInputDerivatives",
-                    "canInterpolateInputs is false",
-                )
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2GetRealOutputDerivatives(
-                c: fmi2Component,
-                _vr: *const fmi2ValueReference,
-                _nvr: usize,
-                _order: *const fmi2Integer,
-                _value: *mut fmi2Real,
-            ) -> fmi2Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi2GetRealOutputDerivatives",
-                    "maxOutputDerivativeOrder is 0",
-                )
+                let func = "fmi2DeSerializeFMUstate";
+                state::deserialize::<M, V>(c, func, bytes as *const u8, size, s)
             }
             #[no_mangle]
             pub extern "C" fn fmi2DoStep(
@@ -394,10 +276,6 @@ macro_rules! export_fmi2 {
                 no_set_fmu_state_prior: fmi2Boolean,
             ) -> fmi2Status {
                 api::do_step::<M>(c, t, h, no_set_fmu_state_prior)
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi2CancelStep(c: fmi2Component) -> fmi2Status {
-                api::cancel_step::<M>(c)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi2GetStatus(
@@ -416,14 +294,6 @@ macro_rules! export_fmi2 {
                 api::get_real_status::<M>(c, kind, value)
             }
             #[no_mangle]
-            pub extern "C" fn fmi2GetIntegerStatus(
-                c: fmi2Component,
-                _kind: fmi2StatusKind,
-                _value: *mut fmi2Integer,
-            ) -> fmi2Status {
-                api::unsupported::<M>(c, "fmi2GetIntegerStatus", "no Integer status kinds")
-            }
-            #[no_mangle]
             pub unsafe extern "C" fn fmi2GetBooleanStatus(
                 c: fmi2Component,
                 kind: fmi2StatusKind,
@@ -431,17 +301,51 @@ macro_rules! export_fmi2 {
             ) -> fmi2Status {
                 api::get_boolean_status::<M>(c, kind, value)
             }
-            #[no_mangle]
-            pub extern "C" fn fmi2GetStringStatus(
-                c: fmi2Component,
-                _kind: fmi2StatusKind,
-                _value: *mut fmi2String,
-            ) -> fmi2Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi2GetStringStatus",
-                    "fmi2DoStep never returns fmi2Pending",
-                )
+
+            const ME: &str = "this FMU is co-simulation only";
+            const PENDING: &str = "fmi2DoStep never returns fmi2Pending";
+            $crate::__unsupported! {
+                fmi2Component => fmi2Status;
+                fmi2GetDirectionalDerivative(
+                    _unknown: *const fmi2ValueReference,
+                    _n_unknown: usize,
+                    _known: *const fmi2ValueReference,
+                    _n_known: usize,
+                    _dv_known: *const fmi2Real,
+                    _dv_unknown: *mut fmi2Real,
+                ) => "providesDirectionalDerivative is false";
+                // Model exchange: not provided (the library must still have the symbols).
+                fmi2EnterEventMode() => ME;
+                fmi2NewDiscreteStates(_info: *mut ::std::ffi::c_void) => ME;
+                fmi2EnterContinuousTimeMode() => ME;
+                fmi2CompletedIntegratorStep(
+                    _no_set_fmu_state_prior: fmi2Boolean,
+                    _enter_event_mode: *mut fmi2Boolean,
+                    _terminate_simulation: *mut fmi2Boolean,
+                ) => ME;
+                fmi2SetTime(_time: fmi2Real) => ME;
+                fmi2SetContinuousStates(_x: *const fmi2Real, _nx: usize) => ME;
+                fmi2GetDerivatives(_dx: *mut fmi2Real, _nx: usize) => ME;
+                fmi2GetEventIndicators(_indicators: *mut fmi2Real, _ni: usize) => ME;
+                fmi2GetContinuousStates(_x: *mut fmi2Real, _nx: usize) => ME;
+                fmi2GetNominalsOfContinuousStates(_x_nominal: *mut fmi2Real, _nx: usize) => ME;
+                // Co-simulation.
+                fmi2SetRealInputDerivatives(
+                    _vr: *const fmi2ValueReference,
+                    _nvr: usize,
+                    _order: *const fmi2Integer,
+                    _value: *const fmi2Real,
+                ) => "canInterpolateInputs is false";
+                fmi2GetRealOutputDerivatives(
+                    _vr: *const fmi2ValueReference,
+                    _nvr: usize,
+                    _order: *const fmi2Integer,
+                    _value: *mut fmi2Real,
+                ) => "maxOutputDerivativeOrder is 0";
+                fmi2CancelStep() => PENDING;
+                fmi2GetIntegerStatus(_kind: fmi2StatusKind, _value: *mut fmi2Integer)
+                    => "no Integer status kinds";
+                fmi2GetStringStatus(_kind: fmi2StatusKind, _value: *mut fmi2String) => PENDING;
             }
         }
         pub use exports::*;

@@ -13,8 +13,9 @@ use quick_xml::name::QName;
 use quick_xml::{Reader, Writer};
 use sha2::{Digest, Sha256};
 
-use super::model::Model;
-use super::vars::Kind;
+use crate::model::vars::Kind;
+use crate::model::{BoxError, Model};
+use crate::xml::real;
 
 /// The model description's file name, at the root of an unpacked FMU (beside `resources/`).
 pub const MODEL_DESCRIPTION: &str = "modelDescription.xml";
@@ -68,15 +69,140 @@ pub fn derived_guid(base: &str, changed: &BTreeMap<String, f64>) -> String {
     crate::build::uuid_v8(&h.finalize())
 }
 
-fn xml_err(e: impl std::fmt::Display) -> String {
-    format!("{MODEL_DESCRIPTION}: {e}")
+/// Why a model description was not read or rewritten.
+#[derive(Debug, thiserror::Error)]
+pub enum StartsError {
+    /// Not well-formed.
+    #[error("{MODEL_DESCRIPTION}")]
+    Xml(#[from] quick_xml::Error),
+    /// A malformed attribute.
+    #[error("{MODEL_DESCRIPTION}")]
+    Attribute(#[from] quick_xml::events::attributes::AttrError),
+    /// Writing the rewritten one failed.
+    #[error("{MODEL_DESCRIPTION}")]
+    Write(#[from] std::io::Error),
+    /// The rewritten one is not UTF-8.
+    #[error("{MODEL_DESCRIPTION}")]
+    Utf8(#[from] std::string::FromUtf8Error),
+    /// A start value that is not a number.
+    #[error("{MODEL_DESCRIPTION}: {name}: start `{value}` is not a number")]
+    NotANumber {
+        /// The variable.
+        name: String,
+        /// Its start attribute.
+        value: String,
+        /// Why it does not parse.
+        #[source]
+        source: std::num::ParseFloatError,
+    },
+    /// No `guid` attribute.
+    #[error("{MODEL_DESCRIPTION}: no guid")]
+    NoGuid,
+    /// A value for a variable that has no Real start value.
+    #[error("{MODEL_DESCRIPTION}: no Real variable `{0}` with a start value")]
+    NoStart(String),
+    /// A start value that is NaN or infinite.
+    #[error("{name}: start value {value} is not finite")]
+    NotFinite {
+        /// The variable.
+        name: String,
+        /// The value.
+        value: f64,
+    },
 }
 
-fn attr(e: &BytesStart, key: &str) -> Result<Option<String>, String> {
+/// Why [`model_from_description`] made no model (the file is the FMU's modelDescription.xml).
+#[derive(Debug, thiserror::Error)]
+pub enum DescriptionError {
+    /// The resource location is not a `file:` URI.
+    #[error(
+        "no file: resource location; {0} takes its start values from the FMU's {MODEL_DESCRIPTION}"
+    )]
+    NoResources(&'static str),
+    /// The resources folder is `/`.
+    #[error("resource location {} has no parent", .0.display())]
+    NoParent(PathBuf),
+    /// The file cannot be read.
+    #[error("cannot read {path}", path = .path.display())]
+    Read {
+        /// The file.
+        path: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is malformed.
+    #[error("{path}", path = .path.display())]
+    Starts {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        #[source]
+        source: StartsError,
+    },
+    /// A Real variable with a start value in the table has none in the file.
+    #[error("{path}: {name} has no start value", path = .path.display())]
+    NoStart {
+        /// The file.
+        path: PathBuf,
+        /// The variable.
+        name: &'static str,
+    },
+    /// A start value that differs from the model's but cannot be set.
+    #[error("{path}: {name} cannot be set", path = .path.display())]
+    NoSetter {
+        /// The file.
+        path: PathBuf,
+        /// The variable.
+        name: &'static str,
+    },
+    /// A start value that is NaN or infinite.
+    #[error("{path}: {name} = {value} is not finite", path = .path.display())]
+    NotFinite {
+        /// The file.
+        path: PathBuf,
+        /// The variable.
+        name: &'static str,
+        /// The value.
+        value: f64,
+    },
+    /// The model rejected a start value.
+    #[error("{path}: {name}", path = .path.display())]
+    Rejected {
+        /// The file.
+        path: PathBuf,
+        /// The variable.
+        name: &'static str,
+        /// The model's reason.
+        #[source]
+        source: BoxError,
+    },
+    /// The file's GUID is not the one of its start values.
+    #[error("{path}: its guid {found} is not the one of its start values ({expected}): the file \
+         was edited or comes from another library; export the FMU again", path = .path.display())]
+    Edited {
+        /// The file.
+        path: PathBuf,
+        /// Its GUID.
+        found: String,
+        /// The GUID of its start values.
+        expected: String,
+    },
+    /// The master passed another GUID.
+    #[error("wrong GUID \"{given}\", this FMU has \"{expected}\"")]
+    WrongGuid {
+        /// The GUID the master passed.
+        given: String,
+        /// The FMU's.
+        expected: String,
+    },
+}
+
+fn attr(e: &BytesStart, key: &str) -> Result<Option<String>, StartsError> {
     for a in e.attributes() {
-        let a = a.map_err(xml_err)?;
+        let a = a?;
         if a.key.as_ref() == key {
-            let v = a.normalized_value(Default::default()).map_err(xml_err)?;
+            let v = a.normalized_value(Default::default())?;
             return Ok(Some(v.into_owned()));
         }
     }
@@ -84,22 +210,24 @@ fn attr(e: &BytesStart, key: &str) -> Result<Option<String>, String> {
 }
 
 /// The `guid` of a model description and the start value of each `Real` variable that has one.
-pub fn read_starts(xml: &str) -> Result<(String, BTreeMap<String, f64>), String> {
+pub fn read_starts(xml: &str) -> Result<(String, BTreeMap<String, f64>), StartsError> {
     let mut reader = Reader::from_str(xml);
     let mut guid = None;
     let mut current: Option<String> = None;
     let mut starts = BTreeMap::new();
     loop {
-        match reader.read_event().map_err(xml_err)? {
+        match reader.read_event()? {
             Event::Start(e) | Event::Empty(e) => match e.name().as_ref() {
                 "fmiModelDescription" => guid = attr(&e, "guid")?,
                 "ScalarVariable" => current = attr(&e, "name")?,
                 "Real" => {
                     if let (Some(name), Some(s)) = (&current, attr(&e, "start")?) {
-                        let v: f64 = s
-                            .trim()
-                            .parse()
-                            .map_err(|_| xml_err(format!("{name}: start `{s}` is not a number")))?;
+                        let v: f64 =
+                            s.trim().parse().map_err(|source| StartsError::NotANumber {
+                                name: name.clone(),
+                                value: s.clone(),
+                                source,
+                            })?;
                         starts.insert(name.clone(), v);
                     }
                 }
@@ -110,21 +238,22 @@ pub fn read_starts(xml: &str) -> Result<(String, BTreeMap<String, f64>), String>
             _ => {}
         }
     }
-    Ok((guid.ok_or_else(|| xml_err("no guid"))?, starts))
+    Ok((guid.ok_or(StartsError::NoGuid)?, starts))
 }
 
 /// The model description `xml` of a generic FMU (its GUID the library's) with the start values
 /// `values` (Real variables by name, each of which must have a start value) and the GUID derived
 /// from those that differ. Everything else is kept byte for byte.
-pub fn with_starts(xml: &str, values: &BTreeMap<String, f64>) -> Result<String, String> {
+pub fn with_starts(xml: &str, values: &BTreeMap<String, f64>) -> Result<String, StartsError> {
     let (base, old) = read_starts(xml)?;
     if let Some(name) = values.keys().find(|n| !old.contains_key(*n)) {
-        return Err(xml_err(format!(
-            "no Real variable `{name}` with a start value"
-        )));
+        return Err(StartsError::NoStart(name.clone()));
     }
     if let Some((name, v)) = values.iter().find(|(_, v)| !v.is_finite()) {
-        return Err(format!("{name}: start value {v} is not finite"));
+        return Err(StartsError::NotFinite {
+            name: name.clone(),
+            value: *v,
+        });
     }
     let changed: BTreeMap<String, f64> = values
         .iter()
@@ -136,13 +265,13 @@ pub fn with_starts(xml: &str, values: &BTreeMap<String, f64>) -> Result<String, 
     let mut writer = Writer::new(Vec::with_capacity(xml.len()));
     let mut current: Option<String> = None;
     loop {
-        let event = reader.read_event().map_err(xml_err)?;
+        let event = reader.read_event()?;
         // The element with attribute `key` set to `value` and the others as they were (raw).
         let replace =
-            |e: &BytesStart, key: &str, value: &str| -> Result<BytesStart<'static>, String> {
+            |e: &BytesStart, key: &str, value: &str| -> Result<BytesStart<'static>, StartsError> {
                 let mut out = BytesStart::new(e.name().as_ref().to_string());
                 for a in e.attributes() {
-                    let a = a.map_err(xml_err)?;
+                    let a = a?;
                     if a.key.as_ref() == key {
                         out.push_attribute((key, value));
                     } else {
@@ -164,7 +293,7 @@ pub fn with_starts(xml: &str, values: &BTreeMap<String, f64>) -> Result<String, 
                         None
                     }
                     "Real" => match current.as_ref().and_then(|n| values.get(n)) {
-                        Some(v) => Some(replace(e, "start", &super::xml::real(*v))?),
+                        Some(v) => Some(replace(e, "start", &real(*v))?),
                         None => None,
                     },
                     _ => None,
@@ -182,29 +311,32 @@ pub fn with_starts(xml: &str, values: &BTreeMap<String, f64>) -> Result<String, 
             Event::Eof => break,
             _ => event.clone(),
         };
-        writer.write_event(out).map_err(xml_err)?;
+        writer.write_event(out)?;
     }
-    String::from_utf8(writer.into_inner()).map_err(xml_err)
+    Ok(String::from_utf8(writer.into_inner())?)
 }
 
 /// The model [`Model::instantiate`] gives for an FMU whose start values are in its
 /// modelDescription.xml: a fresh model with every Real start value of that file (beside
 /// `resources`), accepted only when the file's GUID is the one derived from them and the master
 /// passed it.
-pub fn model_from_description<M: Model>(guid: &str, resources: Option<&Path>) -> Result<M, String> {
-    let dir = resources.ok_or_else(|| {
-        format!(
-            "no file: resource location; {} takes its start values from the FMU's {MODEL_DESCRIPTION}",
-            M::MODEL_IDENTIFIER
-        )
-    })?;
+pub fn model_from_description<M: Model>(
+    guid: &str,
+    resources: Option<&Path>,
+) -> Result<M, DescriptionError> {
+    let dir = resources.ok_or(DescriptionError::NoResources(M::MODEL_IDENTIFIER))?;
     let path = dir
         .parent()
-        .ok_or_else(|| format!("resource location {} has no parent", dir.display()))?
+        .ok_or_else(|| DescriptionError::NoParent(dir.to_path_buf()))?
         .join(MODEL_DESCRIPTION);
-    let xml = std::fs::read_to_string(&path)
-        .map_err(|e| format!("cannot read {}: {e}", path.display()))?;
-    let (xml_guid, starts) = read_starts(&xml).map_err(|e| format!("{}: {e}", path.display()))?;
+    let xml = std::fs::read_to_string(&path).map_err(|source| DescriptionError::Read {
+        path: path.clone(),
+        source,
+    })?;
+    let (xml_guid, starts) = read_starts(&xml).map_err(|source| DescriptionError::Starts {
+        path: path.clone(),
+        source,
+    })?;
     let mut model = M::new();
     let mut changed = BTreeMap::new();
     for v in M::variables() {
@@ -216,33 +348,44 @@ pub fn model_from_description<M: Model>(guid: &str, resources: Option<&Path>) ->
         }
         let start = *starts
             .get(v.name)
-            .ok_or_else(|| format!("{}: {} has no start value", path.display(), v.name))?;
+            .ok_or_else(|| DescriptionError::NoStart {
+                path: path.clone(),
+                name: v.name,
+            })?;
         if start.to_bits() == get(&model).to_bits() {
             continue;
         }
-        let set = set.ok_or_else(|| format!("{}: {} cannot be set", path.display(), v.name))?;
+        let set = set.ok_or_else(|| DescriptionError::NoSetter {
+            path: path.clone(),
+            name: v.name,
+        })?;
         if !start.is_finite() {
-            return Err(format!(
-                "{}: {} = {start} is not finite",
-                path.display(),
-                v.name
-            ));
+            return Err(DescriptionError::NotFinite {
+                path,
+                name: v.name,
+                value: start,
+            });
         }
-        set(&mut model, start).map_err(|e| format!("{}: {}: {e}", path.display(), v.name))?;
+        set(&mut model, start).map_err(|e| DescriptionError::Rejected {
+            path: path.clone(),
+            name: v.name,
+            source: Box::new(e),
+        })?;
         changed.insert(v.name.to_string(), start);
     }
     let expected = derived_guid(M::GUID, &changed);
     if xml_guid != expected {
-        return Err(format!(
-            "{}: its guid {xml_guid} is not the one of its start values ({expected}): the file \
-             was edited or comes from another library; export the FMU again",
-            path.display()
-        ));
+        return Err(DescriptionError::Edited {
+            path,
+            found: xml_guid,
+            expected,
+        });
     }
     if guid != expected {
-        return Err(format!(
-            "wrong GUID \"{guid}\", this FMU has \"{expected}\""
-        ));
+        return Err(DescriptionError::WrongGuid {
+            given: guid.to_string(),
+            expected,
+        });
     }
     Ok(model)
 }

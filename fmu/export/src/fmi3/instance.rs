@@ -1,13 +1,15 @@
-//! The instance behind an `fmi3Instance`: FSM, time, logging, and the model.
+//! The FMI 3.0 side of the shared instance: its states, its logger and its [`Version`].
 
 use super::types::*;
-use crate::fmi2::instance::{Category, CATEGORIES, CATEGORY_NAMES, LOG_ALL};
-use crate::fmi2::Model;
+use crate::glue::{self, Version};
+use crate::log::Category;
+use crate::model::vars::Kind;
+use crate::model::Model;
 use crate::snapshot::StateMachine;
-use std::ffi::{CStr, CString};
+use std::ffi::{c_void, CStr, CString};
 
-/// Written first in every live instance; cleared when freed (catches stale pointers early).
-pub const INSTANCE_MAGIC: u64 = 0x4649_4d33_494e_5354; // "FIM3INST"
+/// The instance behind an `fmi3Instance`.
+pub type Instance<M> = glue::Instance<M, Fmi3>;
 
 /// The FMI 3.0 co-simulation states this FMU has (no event mode, no configuration mode), each a
 /// bit so that a call can name the states it allows. `StepDiscarded` follows an fmi3Discard of
@@ -15,11 +17,17 @@ pub const INSTANCE_MAGIC: u64 = 0x4649_4d33_494e_5354; // "FIM3INST"
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 #[repr(u8)]
 pub enum Fsm {
+    /// After instantiation and fmi3Reset.
     Instantiated = 1,
+    /// Between fmi3EnterInitializationMode and fmi3ExitInitializationMode.
     Initialization = 2,
+    /// Stepping.
     StepMode = 4,
+    /// After fmi3Terminate.
     Terminated = 8,
+    /// After fmi3Error.
     Error = 16,
+    /// After an fmi3Discard of fmi3DoStep with terminateSimulation.
     StepDiscarded = 32,
 }
 
@@ -43,103 +51,46 @@ impl StateMachine for Fsm {
     }
 }
 
+/// The master's `fmi3LogMessageCallback`.
 pub type Logger = unsafe extern "C" fn(fmi3InstanceEnvironment, fmi3Status, fmi3String, fmi3String);
 
-#[repr(C)]
-pub struct Instance<M: Model> {
-    pub magic: u64,
-    pub name: CString,
-    pub env: fmi3InstanceEnvironment,
-    /// None: the master passed no logMessage, so nothing is logged.
-    pub logger: Option<Logger>,
-    pub logging_on: bool,
-    pub categories: [bool; CATEGORIES.len()],
-    pub fsm: Fsm,
-    pub time: f64,
-    pub start_time: f64,
-    pub stop_time: Option<f64>,
-    pub model: M,
-}
+/// FMI 3.0 for the shared glue.
+pub struct Fmi3;
 
-impl<M: Model> Instance<M> {
-    pub fn new(
-        name: CString,
-        env: fmi3InstanceEnvironment,
-        logger: Option<Logger>,
-        on: bool,
-    ) -> Self {
-        Instance {
-            magic: INSTANCE_MAGIC,
-            name,
-            env,
-            logger,
-            logging_on: on,
-            categories: [on; CATEGORIES.len()],
-            fsm: Fsm::Instantiated,
-            time: 0.0,
-            start_time: 0.0,
-            stop_time: None,
-            model: M::new(),
+impl Version for Fmi3 {
+    type Status = fmi3Status;
+    type Fsm = Fsm;
+    type Logger = Logger;
+    const INSTANCE_MAGIC: u64 = 0x4649_4d33_494e_5354; // "FIM3INST"
+    const OK: fmi3Status = fmi3Status::fmi3OK;
+    const DISCARD: fmi3Status = fmi3Status::fmi3Discard;
+    const ERROR: fmi3Status = fmi3Status::fmi3Error;
+    const FATAL: fmi3Status = fmi3Status::fmi3Fatal;
+    const INSTANTIATED: Fsm = Fsm::Instantiated;
+    const ERROR_STATE: Fsm = Fsm::Error;
+    const SETUP: u8 = Fsm::Instantiated as u8 | Fsm::Initialization as u8;
+    const COUNT: &'static str = "n";
+    const FMU_STATE: &'static str = "FMUState";
+
+    fn type_name<M: Model>(kind: &Kind<M>) -> &'static str {
+        match kind {
+            Kind::Real { .. } => "Float64",
+            Kind::Switch { .. } => "Enumeration",
         }
     }
 
-    /// Back to the state right after instantiation (logging settings kept).
-    pub fn reset(&mut self) {
-        self.fsm = Fsm::Instantiated;
-        self.time = 0.0;
-        self.start_time = 0.0;
-        self.stop_time = None;
-        self.model = M::new();
-    }
-
-    /// Whether a message of this category would be passed to the logger.
-    #[inline]
-    pub fn wants(&self, category: Category) -> bool {
-        self.logger.is_some()
-            && match category {
-                Category::StatusError | Category::StatusFatal => true,
-                _ => {
-                    self.logging_on
-                        && (self.categories[category as usize] || self.categories[LOG_ALL])
-                }
-            }
-    }
-
-    /// Passes `instanceName: message` to the master's logger (FMI 3.0 passes no instance name).
-    pub fn log(&self, status: fmi3Status, category: Category, message: &str) {
-        if !self.wants(category) {
-            return;
-        }
-        if let Some(logger) = self.logger {
-            let text = format!("{}: {message}", self.name.to_string_lossy()).replace('\0', "");
-            let text = CString::new(text).unwrap_or_default();
-            let cat = CATEGORY_NAMES[category as usize];
-            // SAFETY: the master's logger and environment, given at instantiation.
-            unsafe { logger(self.env, status, cat.as_ptr(), text.as_ptr()) }
-        }
-    }
-
-    pub fn log_error(&self, message: &str) {
-        self.log(fmi3Status::fmi3Error, Category::StatusError, message);
-    }
-
-    /// fmi3SetDebugLogging; `names` = None sets every category.
-    pub fn set_debug_logging(&mut self, on: bool, names: Option<&[&CStr]>) -> Result<(), String> {
-        let mut categories = self.categories;
-        match names {
-            None => categories = [on; CATEGORIES.len()],
-            Some(names) => {
-                for name in names {
-                    let k = CATEGORY_NAMES
-                        .iter()
-                        .position(|c| c == name)
-                        .ok_or_else(|| format!("unknown log category {name:?}"))?;
-                    categories[k] = on;
-                }
-            }
-        }
-        self.logging_on = on;
-        self.categories = categories;
-        Ok(())
+    /// Passes `instanceName: message` (FMI 3.0 passes no instance name).
+    unsafe fn emit(
+        logger: Logger,
+        env: *mut c_void,
+        name: &CStr,
+        status: fmi3Status,
+        category: Category,
+        message: &str,
+    ) {
+        let text = format!("{}: {message}", name.to_string_lossy()).replace('\0', "");
+        let text = CString::new(text).unwrap_or_default();
+        // SAFETY: the master's logger and environment, given at instantiation.
+        unsafe { logger(env, status, category.name().as_ptr(), text.as_ptr()) }
     }
 }

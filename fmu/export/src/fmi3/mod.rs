@@ -1,12 +1,26 @@
-//! Generic FMI 3.0 Co-Simulation glue on the same [`crate::fmi2::Model`] and variable table as
-//! the FMI 2.0 glue: C types, state machine, argument checks, logging, FMU states,
-//! modelDescription.xml. A binding invokes [`export_fmi3!`](crate::export_fmi3) once, beside
-//! `export_fmi2!`: one library then serves both FMUs.
+//! The FMI 3.0 Co-Simulation glue on the same [`Model`] and variable table as the FMI 2.0 one:
+//! its C types, states and logger ([`instance::Fmi3`] for the shared [`crate::glue`]), the
+//! bodies only FMI 3.0 has ([`api`]) and its modelDescription.xml ([`xml`]). A binding invokes
+//! [`export_fmi3!`](crate::export_fmi3) once, beside `export_fmi2!`: one library then serves
+//! both FMUs.
 
 pub mod api;
 pub mod instance;
 pub mod types;
 pub mod xml;
+
+pub use instance::Fmi3;
+
+use crate::model::Model;
+
+/// The value reference of the independent variable `time`: one past the table's largest.
+pub fn time_vr<M: Model>() -> u32 {
+    M::variables()
+        .iter()
+        .map(|v| v.vr)
+        .max()
+        .map_or(0, |m| m + 1)
+}
 
 /// Every function of the FMI 3.0 standard: each is exported, since importers such as fmpy bind
 /// them all when they load the library.
@@ -88,8 +102,48 @@ pub const FUNCTIONS: [&str; 75] = [
     "fmi3ActivateModelPartition",
 ];
 
-/// Exports the FMI 3.0 C functions for one [`Model`](crate::fmi2::Model) type, in a module
-/// `exports3` (re-exported). Invoke it once, in the model's own `cdylib` crate, beside
+/// The getters and setters of the types the model has no variable of, inside
+/// [`export_fmi3!`](crate::export_fmi3): `fmi3GetInt8(*mut fmi3Int8) get "Int8";`, with
+/// `[sizes: *mut usize]` before the values for Binary, and `@clock` for a Clock (no `nValues`).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmi3_none_of_type {
+    (@fn $name:ident $([$sizes:ident: $sizes_ty:ty])? ($values:ty) $dir:ident $ty:literal) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: fmi3Instance,
+            vr: *const fmi3ValueReference,
+            nvr: usize,
+            $($sizes: $sizes_ty,)?
+            values: $values,
+            n_values: usize,
+        ) -> fmi3Status {
+            let setter = stringify!($dir) == "set";
+            let values = values as *const ();
+            let n = Some(n_values);
+            api::none_of_type::<M>(c, stringify!($name), setter, $ty, vr, nvr, values, n)
+        }
+    };
+    (@clock $name:ident($values:ty) $dir:ident) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $name(
+            c: fmi3Instance,
+            vr: *const fmi3ValueReference,
+            nvr: usize,
+            values: $values,
+        ) -> fmi3Status {
+            let setter = stringify!($dir) == "set";
+            let values = values as *const ();
+            api::none_of_type::<M>(c, stringify!($name), setter, "Clock", vr, nvr, values, None)
+        }
+    };
+    ($($name:ident $([$sizes:ident: $sizes_ty:ty])? ($values:ty) $dir:ident $ty:literal;)*) => {
+        $($crate::__fmi3_none_of_type!(@fn $name $([$sizes: $sizes_ty])? ($values) $dir $ty);)*
+    };
+}
+
+/// Exports the FMI 3.0 C functions for one [`Model`] type, in a module `exports3`
+/// (re-exported). Invoke it once, in the model's own `cdylib` crate, beside
 /// [`export_fmi2!`](crate::export_fmi2): the names do not clash, so one library serves the
 /// FMI 2.0 and the FMI 3.0 FMU.
 #[macro_export]
@@ -98,20 +152,20 @@ macro_rules! export_fmi3 {
         /// The exported FMI 3.0 functions (also callable from Rust through the rlib).
         #[allow(
             non_snake_case,
+            missing_docs,
             clippy::missing_safety_doc,
             clippy::too_many_arguments,
-            reason = "FMI 3.0 names and signatures; the safety contract is the FMI 3.0 standard's"
+            reason = "the functions of the FMI 3.0 standard, documented, named and typed there; the safety contract is the standard's"
         )]
         pub mod exports3 {
             use $crate::fmi3::api;
             use $crate::fmi3::types::*;
+            use $crate::glue::{modes, state};
             type M = $model;
+            type V = $crate::fmi3::Fmi3;
 
-            fn me(c: fmi3Instance, func: &str) -> fmi3Status {
-                api::unsupported::<M>(c, func, "this FMU is co-simulation only")
-            }
-            fn clocks(c: fmi3Instance, func: &str) -> fmi3Status {
-                api::unsupported::<M>(c, func, "this FMU has no clocks")
+            fn unsupported(c: fmi3Instance, func: &str, why: &'static str) -> fmi3Status {
+                $crate::glue::unsupported::<M, V>(c, func, why)
             }
 
             #[no_mangle]
@@ -125,7 +179,8 @@ macro_rules! export_fmi3 {
                 n: usize,
                 categories: *const fmi3String,
             ) -> fmi3Status {
-                api::set_debug_logging::<M>(c, on, n, categories)
+                let func = "fmi3SetDebugLogging";
+                modes::set_debug_logging::<M, V>(c, func, on != 0, n, categories, false)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3InstantiateModelExchange(
@@ -186,7 +241,7 @@ macro_rules! export_fmi3 {
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3FreeInstance(c: fmi3Instance) {
-                api::free_instance::<M>(c)
+                $crate::glue::free_instance::<M, V>(c, "fmi3FreeInstance")
             }
             #[no_mangle]
             pub extern "C" fn fmi3EnterInitializationMode(
@@ -209,10 +264,6 @@ macro_rules! export_fmi3 {
             #[no_mangle]
             pub extern "C" fn fmi3ExitInitializationMode(c: fmi3Instance) -> fmi3Status {
                 api::exit_initialization_mode::<M>(c)
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3EnterEventMode(c: fmi3Instance) -> fmi3Status {
-                api::unsupported::<M>(c, "fmi3EnterEventMode", "hasEventMode is false")
             }
             #[no_mangle]
             pub extern "C" fn fmi3Terminate(c: fmi3Instance) -> fmi3Status {
@@ -262,780 +313,82 @@ macro_rules! export_fmi3 {
             ) -> fmi3Status {
                 api::set_int64::<M>(c, vr, nvr, values, n_values)
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetFloat32(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *mut fmi3Float32,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Float32>(
-                    c,
-                    "fmi3GetFloat32",
-                    false,
-                    "Float32",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
+            $crate::__fmi3_none_of_type! {
+                fmi3GetFloat32(*mut fmi3Float32) get "Float32";
+                fmi3SetFloat32(*const fmi3Float32) set "Float32";
+                fmi3GetInt8(*mut fmi3Int8) get "Int8";
+                fmi3SetInt8(*const fmi3Int8) set "Int8";
+                fmi3GetUInt8(*mut fmi3UInt8) get "UInt8";
+                fmi3SetUInt8(*const fmi3UInt8) set "UInt8";
+                fmi3GetInt16(*mut fmi3Int16) get "Int16";
+                fmi3SetInt16(*const fmi3Int16) set "Int16";
+                fmi3GetUInt16(*mut fmi3UInt16) get "UInt16";
+                fmi3SetUInt16(*const fmi3UInt16) set "UInt16";
+                fmi3GetInt32(*mut fmi3Int32) get "Int32";
+                fmi3SetInt32(*const fmi3Int32) set "Int32";
+                fmi3GetUInt32(*mut fmi3UInt32) get "UInt32";
+                fmi3SetUInt32(*const fmi3UInt32) set "UInt32";
+                fmi3GetUInt64(*mut fmi3UInt64) get "UInt64";
+                fmi3SetUInt64(*const fmi3UInt64) set "UInt64";
+                fmi3GetBoolean(*mut fmi3Boolean) get "Boolean";
+                fmi3SetBoolean(*const fmi3Boolean) set "Boolean";
+                fmi3GetString(*mut fmi3String) get "String";
+                fmi3SetString(*const fmi3String) set "String";
+                fmi3GetBinary[_value_sizes: *mut usize](*mut fmi3Binary) get "Binary";
+                fmi3SetBinary[_sizes: *const usize](*const fmi3Binary) set "Binary";
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetFloat32(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *const fmi3Float32,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Float32>(
-                    c,
-                    "fmi3SetFloat32",
-                    true,
-                    "Float32",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetInt8(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *mut fmi3Int8,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Int8>(
-                    c,
-                    "fmi3GetInt8",
-                    false,
-                    "Int8",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetInt8(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *const fmi3Int8,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Int8>(
-                    c,
-                    "fmi3SetInt8",
-                    true,
-                    "Int8",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetUInt8(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *mut fmi3UInt8,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3UInt8>(
-                    c,
-                    "fmi3GetUInt8",
-                    false,
-                    "UInt8",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetUInt8(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *const fmi3UInt8,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3UInt8>(
-                    c,
-                    "fmi3SetUInt8",
-                    true,
-                    "UInt8",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetInt16(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *mut fmi3Int16,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Int16>(
-                    c,
-                    "fmi3GetInt16",
-                    false,
-                    "Int16",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetInt16(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *const fmi3Int16,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Int16>(
-                    c,
-                    "fmi3SetInt16",
-                    true,
-                    "Int16",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetUInt16(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *mut fmi3UInt16,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3UInt16>(
-                    c,
-                    "fmi3GetUInt16",
-                    false,
-                    "UInt16",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetUInt16(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *const fmi3UInt16,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3UInt16>(
-                    c,
-                    "fmi3SetUInt16",
-                    true,
-                    "UInt16",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetInt32(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *mut fmi3Int32,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Int32>(
-                    c,
-                    "fmi3GetInt32",
-                    false,
-                    "Int32",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetInt32(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *const fmi3Int32,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Int32>(
-                    c,
-                    "fmi3SetInt32",
-                    true,
-                    "Int32",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetUInt32(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *mut fmi3UInt32,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3UInt32>(
-                    c,
-                    "fmi3GetUInt32",
-                    false,
-                    "UInt32",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetUInt32(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *const fmi3UInt32,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3UInt32>(
-                    c,
-                    "fmi3SetUInt32",
-                    true,
-                    "UInt32",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetUInt64(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *mut fmi3UInt64,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3UInt64>(
-                    c,
-                    "fmi3GetUInt64",
-                    false,
-                    "UInt64",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetUInt64(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *const fmi3UInt64,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3UInt64>(
-                    c,
-                    "fmi3SetUInt64",
-                    true,
-                    "UInt64",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetBoolean(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *mut fmi3Boolean,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Boolean>(
-                    c,
-                    "fmi3GetBoolean",
-                    false,
-                    "Boolean",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetBoolean(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *const fmi3Boolean,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Boolean>(
-                    c,
-                    "fmi3SetBoolean",
-                    true,
-                    "Boolean",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetString(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *mut fmi3String,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3String>(
-                    c,
-                    "fmi3GetString",
-                    false,
-                    "String",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetString(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *const fmi3String,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3String>(
-                    c,
-                    "fmi3SetString",
-                    true,
-                    "String",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetBinary(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                _sizes: *mut usize,
-                values: *mut fmi3Binary,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Binary>(
-                    c,
-                    "fmi3GetBinary",
-                    false,
-                    "Binary",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetBinary(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                _sizes: *const usize,
-                values: *const fmi3Binary,
-                n_values: usize,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Binary>(
-                    c,
-                    "fmi3SetBinary",
-                    true,
-                    "Binary",
-                    vr,
-                    nvr,
-                    values,
-                    Some(n_values),
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetClock(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *mut fmi3Clock,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Clock>(
-                    c,
-                    "fmi3GetClock",
-                    false,
-                    "Clock",
-                    vr,
-                    nvr,
-                    values,
-                    None,
-                )
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetClock(
-                c: fmi3Instance,
-                vr: *const fmi3ValueReference,
-                nvr: usize,
-                values: *const fmi3Clock,
-            ) -> fmi3Status {
-                api::none_of_type::<M, fmi3Clock>(
-                    c,
-                    "fmi3SetClock",
-                    true,
-                    "Clock",
-                    vr,
-                    nvr,
-                    values,
-                    None,
-                )
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetNumberOfVariableDependencies(
-                c: fmi3Instance,
-                _vr: fmi3ValueReference,
-                _n: *mut usize,
-            ) -> fmi3Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi3GetNumberOfVariableDependencies",
-                    "providesPerElementDependencies is false",
-                )
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetVariableDependencies(
-                c: fmi3Instance,
-                _dependent: fmi3ValueReference,
-                _element_indices_of_dependent: *mut usize,
-                _independents: *mut fmi3ValueReference,
-                _element_indices_of_independents: *mut usize,
-                _kinds: *mut fmi3DependencyKind,
-                _n: usize,
-            ) -> fmi3Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi3GetVariableDependencies",
-                    "providesPerElementDependencies is false",
-                )
-            }
+            $crate::__fmi3_none_of_type!(@clock fmi3GetClock(*mut fmi3Clock) get);
+            $crate::__fmi3_none_of_type!(@clock fmi3SetClock(*const fmi3Clock) set);
             #[no_mangle]
             pub unsafe extern "C" fn fmi3GetFMUState(
                 c: fmi3Instance,
-                state: *mut fmi3FMUState,
+                s: *mut fmi3FMUState,
             ) -> fmi3Status {
-                api::get_fmu_state::<M>(c, state)
+                state::get_fmu_state::<M, V>(c, "fmi3GetFMUState", s)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SetFMUState(
                 c: fmi3Instance,
-                state: fmi3FMUState,
+                s: fmi3FMUState,
             ) -> fmi3Status {
-                api::set_fmu_state::<M>(c, state)
+                state::set_fmu_state::<M, V>(c, "fmi3SetFMUState", s)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3FreeFMUState(
                 c: fmi3Instance,
-                state: *mut fmi3FMUState,
+                s: *mut fmi3FMUState,
             ) -> fmi3Status {
-                api::free_fmu_state::<M>(c, state)
+                state::free_fmu_state::<M, V>(c, "fmi3FreeFMUState", s)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
                 c: fmi3Instance,
-                state: fmi3FMUState,
+                s: fmi3FMUState,
                 size: *mut usize,
             ) -> fmi3Status {
-                api::serialized_fmu_state_size::<M>(c, state, size)
+                state::serialized_size::<M, V>(c, "fmi3SerializedFMUStateSize", s, size)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3SerializeFMUState(
                 c: fmi3Instance,
-                state: fmi3FMUState,
+                s: fmi3FMUState,
                 bytes: *mut fmi3Byte,
                 size: usize,
             ) -> fmi3Status {
-                api::serialize_fmu_state::<M>(c, state, bytes, size)
+                state::serialize::<M, V>(c, "fmi3SerializeFMUState", s, bytes, size)
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3DeserializeFMUState(
                 c: fmi3Instance,
                 bytes: *const fmi3Byte,
                 size: usize,
-                state: *mut fmi3FMUState,
+                s: *mut fmi3FMUState,
             ) -> fmi3Status {
-                api::deserialize_fmu_state::<M>(c, bytes, size, state)
+                state::deserialize::<M, V>(c, "fmi3DeserializeFMUState", bytes, size, s)
             }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetDirectionalDerivative(
-                c: fmi3Instance,
-                _unknowns: *const fmi3ValueReference,
-                _n_unknowns: usize,
-                _knowns: *const fmi3ValueReference,
-                _n_knowns: usize,
-                _seed: *const fmi3Float64,
-                _n_seed: usize,
-                _sensitivity: *mut fmi3Float64,
-                _n_sensitivity: usize,
-            ) -> fmi3Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi3GetDirectionalDerivative",
-                    "providesDirectionalDerivatives is false",
-                )
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetAdjointDerivative(
-                c: fmi3Instance,
-                _unknowns: *const fmi3ValueReference,
-                _n_unknowns: usize,
-                _knowns: *const fmi3ValueReference,
-                _n_knowns: usize,
-                _seed: *const fmi3Float64,
-                _n_seed: usize,
-                _sensitivity: *mut fmi3Float64,
-                _n_sensitivity: usize,
-            ) -> fmi3Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi3GetAdjointDerivative",
-                    "providesAdjointDerivatives is false",
-                )
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3EnterConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi3EnterConfigurationMode",
-                    "this FMU has no structural parameters",
-                )
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3ExitConfigurationMode(c: fmi3Instance) -> fmi3Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi3ExitConfigurationMode",
-                    "this FMU has no structural parameters",
-                )
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetIntervalDecimal(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _nvr: usize,
-                _intervals: *mut fmi3Float64,
-                _qualifiers: *mut fmi3IntervalQualifier,
-            ) -> fmi3Status {
-                clocks(c, "fmi3GetIntervalDecimal")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetIntervalFraction(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _nvr: usize,
-                _counters: *mut fmi3UInt64,
-                _resolutions: *mut fmi3UInt64,
-                _qualifiers: *mut fmi3IntervalQualifier,
-            ) -> fmi3Status {
-                clocks(c, "fmi3GetIntervalFraction")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetShiftDecimal(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _nvr: usize,
-                _shifts: *mut fmi3Float64,
-            ) -> fmi3Status {
-                clocks(c, "fmi3GetShiftDecimal")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetShiftFraction(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _nvr: usize,
-                _counters: *mut fmi3UInt64,
-                _resolutions: *mut fmi3UInt64,
-            ) -> fmi3Status {
-                clocks(c, "fmi3GetShiftFraction")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3SetIntervalDecimal(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _nvr: usize,
-                _intervals: *const fmi3Float64,
-            ) -> fmi3Status {
-                clocks(c, "fmi3SetIntervalDecimal")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3SetIntervalFraction(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _nvr: usize,
-                _counters: *const fmi3UInt64,
-                _resolutions: *const fmi3UInt64,
-            ) -> fmi3Status {
-                clocks(c, "fmi3SetIntervalFraction")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3SetShiftDecimal(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _nvr: usize,
-                _shifts: *const fmi3Float64,
-            ) -> fmi3Status {
-                clocks(c, "fmi3SetShiftDecimal")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3SetShiftFraction(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _nvr: usize,
-                _counters: *const fmi3UInt64,
-                _resolutions: *const fmi3UInt64,
-            ) -> fmi3Status {
-                clocks(c, "fmi3SetShiftFraction")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3EvaluateDiscreteStates(c: fmi3Instance) -> fmi3Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi3EvaluateDiscreteStates",
-                    "providesEvaluateDiscreteStates is false",
-                )
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3UpdateDiscreteStates(
-                c: fmi3Instance,
-                _discrete_states_need_update: *mut fmi3Boolean,
-                _terminate_simulation: *mut fmi3Boolean,
-                _nominals_changed: *mut fmi3Boolean,
-                _values_changed: *mut fmi3Boolean,
-                _next_event_time_defined: *mut fmi3Boolean,
-                _next_event_time: *mut fmi3Float64,
-            ) -> fmi3Status {
-                api::unsupported::<M>(c, "fmi3UpdateDiscreteStates", "hasEventMode is false")
-            }
-
-            // Model exchange: not provided (the library must still have the symbols).
-            #[no_mangle]
-            pub extern "C" fn fmi3EnterContinuousTimeMode(c: fmi3Instance) -> fmi3Status {
-                me(c, "fmi3EnterContinuousTimeMode")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3CompletedIntegratorStep(
-                c: fmi3Instance,
-                _no_set_prior: fmi3Boolean,
-                _enter_event_mode: *mut fmi3Boolean,
-                _terminate_simulation: *mut fmi3Boolean,
-            ) -> fmi3Status {
-                me(c, "fmi3CompletedIntegratorStep")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3SetTime(c: fmi3Instance, _time: fmi3Float64) -> fmi3Status {
-                me(c, "fmi3SetTime")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3SetContinuousStates(
-                c: fmi3Instance,
-                _x: *const fmi3Float64,
-                _nx: usize,
-            ) -> fmi3Status {
-                me(c, "fmi3SetContinuousStates")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetContinuousStateDerivatives(
-                c: fmi3Instance,
-                _dx: *mut fmi3Float64,
-                _nx: usize,
-            ) -> fmi3Status {
-                me(c, "fmi3GetContinuousStateDerivatives")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetEventIndicators(
-                c: fmi3Instance,
-                _indicators: *mut fmi3Float64,
-                _n: usize,
-            ) -> fmi3Status {
-                me(c, "fmi3GetEventIndicators")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetContinuousStates(
-                c: fmi3Instance,
-                _x: *mut fmi3Float64,
-                _nx: usize,
-            ) -> fmi3Status {
-                me(c, "fmi3GetContinuousStates")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetNominalsOfContinuousStates(
-                c: fmi3Instance,
-                _nominals: *mut fmi3Float64,
-                _nx: usize,
-            ) -> fmi3Status {
-                me(c, "fmi3GetNominalsOfContinuousStates")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetNumberOfEventIndicators(
-                c: fmi3Instance,
-                _n: *mut usize,
-            ) -> fmi3Status {
-                me(c, "fmi3GetNumberOfEventIndicators")
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetNumberOfContinuousStates(
-                c: fmi3Instance,
-                _n: *mut usize,
-            ) -> fmi3Status {
-                me(c, "fmi3GetNumberOfContinuousStates")
-            }
-
-            // Co-simulation.
             #[no_mangle]
             pub extern "C" fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status {
                 api::enter_step_mode::<M>(c)
-            }
-            #[no_mangle]
-            pub extern "C" fn fmi3GetOutputDerivatives(
-                c: fmi3Instance,
-                _vr: *const fmi3ValueReference,
-                _nvr: usize,
-                _orders: *const fmi3Int32,
-                _values: *mut fmi3Float64,
-                _n_values: usize,
-            ) -> fmi3Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi3GetOutputDerivatives",
-                    "maxOutputDerivativeOrder is 0",
-                )
             }
             #[no_mangle]
             pub unsafe extern "C" fn fmi3DoStep(
@@ -1059,17 +412,128 @@ macro_rules! export_fmi3 {
                     last_successful_time,
                 )
             }
-            #[no_mangle]
-            pub extern "C" fn fmi3ActivateModelPartition(
-                c: fmi3Instance,
-                _clock: fmi3ValueReference,
-                _time: fmi3Float64,
-            ) -> fmi3Status {
-                api::unsupported::<M>(
-                    c,
-                    "fmi3ActivateModelPartition",
-                    "this FMU is co-simulation only",
-                )
+
+            const ME: &str = "this FMU is co-simulation only";
+            const CLOCKS: &str = "this FMU has no clocks";
+            const NO_EVENT_MODE: &str = "hasEventMode is false";
+            const NO_STRUCTURAL: &str = "this FMU has no structural parameters";
+            const NO_DEPENDENCIES: &str = "providesPerElementDependencies is false";
+            $crate::__unsupported! {
+                fmi3Instance => fmi3Status;
+                fmi3EnterEventMode() => NO_EVENT_MODE;
+                fmi3GetNumberOfVariableDependencies(
+                    _vr: fmi3ValueReference,
+                    _n: *mut usize,
+                ) => NO_DEPENDENCIES;
+                fmi3GetVariableDependencies(
+                    _dependent: fmi3ValueReference,
+                    _element_indices_of_dependent: *mut usize,
+                    _independents: *mut fmi3ValueReference,
+                    _element_indices_of_independents: *mut usize,
+                    _kinds: *mut fmi3DependencyKind,
+                    _n: usize,
+                ) => NO_DEPENDENCIES;
+                fmi3GetDirectionalDerivative(
+                    _unknowns: *const fmi3ValueReference,
+                    _n_unknowns: usize,
+                    _knowns: *const fmi3ValueReference,
+                    _n_knowns: usize,
+                    _seed: *const fmi3Float64,
+                    _n_seed: usize,
+                    _sensitivity: *mut fmi3Float64,
+                    _n_sensitivity: usize,
+                ) => "providesDirectionalDerivatives is false";
+                fmi3GetAdjointDerivative(
+                    _unknowns: *const fmi3ValueReference,
+                    _n_unknowns: usize,
+                    _knowns: *const fmi3ValueReference,
+                    _n_knowns: usize,
+                    _seed: *const fmi3Float64,
+                    _n_seed: usize,
+                    _sensitivity: *mut fmi3Float64,
+                    _n_sensitivity: usize,
+                ) => "providesAdjointDerivatives is false";
+                fmi3EnterConfigurationMode() => NO_STRUCTURAL;
+                fmi3ExitConfigurationMode() => NO_STRUCTURAL;
+                fmi3GetIntervalDecimal(
+                    _vr: *const fmi3ValueReference,
+                    _nvr: usize,
+                    _intervals: *mut fmi3Float64,
+                    _qualifiers: *mut fmi3IntervalQualifier,
+                ) => CLOCKS;
+                fmi3GetIntervalFraction(
+                    _vr: *const fmi3ValueReference,
+                    _nvr: usize,
+                    _counters: *mut fmi3UInt64,
+                    _resolutions: *mut fmi3UInt64,
+                    _qualifiers: *mut fmi3IntervalQualifier,
+                ) => CLOCKS;
+                fmi3GetShiftDecimal(
+                    _vr: *const fmi3ValueReference,
+                    _nvr: usize,
+                    _shifts: *mut fmi3Float64,
+                ) => CLOCKS;
+                fmi3GetShiftFraction(
+                    _vr: *const fmi3ValueReference,
+                    _nvr: usize,
+                    _counters: *mut fmi3UInt64,
+                    _resolutions: *mut fmi3UInt64,
+                ) => CLOCKS;
+                fmi3SetIntervalDecimal(
+                    _vr: *const fmi3ValueReference,
+                    _nvr: usize,
+                    _intervals: *const fmi3Float64,
+                ) => CLOCKS;
+                fmi3SetIntervalFraction(
+                    _vr: *const fmi3ValueReference,
+                    _nvr: usize,
+                    _counters: *const fmi3UInt64,
+                    _resolutions: *const fmi3UInt64,
+                ) => CLOCKS;
+                fmi3SetShiftDecimal(
+                    _vr: *const fmi3ValueReference,
+                    _nvr: usize,
+                    _shifts: *const fmi3Float64,
+                ) => CLOCKS;
+                fmi3SetShiftFraction(
+                    _vr: *const fmi3ValueReference,
+                    _nvr: usize,
+                    _counters: *const fmi3UInt64,
+                    _resolutions: *const fmi3UInt64,
+                ) => CLOCKS;
+                fmi3EvaluateDiscreteStates() => "providesEvaluateDiscreteStates is false";
+                fmi3UpdateDiscreteStates(
+                    _discrete_states_need_update: *mut fmi3Boolean,
+                    _terminate_simulation: *mut fmi3Boolean,
+                    _nominals_changed: *mut fmi3Boolean,
+                    _values_changed: *mut fmi3Boolean,
+                    _next_event_time_defined: *mut fmi3Boolean,
+                    _next_event_time: *mut fmi3Float64,
+                ) => NO_EVENT_MODE;
+                // Model exchange: not provided (the library must still have the symbols).
+                fmi3EnterContinuousTimeMode() => ME;
+                fmi3CompletedIntegratorStep(
+                    _no_set_prior: fmi3Boolean,
+                    _enter_event_mode: *mut fmi3Boolean,
+                    _terminate_simulation: *mut fmi3Boolean,
+                ) => ME;
+                fmi3SetTime(_time: fmi3Float64) => ME;
+                fmi3SetContinuousStates(_x: *const fmi3Float64, _nx: usize) => ME;
+                fmi3GetContinuousStateDerivatives(_dx: *mut fmi3Float64, _nx: usize) => ME;
+                fmi3GetEventIndicators(_indicators: *mut fmi3Float64, _n: usize) => ME;
+                fmi3GetContinuousStates(_x: *mut fmi3Float64, _nx: usize) => ME;
+                fmi3GetNominalsOfContinuousStates(_nominals: *mut fmi3Float64, _nx: usize) => ME;
+                fmi3GetNumberOfEventIndicators(_n: *mut usize) => ME;
+                fmi3GetNumberOfContinuousStates(_n: *mut usize) => ME;
+                // Co-simulation.
+                fmi3GetOutputDerivatives(
+                    _vr: *const fmi3ValueReference,
+                    _nvr: usize,
+                    _orders: *const fmi3Int32,
+                    _values: *mut fmi3Float64,
+                    _n_values: usize,
+                ) => "maxOutputDerivativeOrder is 0";
+                fmi3ActivateModelPartition(_clock: fmi3ValueReference, _time: fmi3Float64) => ME;
             }
         }
         pub use exports3::*;

@@ -1,7 +1,7 @@
 //! Test harness: drives the exported FMI functions through the rlib with a capturing logger.
 #![allow(dead_code)]
 
-#[path = "../../../export/tests/common/mod.rs"]
+#[path = "../../../export/tests/it/log.rs"]
 mod log;
 pub use ballscrew_stage::*;
 pub use log::*;

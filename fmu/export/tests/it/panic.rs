@@ -1,10 +1,11 @@
 //! The glue with a model that panics: fmi2Fatal and a logged message, never an unwind into C.
 
-mod common;
-use common::*;
-use fmu_export::fmi2::api;
-use fmu_export::fmi2::vars::*;
-use fmu_export::fmi2::Model;
+use crate::log::*;
+use fmu_export::fmi2::{api, Fmi2};
+use fmu_export::glue;
+use fmu_export::model::vars::*;
+use fmu_export::model::Model;
+use std::convert::Infallible;
 use std::ffi::CString;
 
 struct Boom;
@@ -30,40 +31,28 @@ static VARS: [Variable<Boom>; 1] = [Variable {
 impl Model for Boom {
     const MODEL_IDENTIFIER: &'static str = "Boom";
     const GUID: &'static str = "{boom}";
-    const INFO: ModelInfo = ModelInfo {
-        model_name: "Boom",
-        description: "",
-        author: "",
-        version: "0",
-        generation_tool: "",
-        units: &[],
-        enums: &[],
-        experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 1.0,
-            step_size: 0.1,
-        },
-    };
+    const INFO: ModelInfo = crate::info("Boom");
     const SNAPSHOT_LEN: usize = 0;
     type Snapshot = ();
+    type Error = Infallible;
     fn new() -> Self {
         Boom
     }
     fn variables() -> &'static [Variable<Self>] {
         &VARS
     }
-    fn exit_initialization(&mut self) -> Result<(), String> {
+    fn exit_initialization(&mut self) -> Result<(), Infallible> {
         Ok(())
     }
-    fn do_step(&mut self, _h: f64) -> Result<(), String> {
+    fn do_step(&mut self, _h: f64) -> Result<(), Infallible> {
         panic!("step exploded")
     }
     fn snapshot(&self) {}
-    fn restore(&mut self, _: &()) -> Result<(), String> {
+    fn restore(&mut self, _: &()) -> Result<(), Infallible> {
         Ok(())
     }
     fn snapshot_to_f64(_: &(), _: &mut [f64]) {}
-    fn snapshot_from_f64(_: &[f64]) -> Result<(), String> {
+    fn snapshot_from_f64(_: &[f64]) -> Result<(), Infallible> {
         Ok(())
     }
 }
@@ -106,7 +95,7 @@ fn panics_become_fatal_and_are_logged() {
     assert_eq!(api::do_step::<Boom>(c, 0.0, 0.1, 0), fmi2Fatal);
     // After the fatal error the instance is in the error state.
     assert_eq!(api::do_step::<Boom>(c, 0.0, 0.1, 0), fmi2Error);
-    unsafe { api::free_instance::<Boom>(c) };
+    unsafe { glue::free_instance::<Boom, Fmi2>(c, "fmi2FreeInstance") };
     let e = log.entries.lock().unwrap();
     for needle in ["getter exploded", "step exploded"] {
         assert!(

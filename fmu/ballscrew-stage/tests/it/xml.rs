@@ -1,11 +1,10 @@
 //! modelDescription.xml: well-formed, consistent with the table and the model; documentation.
 
-mod common;
+use crate::common::*;
 use ballscrew_model::{FrictionModel, Params};
 use ballscrew_stage::stage::{Stage, VARIABLES};
-use common::*;
-use fmu_export::fmi2::vars::{Causality, Kind};
-use fmu_export::fmi2::Model;
+use fmu_export::model::vars::{Causality, Kind};
+use fmu_export::model::Model;
 use quick_xml::events::Event;
 use quick_xml::{Reader, XmlVersion};
 use std::collections::HashMap;

@@ -2,7 +2,7 @@
 //! model), learned theta and the coefficients of `controller.json`, its `i` gives the very
 //! trial `pilc::closed_loop::run_closed_loop` gives, bit for bit (same operations, same order).
 
-use fmu_export::fmi2::Model;
+use fmu_export::model::Model;
 use pilc::basis::{self, BasisSet, REST_REL_TOL};
 use pilc::closed_loop::run_closed_loop;
 use pilc::config::Config;

@@ -2,9 +2,8 @@
 //! order that is consistent only at the end), bitwise the embedded model's run with noise, the
 //! state round trip with the noise generator and the flexible drive train, bad values.
 
-mod common;
+use crate::common::*;
 use ballscrew_model::{Params, Plant};
-use common::*;
 use std::ptr;
 
 /// The value reference of `name` in THE variable table.

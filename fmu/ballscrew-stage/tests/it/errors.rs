@@ -1,7 +1,6 @@
 //! Bad input: fmi2Error (or NULL) with a logged message, never a crash or a corrupted instance.
 
-mod common;
-use common::*;
+use crate::common::*;
 use std::ffi::CString;
 use std::ptr;
 

@@ -4,20 +4,15 @@
 
 use ballscrew_model::{FrictionModel, Params, Plant};
 use ballscrew_stage::*;
-use fmu_export::fmi3::api::time_vr;
+use fmu_export::fmi3::time_vr;
 use fmu_export::fmi3::types::fmi3Status::*;
 use fmu_export::fmi3::types::*;
 use std::ffi::{c_char, c_void, CStr, CString};
 use std::ptr::{null, null_mut};
 use std::sync::Mutex;
 
-const VR_I: u32 = 0;
-const VR_X: u32 = 2;
-const VR_V: u32 = 3;
-const VR_T_F: u32 = 4;
-const VR_J: u32 = 5;
-const VR_T_C: u32 = 9;
-const VR_FRICTION: u32 = 13;
+use crate::common::{VR_FRICTION, VR_I, VR_J, VR_T_C, VR_T_F, VR_V, VR_X};
+
 const H: f64 = 1e-3;
 
 /// Messages the FMU logged: (status, category, message).
@@ -161,44 +156,14 @@ fn trajectory_equals_the_plant_and_fmi2() {
         );
         assert_eq!(back, index);
 
-        let c2 = {
-            let name = CString::new("test2").unwrap();
-            let guid = CString::new(GUID).unwrap();
-            type Fixed = unsafe extern "C" fn(
-                *mut c_void,
-                *const c_char,
-                fmu_export::fmi2::types::fmi2Status,
-                *const c_char,
-                *const c_char,
-            );
-            unsafe extern "C" fn quiet(
-                _: *mut c_void,
-                _: *const c_char,
-                _: fmu_export::fmi2::types::fmi2Status,
-                _: *const c_char,
-                _: *const c_char,
-            ) {
-            }
-            let cb = fmu_export::fmi2::types::fmi2CallbackFunctions {
-                // SAFETY: the FMU passes no variadic arguments; with none, a function with the
-                // same fixed parameters is called correctly through the variadic pointer.
-                logger: Some(unsafe {
-                    std::mem::transmute::<Fixed, fmu_export::fmi2::instance::Logger>(quiet)
-                }),
-                allocateMemory: None,
-                freeMemory: None,
-                stepFinished: None,
-                componentEnvironment: null_mut(),
-            };
-            let c = unsafe { fmi2Instantiate(name.as_ptr(), 1, guid.as_ptr(), null(), &cb, 0, 0) };
-            assert!(!c.is_null());
-            let i = law as i32;
-            unsafe { fmi2SetInteger(c, &VR_FRICTION, 1, &i) };
-            fmi2SetupExperiment(c, 0, 0.0, 0.0, 0, 0.0);
-            fmi2EnterInitializationMode(c);
-            fmi2ExitInitializationMode(c);
-            c
-        };
+        let fmu2 = crate::common::Fmu::new("test2");
+        let i = law as i32;
+        assert_eq!(
+            unsafe { fmi2SetInteger(fmu2.c, &VR_FRICTION, 1, &i) },
+            crate::common::fmi2OK
+        );
+        fmu2.init();
+        let c2 = fmu2.c;
         let mut plant = Plant::new(Params {
             friction: law,
             ..Params::default()
@@ -242,7 +207,6 @@ fn trajectory_equals_the_plant_and_fmi2() {
             }
         }
         assert!(reversals >= 3, "{}: {reversals} reversals", law.name());
-        unsafe { fmi2FreeInstance(c2) };
     }
 }
 

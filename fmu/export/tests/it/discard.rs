@@ -1,10 +1,12 @@
 //! fmi2Discard from fmi2DoStep, fmi2GetRealStatus / fmi2GetBooleanStatus, and the step-failed
 //! state after it, with a small model on the glue (`Clock`: y = time, stops at `limit`).
 
-mod common;
-use common::*;
-use fmu_export::fmi2::vars::*;
-use fmu_export::fmi2::{api, Discard, Model, StepEnd};
+use crate::log::*;
+use fmu_export::fmi2::{api, Fmi2};
+use fmu_export::glue::{self, state};
+use fmu_export::model::vars::*;
+use fmu_export::model::{Discard, Model, StepEnd};
+use std::convert::Infallible;
 use std::ffi::CString;
 use std::ptr;
 
@@ -56,22 +58,10 @@ static VARS: [Variable<Clock>; 2] = [
 impl Model for Clock {
     const MODEL_IDENTIFIER: &'static str = "Clock";
     const GUID: &'static str = "{clock}";
-    const INFO: ModelInfo = ModelInfo {
-        model_name: "Clock",
-        description: "",
-        author: "",
-        version: "0",
-        generation_tool: "",
-        units: &[],
-        enums: &[],
-        experiment: DefaultExperiment {
-            start_time: 0.0,
-            stop_time: 1.0,
-            step_size: 0.1,
-        },
-    };
+    const INFO: ModelInfo = crate::info("Clock");
     const SNAPSHOT_LEN: usize = 2;
     type Snapshot = (f64, f64);
+    type Error = Infallible;
     fn new() -> Self {
         Clock {
             y: 0.0,
@@ -81,16 +71,16 @@ impl Model for Clock {
     fn variables() -> &'static [Variable<Self>] {
         &VARS
     }
-    fn exit_initialization(&mut self) -> Result<(), String> {
+    fn exit_initialization(&mut self) -> Result<(), Infallible> {
         Ok(())
     }
-    fn do_step(&mut self, h: f64) -> Result<(), String> {
+    fn do_step(&mut self, h: f64) -> Result<(), Infallible> {
         self.y += h;
         Ok(())
     }
     /// Steps longer than 0.25 s are refused (a smaller one may succeed); at `limit` it stops for
     /// good. A negative limit makes it report a negative advance (a model bug).
-    fn step(&mut self, t: f64, h: f64) -> Result<StepEnd, String> {
+    fn step(&mut self, t: f64, h: f64) -> Result<StepEnd, Infallible> {
         if h > 0.25 {
             return Ok(StepEnd::Discard(Discard {
                 advanced: 0.0,
@@ -112,14 +102,14 @@ impl Model for Clock {
     fn snapshot(&self) -> (f64, f64) {
         (self.y, self.limit)
     }
-    fn restore(&mut self, s: &(f64, f64)) -> Result<(), String> {
+    fn restore(&mut self, s: &(f64, f64)) -> Result<(), Infallible> {
         (self.y, self.limit) = *s;
         Ok(())
     }
     fn snapshot_to_f64(s: &(f64, f64), out: &mut [f64]) {
         out.copy_from_slice(&[s.0, s.1]);
     }
-    fn snapshot_from_f64(v: &[f64]) -> Result<(f64, f64), String> {
+    fn snapshot_from_f64(v: &[f64]) -> Result<(f64, f64), Infallible> {
         Ok((v[0], v[1]))
     }
 }
@@ -181,7 +171,7 @@ impl Inst {
 
 impl Drop for Inst {
     fn drop(&mut self) {
-        unsafe { api::free_instance::<Clock>(self.c) };
+        unsafe { glue::free_instance::<Clock, Fmi2>(self.c, "fmi2FreeInstance") };
     }
 }
 
@@ -218,9 +208,12 @@ fn discard_reports_where_the_model_stopped() {
     // Step failed: an FMU state can be taken, then the master terminates; Terminated keeps
     // the answer of the last step.
     let mut st: fmi2FMUstate = ptr::null_mut();
-    assert_eq!(unsafe { api::get_fmu_state::<Clock>(f.c, &mut st) }, fmi2OK);
     assert_eq!(
-        unsafe { api::free_fmu_state::<Clock>(f.c, &mut st) },
+        unsafe { state::get_fmu_state::<Clock, Fmi2>(f.c, "fmi2GetFMUstate", &mut st) },
+        fmi2OK
+    );
+    assert_eq!(
+        unsafe { state::free_fmu_state::<Clock, Fmi2>(f.c, "fmi2FreeFMUstate", &mut st) },
         fmi2OK
     );
     assert_eq!(api::terminate::<Clock>(f.c), fmi2OK);
@@ -267,7 +260,10 @@ fn discard_without_progress_then_restore_and_retry() {
     let f = Inst::new(true);
     assert_eq!(f.step(0.0, 0.1), fmi2OK);
     let mut st: fmi2FMUstate = ptr::null_mut();
-    assert_eq!(unsafe { api::get_fmu_state::<Clock>(f.c, &mut st) }, fmi2OK);
+    assert_eq!(
+        unsafe { state::get_fmu_state::<Clock, Fmi2>(f.c, "fmi2GetFMUstate", &mut st) },
+        fmi2OK
+    );
     assert_eq!(f.step(0.1, 0.3), fmi2Discard);
     let (s, t) = f.last_time();
     assert!(s == fmi2OK && close(t, 0.1), "no progress: {t}");
@@ -277,12 +273,15 @@ fn discard_without_progress_then_restore_and_retry() {
         .iter()
         .any(|e| e.message.contains("step too large")));
     // Back to the stored state (step complete at 0.1 s), then smaller steps work.
-    assert_eq!(unsafe { api::set_fmu_state::<Clock>(f.c, st) }, fmi2OK);
+    assert_eq!(
+        unsafe { state::set_fmu_state::<Clock, Fmi2>(f.c, "fmi2SetFMUstate", st) },
+        fmi2OK
+    );
     assert_eq!(f.step(0.1, 0.1), fmi2OK);
     let (_, t) = f.last_time();
     assert!(close(t, 0.2), "{t}");
     assert_eq!(
-        unsafe { api::free_fmu_state::<Clock>(f.c, &mut st) },
+        unsafe { state::free_fmu_state::<Clock, Fmi2>(f.c, "fmi2FreeFMUstate", &mut st) },
         fmi2OK
     );
 }
@@ -381,7 +380,7 @@ fn status_before_initialization_is_a_sequence_error() {
     let mut t = 0.0;
     let s = unsafe { api::get_real_status::<Clock>(c, fmi2LastSuccessfulTime, &mut t) };
     assert_eq!(s, fmi2Error);
-    unsafe { api::free_instance::<Clock>(c) };
+    unsafe { glue::free_instance::<Clock, Fmi2>(c, "fmi2FreeInstance") };
     let e = log.entries.lock().unwrap();
     assert!(
         e.iter()

@@ -1,8 +1,7 @@
 //! Normal use through the C ABI, compared bit for bit with `ballscrew_model::Plant`.
 
-mod common;
+use crate::common::*;
 use ballscrew_model::{FrictionModel, Params, Plant};
-use common::*;
 
 fn bits(v: [f64; 3]) -> [u64; 3] {
     v.map(f64::to_bits)

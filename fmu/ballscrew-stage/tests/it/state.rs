@@ -1,7 +1,6 @@
 //! FMU states: get/set/free, serialize/deserialize, malformed bytes.
 
-mod common;
-use common::*;
+use crate::common::*;
 use std::ptr;
 
 fn run(fmu: &Fmu, from: usize, n: usize) -> Vec<[u64; 3]> {
