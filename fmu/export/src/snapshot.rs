@@ -14,10 +14,14 @@ pub trait StateMachine: Copy + PartialEq + std::fmt::Debug + 'static {
     const LIVE_MAGIC: u64;
     /// First bytes of a serialized snapshot.
     const SERIAL_MAGIC: [u8; 8];
+    /// Every state.
+    const STATES: &'static [Self];
     /// The state's code: one bit per state, so that a call can name the states it allows.
     fn code(self) -> u8;
     /// The state of a code, if it is one.
-    fn from_code(code: u8) -> Option<Self>;
+    fn from_code(code: u8) -> Option<Self> {
+        Self::STATES.iter().copied().find(|s| s.code() == code)
+    }
 }
 
 /// Version of the serialized layout.

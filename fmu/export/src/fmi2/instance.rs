@@ -32,21 +32,17 @@ pub enum Fsm {
 
 impl StateMachine for Fsm {
     const LIVE_MAGIC: u64 = 0x4649_4d32_5354_4154; // "FIM2STAT"
+    const STATES: &'static [Fsm] = &[
+        Fsm::Instantiated,
+        Fsm::Initialization,
+        Fsm::StepComplete,
+        Fsm::Terminated,
+        Fsm::Error,
+        Fsm::StepFailed,
+    ];
     const SERIAL_MAGIC: [u8; 8] = *b"RSFMI2ST";
     fn code(self) -> u8 {
         self as u8
-    }
-    fn from_code(code: u8) -> Option<Self> {
-        [
-            Fsm::Instantiated,
-            Fsm::Initialization,
-            Fsm::StepComplete,
-            Fsm::Terminated,
-            Fsm::Error,
-            Fsm::StepFailed,
-        ]
-        .into_iter()
-        .find(|s| s.code() == code)
     }
 }
 

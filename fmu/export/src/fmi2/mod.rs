@@ -99,7 +99,7 @@ macro_rules! export_fmi2 {
         pub mod exports {
             use $crate::fmi2::api;
             use $crate::fmi2::types::*;
-            use $crate::glue::{modes, state};
+            use $crate::glue::modes;
             type M = $model;
             type V = $crate::fmi2::Fmi2;
 
@@ -219,54 +219,14 @@ macro_rules! export_fmi2 {
                 fmi2SetBoolean(*const fmi2Boolean) set "Boolean";
                 fmi2SetString(*const fmi2String) set "String";
             }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2GetFMUstate(
-                c: fmi2Component,
-                s: *mut fmi2FMUstate,
-            ) -> fmi2Status {
-                state::get_fmu_state::<M, V>(c, "fmi2GetFMUstate", s)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SetFMUstate(
-                c: fmi2Component,
-                s: fmi2FMUstate,
-            ) -> fmi2Status {
-                state::set_fmu_state::<M, V>(c, "fmi2SetFMUstate", s)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2FreeFMUstate(
-                c: fmi2Component,
-                s: *mut fmi2FMUstate,
-            ) -> fmi2Status {
-                state::free_fmu_state::<M, V>(c, "fmi2FreeFMUstate", s)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializedFMUstateSize(
-                c: fmi2Component,
-                s: fmi2FMUstate,
-                size: *mut usize,
-            ) -> fmi2Status {
-                state::serialized_size::<M, V>(c, "fmi2SerializedFMUstateSize", s, size)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2SerializeFMUstate(
-                c: fmi2Component,
-                s: fmi2FMUstate,
-                bytes: *mut fmi2Byte,
-                size: usize,
-            ) -> fmi2Status {
-                let func = "fmi2SerializeFMUstate";
-                state::serialize::<M, V>(c, func, s, bytes as *mut u8, size)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi2DeSerializeFMUstate(
-                c: fmi2Component,
-                bytes: *const fmi2Byte,
-                size: usize,
-                s: *mut fmi2FMUstate,
-            ) -> fmi2Status {
-                let func = "fmi2DeSerializeFMUstate";
-                state::deserialize::<M, V>(c, func, bytes as *const u8, size, s)
+            $crate::__fmu_state_functions! {
+                fmi2Component => fmi2Status, fmi2FMUstate, fmi2Byte;
+                fmi2GetFMUstate,
+                fmi2SetFMUstate,
+                fmi2FreeFMUstate,
+                fmi2SerializedFMUstateSize,
+                fmi2SerializeFMUstate,
+                fmi2DeSerializeFMUstate
             }
             #[no_mangle]
             pub extern "C" fn fmi2DoStep(

@@ -33,21 +33,17 @@ pub enum Fsm {
 
 impl StateMachine for Fsm {
     const LIVE_MAGIC: u64 = 0x4649_4d33_5354_4154; // "FIM3STAT"
+    const STATES: &'static [Fsm] = &[
+        Fsm::Instantiated,
+        Fsm::Initialization,
+        Fsm::StepMode,
+        Fsm::Terminated,
+        Fsm::Error,
+        Fsm::StepDiscarded,
+    ];
     const SERIAL_MAGIC: [u8; 8] = *b"RSFMI3ST";
     fn code(self) -> u8 {
         self as u8
-    }
-    fn from_code(code: u8) -> Option<Self> {
-        [
-            Fsm::Instantiated,
-            Fsm::Initialization,
-            Fsm::StepMode,
-            Fsm::Terminated,
-            Fsm::Error,
-            Fsm::StepDiscarded,
-        ]
-        .into_iter()
-        .find(|s| s.code() == code)
     }
 }
 

@@ -160,7 +160,7 @@ macro_rules! export_fmi3 {
         pub mod exports3 {
             use $crate::fmi3::api;
             use $crate::fmi3::types::*;
-            use $crate::glue::{modes, state};
+            use $crate::glue::modes;
             type M = $model;
             type V = $crate::fmi3::Fmi3;
 
@@ -339,52 +339,14 @@ macro_rules! export_fmi3 {
             }
             $crate::__fmi3_none_of_type!(@clock fmi3GetClock(*mut fmi3Clock) get);
             $crate::__fmi3_none_of_type!(@clock fmi3SetClock(*const fmi3Clock) set);
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3GetFMUState(
-                c: fmi3Instance,
-                s: *mut fmi3FMUState,
-            ) -> fmi3Status {
-                state::get_fmu_state::<M, V>(c, "fmi3GetFMUState", s)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SetFMUState(
-                c: fmi3Instance,
-                s: fmi3FMUState,
-            ) -> fmi3Status {
-                state::set_fmu_state::<M, V>(c, "fmi3SetFMUState", s)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3FreeFMUState(
-                c: fmi3Instance,
-                s: *mut fmi3FMUState,
-            ) -> fmi3Status {
-                state::free_fmu_state::<M, V>(c, "fmi3FreeFMUState", s)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SerializedFMUStateSize(
-                c: fmi3Instance,
-                s: fmi3FMUState,
-                size: *mut usize,
-            ) -> fmi3Status {
-                state::serialized_size::<M, V>(c, "fmi3SerializedFMUStateSize", s, size)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3SerializeFMUState(
-                c: fmi3Instance,
-                s: fmi3FMUState,
-                bytes: *mut fmi3Byte,
-                size: usize,
-            ) -> fmi3Status {
-                state::serialize::<M, V>(c, "fmi3SerializeFMUState", s, bytes, size)
-            }
-            #[no_mangle]
-            pub unsafe extern "C" fn fmi3DeserializeFMUState(
-                c: fmi3Instance,
-                bytes: *const fmi3Byte,
-                size: usize,
-                s: *mut fmi3FMUState,
-            ) -> fmi3Status {
-                state::deserialize::<M, V>(c, "fmi3DeserializeFMUState", bytes, size, s)
+            $crate::__fmu_state_functions! {
+                fmi3Instance => fmi3Status, fmi3FMUState, fmi3Byte;
+                fmi3GetFMUState,
+                fmi3SetFMUState,
+                fmi3FreeFMUState,
+                fmi3SerializedFMUStateSize,
+                fmi3SerializeFMUState,
+                fmi3DeserializeFMUState
             }
             #[no_mangle]
             pub extern "C" fn fmi3EnterStepMode(c: fmi3Instance) -> fmi3Status {

@@ -41,3 +41,50 @@ macro_rules! __unsupported {
         )*
     };
 }
+
+/// The six FMU-state functions inside an export macro (with `M` and `V` in scope), on
+/// [`state`]: `Handle => Status, State, Byte; GetFMUstate, SetFMUstate, FreeFMUstate,
+/// SerializedFMUstateSize, SerializeFMUstate, DeSerializeFMUstate` (the names of the version).
+#[doc(hidden)]
+#[macro_export]
+macro_rules! __fmu_state_functions {
+    ($handle:ty => $status:ty, $state:ty, $byte:ty;
+     $get:ident, $set:ident, $free:ident, $size:ident, $serialize:ident, $deserialize:ident) => {
+        #[no_mangle]
+        pub unsafe extern "C" fn $get(c: $handle, s: *mut $state) -> $status {
+            $crate::glue::state::get_fmu_state::<M, V>(c, stringify!($get), s)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn $set(c: $handle, s: $state) -> $status {
+            $crate::glue::state::set_fmu_state::<M, V>(c, stringify!($set), s)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn $free(c: $handle, s: *mut $state) -> $status {
+            $crate::glue::state::free_fmu_state::<M, V>(c, stringify!($free), s)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn $size(c: $handle, s: $state, size: *mut usize) -> $status {
+            $crate::glue::state::serialized_size::<M, V>(c, stringify!($size), s, size)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn $serialize(
+            c: $handle,
+            s: $state,
+            bytes: *mut $byte,
+            size: usize,
+        ) -> $status {
+            let bytes = bytes as *mut u8;
+            $crate::glue::state::serialize::<M, V>(c, stringify!($serialize), s, bytes, size)
+        }
+        #[no_mangle]
+        pub unsafe extern "C" fn $deserialize(
+            c: $handle,
+            bytes: *const $byte,
+            size: usize,
+            s: *mut $state,
+        ) -> $status {
+            let bytes = bytes as *const u8;
+            $crate::glue::state::deserialize::<M, V>(c, stringify!($deserialize), bytes, size, s)
+        }
+    };
+}

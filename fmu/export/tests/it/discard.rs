@@ -7,7 +7,6 @@ use fmu_export::glue::{self, state};
 use fmu_export::model::vars::*;
 use fmu_export::model::{Discard, Model, StepEnd};
 use std::convert::Infallible;
-use std::ffi::CString;
 use std::ptr;
 
 struct Clock {
@@ -123,20 +122,7 @@ struct Inst {
 impl Inst {
     fn new(logging_on: bool) -> Inst {
         let log = Box::<Log>::default();
-        let cb = callbacks(&log);
-        let name = CString::new("clock").unwrap();
-        let guid = CString::new(Clock::GUID).unwrap();
-        let c = unsafe {
-            api::instantiate::<Clock>(
-                name.as_ptr(),
-                fmi2CoSimulation,
-                guid.as_ptr(),
-                ptr::null(),
-                &cb,
-                0,
-                i32::from(logging_on),
-            )
-        };
+        let c = crate::instantiate::<Clock>("clock", &log, logging_on);
         assert!(!c.is_null());
         let inst = Inst { c, log };
         assert_eq!(
@@ -363,20 +349,7 @@ fn status_kinds_and_arguments() {
 #[test]
 fn status_before_initialization_is_a_sequence_error() {
     let log = Log::default();
-    let cb = callbacks(&log);
-    let name = CString::new("early").unwrap();
-    let guid = CString::new(Clock::GUID).unwrap();
-    let c = unsafe {
-        api::instantiate::<Clock>(
-            name.as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            ptr::null(),
-            &cb,
-            0,
-            0,
-        )
-    };
+    let c = crate::instantiate::<Clock>("early", &log, false);
     let mut t = 0.0;
     let s = unsafe { api::get_real_status::<Clock>(c, fmi2LastSuccessfulTime, &mut t) };
     assert_eq!(s, fmi2Error);

@@ -7,7 +7,30 @@ mod discard;
 pub mod log;
 mod panic;
 
+use fmu_export::fmi2::api;
+use fmu_export::fmi2::types::{fmi2CoSimulation, fmi2Component};
 use fmu_export::model::vars::{DefaultExperiment, ModelInfo};
+use fmu_export::model::Model;
+use std::ffi::CString;
+
+/// An instance of `M` named `name` through fmi2Instantiate (NULL if it fails), logging into
+/// `log`.
+pub fn instantiate<M: Model>(name: &str, log: &log::Log, logging_on: bool) -> fmi2Component {
+    let cb = log::callbacks(log);
+    let name = CString::new(name).unwrap();
+    let guid = CString::new(M::GUID).unwrap();
+    unsafe {
+        api::instantiate::<M>(
+            name.as_ptr(),
+            fmi2CoSimulation,
+            guid.as_ptr(),
+            std::ptr::null(),
+            &cb,
+            0,
+            i32::from(logging_on),
+        )
+    }
+}
 
 /// The metadata of a test model: only its name, a 1 s experiment in 0.1 s steps.
 pub const fn info(name: &'static str) -> ModelInfo {

@@ -6,7 +6,6 @@ use fmu_export::glue;
 use fmu_export::model::vars::*;
 use fmu_export::model::Model;
 use std::convert::Infallible;
-use std::ffi::CString;
 
 struct Boom;
 
@@ -60,20 +59,7 @@ impl Model for Boom {
 #[test]
 fn panics_become_fatal_and_are_logged() {
     let log = Log::default();
-    let cb = callbacks(&log);
-    let name = CString::new("boom").unwrap();
-    let guid = CString::new("{boom}").unwrap();
-    let c = unsafe {
-        api::instantiate::<Boom>(
-            name.as_ptr(),
-            fmi2CoSimulation,
-            guid.as_ptr(),
-            std::ptr::null(),
-            &cb,
-            0,
-            0,
-        )
-    };
+    let c = crate::instantiate::<Boom>("boom", &log, false);
     assert!(!c.is_null());
     assert_eq!(
         api::setup_experiment::<Boom>(c, 0, 0.0, 0.0, 0, 0.0),
