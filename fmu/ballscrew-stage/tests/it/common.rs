@@ -146,6 +146,22 @@ impl Drop for Fmu {
     }
 }
 
+/// Steps `from..from + n` of 1 ms with [`current`]: the output bits after each.
+pub fn run(fmu: &Fmu, from: usize, n: usize) -> Vec<[u64; 3]> {
+    (from..from + n)
+        .map(|k| {
+            assert_eq!(fmu.set_real(VR_I, current(k)), fmi2OK);
+            assert_eq!(
+                fmu.step(k as f64 * 1e-3, 1e-3),
+                fmi2OK,
+                "{:?}",
+                fmu.entries()
+            );
+            fmu.outputs().map(f64::to_bits)
+        })
+        .collect()
+}
+
 /// The input current used by the trajectory tests: a few reversals.
 pub fn current(k: usize) -> f64 {
     let t = k as f64 * 1e-3;

@@ -51,21 +51,6 @@ fn experiment_fmu(name: &str, p: &Params) -> Fmu {
     fmu
 }
 
-fn run(fmu: &Fmu, from: usize, n: usize) -> Vec<[u64; 3]> {
-    (from..from + n)
-        .map(|k| {
-            assert_eq!(fmu.set_real(VR_I, current(k)), fmi2OK);
-            assert_eq!(
-                fmu.step(k as f64 * 1e-3, 1e-3),
-                fmi2OK,
-                "{:?}",
-                fmu.entries()
-            );
-            fmu.outputs().map(f64::to_bits)
-        })
-        .collect()
-}
-
 /// The FMU and the model crate give bitwise the same x, v and T_f over 1.5 s with noise,
 /// and the start values read back are the preset's.
 #[test]

@@ -3,21 +3,6 @@
 use crate::common::*;
 use std::ptr;
 
-fn run(fmu: &Fmu, from: usize, n: usize) -> Vec<[u64; 3]> {
-    (from..from + n)
-        .map(|k| {
-            assert_eq!(fmu.set_real(VR_I, current(k)), fmi2OK);
-            assert_eq!(
-                fmu.step(k as f64 * 1e-3, 1e-3),
-                fmi2OK,
-                "{:?}",
-                fmu.entries()
-            );
-            fmu.outputs().map(f64::to_bits)
-        })
-        .collect()
-}
-
 fn serialize(fmu: &Fmu, s: fmi2FMUstate) -> Vec<u8> {
     let mut size = 0usize;
     assert_eq!(
