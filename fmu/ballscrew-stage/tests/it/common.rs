@@ -1,7 +1,7 @@
 //! Test harness: drives the exported FMI functions through the rlib with a capturing logger.
 #![allow(dead_code)]
 
-#[path = "../../../export/tests/common/mod.rs"]
+#[path = "../../../export/tests/it/log.rs"]
 mod log;
 pub use ballscrew_stage::*;
 pub use log::*;
@@ -144,6 +144,22 @@ impl Drop for Fmu {
     fn drop(&mut self) {
         unsafe { fmi2FreeInstance(self.c) };
     }
+}
+
+/// Steps `from..from + n` of 1 ms with [`current`]: the output bits after each.
+pub fn run(fmu: &Fmu, from: usize, n: usize) -> Vec<[u64; 3]> {
+    (from..from + n)
+        .map(|k| {
+            assert_eq!(fmu.set_real(VR_I, current(k)), fmi2OK);
+            assert_eq!(
+                fmu.step(k as f64 * 1e-3, 1e-3),
+                fmi2OK,
+                "{:?}",
+                fmu.entries()
+            );
+            fmu.outputs().map(f64::to_bits)
+        })
+        .collect()
 }
 
 /// The input current used by the trajectory tests: a few reversals.
