@@ -6,7 +6,7 @@ use std::path::PathBuf;
 
 use clap::Args;
 
-use pilc::config::{Config, ConfigError};
+use pilc::config::Config;
 use pilc::identify::{identify, longest_experiment, write_identification};
 use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
 use pilc::run_folder::{Staging, StopReason};
@@ -47,20 +47,20 @@ fn open_plant(
 ) -> Result<Box<dyn Plant>, Failure> {
     let fmu = match (args.plant, &args.fmu) {
         (Some(PlantKind::Embedded), Some(_)) => {
-            return Err(ConfigError::invalid(
-                "--plant embedded and --fmu contradict each other: the embedded model uses no FMU",
-            )
-            .into());
+            return Err(
+                "--plant embedded and --fmu contradict each other: the embedded model uses no FMU"
+                    .into(),
+            );
         }
         (Some(PlantKind::Embedded), None) => None,
         (_, Some(path)) => Some(path.clone()),
         (kind, None) => match packaged_fmu().filter(|p| p.is_file()) {
             Some(p) => Some(p),
             None if kind == Some(PlantKind::Fmu) => {
-                return Err(ConfigError::invalid(format!(
+                return Err(format!(
                     "--plant fmu: no --fmu given and no FMU packaged at {}",
                     packaged_fmu().unwrap_or_default().display()
-                ))
+                )
                 .into());
             }
             None => {
@@ -87,9 +87,7 @@ pub fn cmd_identify(args: &IdentifyArgs) -> Result<(), Failure> {
         None => Config::default(),
     };
     let settings = config.identify.clone();
-    settings
-        .validate(config.design.ts)
-        .map_err(ConfigError::invalid)?;
+    settings.validate(config.design.ts)?;
     let staging = Staging::begin(&args.out, args.overwrite)?;
     interrupt::guard(staging.cleanup_paths());
     let mut plant = open_plant(

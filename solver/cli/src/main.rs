@@ -5,6 +5,7 @@
 mod bench;
 mod export;
 mod feedforward;
+mod flags;
 mod identify;
 mod init;
 mod interrupt;
@@ -135,7 +136,7 @@ fn main() -> ExitCode {
             ExitCode::from(interrupt::EXIT_INTERRUPTED)
         }
         Err(e) => {
-            eprintln!("error: {}", pilc::error::chain(e.as_ref()));
+            eprintln!("error: {}", flags::error_line(e.as_ref()));
             ExitCode::FAILURE
         }
     }

@@ -141,21 +141,21 @@ fn open_plant(args: &RunArgs, config: &Config) -> Result<Box<dyn PlantSource>, F
     let packaged = packaged_fmu();
     let fmu = match (args.plant, &args.fmu) {
         (Some(PlantKind::Embedded), Some(_)) => {
-            return Err(ConfigError::invalid(
-                "--plant embedded and --fmu contradict each other: the embedded model uses no FMU",
-            )
-            .into());
+            return Err(
+                "--plant embedded and --fmu contradict each other: the embedded model uses no FMU"
+                    .into(),
+            );
         }
         (Some(PlantKind::Embedded), None) => None,
         (_, Some(path)) => Some(path.clone()),
         (kind, None) => match packaged.filter(|p| p.is_file()) {
             Some(p) => Some(p),
             None if kind == Some(PlantKind::Fmu) => {
-                return Err(ConfigError::invalid(format!(
+                return Err(format!(
                     "--plant fmu: no --fmu given and no FMU packaged at {} (`cargo xtask fmu` \
                      packages it)",
                     packaged_fmu().unwrap_or_default().display()
-                ))
+                )
                 .into());
             }
             None => {
@@ -224,7 +224,7 @@ impl LearnOverrides<'_> {
         }
         if let Some(n) = self.trials {
             if n == 0 {
-                return Err(ConfigError::invalid("--trials must be at least 1").into());
+                return Err("--trials must be at least 1".into());
             }
             config.set_total_trials(n);
         }
@@ -307,7 +307,7 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
         }
         let jobs = args.jobs.unwrap_or_else(cores);
         if jobs == 0 {
-            return Err(ConfigError::invalid("--jobs must be at least 1").into());
+            return Err("--jobs must be at least 1".into());
         }
         let mut run = run_parallel(
             config,

@@ -2,7 +2,9 @@
 //! figure too close to 1, a reference that asks for more current than the drive may give, and
 //! S-ILC's error growing trial after trial.
 
-use crate::config::{Config, ConfigError};
+use std::path::PathBuf;
+
+use crate::config::Config;
 use crate::design::{measured_warning, Design, MeasuredConvergence, NominalPlant};
 use crate::identify::Identification;
 use crate::reference::RefSignal;
@@ -33,33 +35,84 @@ pub fn convergence_warning(max_gain: f64) -> Option<String> {
     })
 }
 
+/// Why `measured_frf` gives no frequency response for eq. (12).
+#[derive(Debug, thiserror::Error)]
+pub enum MeasuredFrfError {
+    /// The file cannot be read.
+    #[error("measured_frf {}", path.display())]
+    Read {
+        /// The `measured_frf` file.
+        path: PathBuf,
+        /// Why reading failed.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The file is no `identified.json`.
+    #[error("measured_frf {}: not an identified.json of pilc identify", path.display())]
+    NotIdentification {
+        /// The `measured_frf` file.
+        path: PathBuf,
+        /// Why it does not parse.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// The identification stopped before its frequency response.
+    #[error("measured_frf {}: the identification has no frequency response", path.display())]
+    NoResponse {
+        /// The `measured_frf` file.
+        path: PathBuf,
+    },
+    /// Measured at another sample time than the run's.
+    #[error("measured_frf {}: measured at ts = {measured} s, the run samples at {run} s", path.display())]
+    SampleTime {
+        /// The `measured_frf` file.
+        path: PathBuf,
+        /// Its sample time [s].
+        measured: f64,
+        /// The run's [s].
+        run: f64,
+    },
+    /// The response has no lines.
+    #[error("measured_frf {}: the frequency response has no lines", path.display())]
+    NoLines {
+        /// The `measured_frf` file.
+        path: PathBuf,
+    },
+}
+
 /// Eq. (12) of `design` on the frequency response in `config.measured_frf` (an
 /// `identified.json`), with its warning when it reaches 1; `None` without that setting.
 pub fn measured_frf(
     config: &Config,
     design: &Design,
-) -> Result<Option<(MeasuredConvergence, Option<String>)>, ConfigError> {
+) -> Result<Option<(MeasuredConvergence, Option<String>)>, MeasuredFrfError> {
     let Some(path) = &config.measured_frf else {
         return Ok(None);
     };
-    let bad = |why: String| ConfigError::invalid(format!("measured_frf {}: {why}", path.display()));
-    let text = std::fs::read_to_string(path).map_err(|e| bad(e.to_string()))?;
-    let id: Identification = serde_json::from_str(&text)
-        .map_err(|e| bad(format!("not an identified.json of pilc identify ({e})")))?;
+    let text = std::fs::read_to_string(path).map_err(|source| MeasuredFrfError::Read {
+        path: path.clone(),
+        source,
+    })?;
+    let id: Identification =
+        serde_json::from_str(&text).map_err(|source| MeasuredFrfError::NotIdentification {
+            path: path.clone(),
+            source,
+        })?;
     let frf = id
         .frf
-        .ok_or_else(|| bad("the identification has no frequency response".into()))?;
+        .ok_or_else(|| MeasuredFrfError::NoResponse { path: path.clone() })?;
     let h = &frf.response;
     if (id.ts - design.settings.ts).abs() > 1e-12 * id.ts {
-        return Err(bad(format!(
-            "measured at ts = {} s, the run samples at {} s",
-            id.ts, design.settings.ts
-        )));
+        return Err(MeasuredFrfError::SampleTime {
+            path: path.clone(),
+            measured: id.ts,
+            run: design.settings.ts,
+        });
     }
     let p: Vec<_> = (0..h.len()).map(|l| h.value(l)).collect();
     let m = design
         .measured_convergence(&h.freq_hz, &p)
-        .ok_or_else(|| bad("the frequency response has no lines".into()))?;
+        .ok_or_else(|| MeasuredFrfError::NoLines { path: path.clone() })?;
     let warning = measured_warning(&m, &path.display().to_string());
     Ok(Some((m, warning)))
 }

@@ -2,14 +2,17 @@
 //! protocol's thresholds: for a sweep's rows. `before` is the last trial on the first reference,
 //! `after` the first on the new one, `last` the last trial (5, 6, 10 in Cases 1 and 2).
 
-use crate::config::Method;
+use crate::method::Method;
 use crate::run_folder::Summary;
 
 /// Trials a claim looks at.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub struct ClaimTrials {
+    /// The last trial before the first reference change.
     pub before: usize,
+    /// The first trial after it.
     pub after: usize,
+    /// The last trial of the schedule.
     pub last: usize,
 }
 

@@ -4,14 +4,28 @@ use crate::design::Design;
 use crate::plant::{Plant, PlantError};
 use crate::run_folder::TrialSeries;
 
+/// Why a closed-loop trial stopped before its end.
 #[derive(Debug, thiserror::Error)]
 pub enum TrialError {
+    /// The plant failed.
     #[error(transparent)]
     Plant(#[from] PlantError),
+    /// |e| passed the divergence bound.
     #[error("the tracking error {error:.3e} m exceeds the divergence bound {bound:.3e} m at t = {time:.3} s")]
-    Diverged { error: f64, bound: f64, time: f64 },
+    Diverged {
+        /// |e| there [m].
+        error: f64,
+        /// `divergence_bound` [m].
+        bound: f64,
+        /// The time [s].
+        time: f64,
+    },
+    /// The plant gave a NaN or infinite position.
     #[error("the plant returned a non-finite position at t = {time:.3} s")]
-    NonFinite { time: f64 },
+    NonFinite {
+        /// The time [s].
+        time: f64,
+    },
 }
 
 /// Runs one trial from the plant's initial state: per sample k, read x[k], e[k] = r[k] - x[k],

@@ -5,9 +5,46 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use crate::basis::{motion_sign, BasisFn, BasisSet};
-use crate::config::ConfigError;
 use crate::design::NominalPlant;
 use crate::lsq::Bounds;
+
+/// A value of `[estimator]` (or of its command-line form) that is not allowed.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum EstimatorError {
+    /// An option of [`EstimatorSettings::parse_options`] that does not exist.
+    #[error("unknown estimator `{0}` (expected paper, motion-rows, filtered, average)")]
+    UnknownOption(String),
+    /// `bounds` names no preset.
+    #[error("unknown bounds `{0}` (expected physical or nominal:P with P >= 0 in %)")]
+    UnknownBounds(String),
+    /// Explicit bounds with another count than the method's basis functions.
+    #[error(
+        "estimator bounds have {lower} lower and {upper} upper values, but {method} has {count} \
+         basis functions ({functions}): give one value per entry"
+    )]
+    BoundsCount {
+        /// Lower bounds given.
+        lower: usize,
+        /// Upper bounds given.
+        upper: usize,
+        /// The P-ILC method.
+        method: String,
+        /// Its basis functions.
+        count: usize,
+        /// Its list in words.
+        functions: String,
+    },
+    /// A lower bound above its upper bound (or a NaN bound).
+    #[error("estimator bounds: lower {lower} > upper {upper} for {parameter}")]
+    BoundsOrder {
+        /// The lower bound.
+        lower: f64,
+        /// The upper bound.
+        upper: f64,
+        /// The component of theta they bound.
+        parameter: String,
+    },
+}
 
 /// Box bounds on theta.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -18,9 +55,15 @@ pub enum BoundsSpec {
     Preset(String),
     /// Explicit bounds, one per entry of each P-ILC method's bases list (original units; use a
     /// large number for "none").
-    Explicit { lower: Vec<f64>, upper: Vec<f64> },
+    Explicit {
+        /// Lower bound of each component.
+        lower: Vec<f64>,
+        /// Upper bound of each component.
+        upper: Vec<f64>,
+    },
 }
 
+/// `[estimator]`: how P-ILC estimates theta from a trial.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct EstimatorSettings {
@@ -107,7 +150,7 @@ impl ThetaAverage {
 impl EstimatorSettings {
     /// Parses the CLI form: `paper`, or a comma list of `motion-rows`, `filtered` and
     /// `average`.
-    pub fn parse_options(&mut self, s: &str) -> Result<(), ConfigError> {
+    pub fn parse_options(&mut self, s: &str) -> Result<(), EstimatorError> {
         for part in s.split(',').map(str::trim) {
             match part {
                 "paper" => {
@@ -118,11 +161,7 @@ impl EstimatorSettings {
                 "motion-rows" => self.motion_rows = true,
                 "filtered" => self.filtered = true,
                 "average" => self.average = true,
-                other => {
-                    return Err(ConfigError::invalid(format!(
-                    "unknown estimator `{other}` (expected paper, motion-rows, filtered, average)"
-                )))
-                }
+                other => return Err(EstimatorError::UnknownOption(other.to_string())),
             }
         }
         Ok(())
@@ -160,19 +199,19 @@ impl EstimatorSettings {
         set: &BasisSet,
         method: &str,
         nominal: &NominalPlant,
-    ) -> Result<Option<Bounds>, ConfigError> {
+    ) -> Result<Option<Bounds>, EstimatorError> {
         let n = set.len();
         let b = match &self.bounds {
             None => return Ok(None),
             Some(BoundsSpec::Explicit { lower, upper }) => {
                 if lower.len() != n || upper.len() != n {
-                    return Err(ConfigError::invalid(format!(
-                        "estimator bounds have {} lower and {} upper values, but {method} has {n} \
-                         basis functions ({}): give one value per entry",
-                        lower.len(),
-                        upper.len(),
-                        set.describe()
-                    )));
+                    return Err(EstimatorError::BoundsCount {
+                        lower: lower.len(),
+                        upper: upper.len(),
+                        method: method.to_string(),
+                        count: n,
+                        functions: set.describe(),
+                    });
                 }
                 Bounds {
                     lower: lower.clone(),
@@ -186,11 +225,7 @@ impl EstimatorSettings {
                         p.strip_prefix("nominal:")
                             .and_then(|v| v.parse().ok())
                             .filter(|v: &f64| v.is_finite() && *v >= 0.0)
-                            .ok_or_else(|| {
-                                ConfigError::invalid(format!(
-                                    "unknown bounds `{p}` (expected physical or nominal:P with P >= 0 in %)"
-                                ))
-                            })?,
+                            .ok_or_else(|| EstimatorError::UnknownBounds(p.clone()))?,
                     ),
                 };
                 let theta_n = nominal.theta();
@@ -224,12 +259,11 @@ impl EstimatorSettings {
                 .is_some_and(|o| o.is_le())
         };
         if let Some(k) = (0..n).find(|&k| !ordered(k)) {
-            return Err(ConfigError::invalid(format!(
-                "estimator bounds: lower {} > upper {} for {}",
-                b.lower[k],
-                b.upper[k],
-                set.parameter_names()[k]
-            )));
+            return Err(EstimatorError::BoundsOrder {
+                lower: b.lower[k],
+                upper: b.upper[k],
+                parameter: set.parameter_names()[k].clone(),
+            });
         }
         Ok(Some(b))
     }
@@ -239,7 +273,7 @@ impl EstimatorSettings {
         &self,
         lists: impl IntoIterator<Item = (&'a str, &'a BasisSet)>,
         nominal: &NominalPlant,
-    ) -> Result<(), ConfigError> {
+    ) -> Result<(), EstimatorError> {
         for (method, set) in lists {
             self.bounds_for(set, method, nominal)?;
         }

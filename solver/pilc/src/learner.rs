@@ -11,68 +11,134 @@
 use std::collections::BTreeMap;
 
 use crate::basis::{self, BasisError, BasisFn, BasisSet};
+use crate::checks::MeasuredFrfError;
 use crate::closed_loop::{run_closed_loop, TrialError};
-use crate::config::{Config, ConfigError, Method};
+use crate::config::{Config, ConfigError};
 use crate::design::filters::LaneFilter;
 use crate::design::{Design, DesignError};
 use crate::estimator::ThetaAverage;
 use crate::lsq::{self, Bounds, Estimate, EstimateError, LsOptions, RowSource};
+use crate::method::Method;
 use crate::plant::{Plant, PlantError};
 use crate::reference::{RefError, RefSignal};
 use crate::run_folder::{Trial, TrialRecord, TrialSeries};
 
+/// Why the learner cannot start, go on or learn from a trial.
 #[derive(Debug, thiserror::Error)]
 pub enum LearnError {
+    /// The configuration is not valid.
     #[error(transparent)]
     Config(#[from] ConfigError),
+    /// The plant failed outside a trial.
     #[error(transparent)]
     Plant(#[from] PlantError),
+    /// The controller or the learning filters cannot be designed.
     #[error("the controller and filter design failed")]
     Design(#[from] DesignError),
+    /// A reference of the schedule cannot be sampled.
     #[error("reference `{name}`")]
     Reference {
+        /// The reference's name.
         name: String,
+        /// Why it cannot be sampled.
         #[source]
         source: RefError,
     },
-    /// A learning state handed to [`Learner::resume`] or a trial handed to
-    /// [`Learner::learn_from`] that does not fit the configuration.
-    #[error("{0}")]
-    State(String),
+    /// `measured_frf` is not usable.
+    #[error(transparent)]
+    MeasuredFrf(#[from] MeasuredFrfError),
+    /// A method the configuration does not list.
+    #[error("method {} is not configured", .0.name())]
+    NotConfigured(Method),
+    /// [`Learner::resume`] at trial 0.
+    #[error("trials count from 1")]
+    TrialZero,
+    /// [`Learner::resume`] without the state of a configured method.
+    #[error("no state for {}", .0.name())]
+    NoState(Method),
+    /// [`Learner::resume`] with a state of a method the configuration does not list.
+    #[error("a state for {}, which is not configured", .0.name())]
+    UnconfiguredState(Method),
+    /// A state handed to [`Learner::resume`] of another size than the method's.
+    #[error(
+        "the state of {} has {f_len} feedforward samples and {theta_len} parameters, expected \
+         {want_f} and {want_theta}",
+        method.name()
+    )]
+    StateShape {
+        /// The method.
+        method: Method,
+        /// Feedforward samples of the state.
+        f_len: usize,
+        /// Parameters of the state.
+        theta_len: usize,
+        /// Feedforward samples the method has.
+        want_f: usize,
+        /// Parameters the method has.
+        want_theta: usize,
+    },
+    /// A trial handed to [`Learner::learn_from`] with another number of samples.
+    #[error("trial {trial} ({}): the signals do not have the trial's {samples} samples", method.name())]
+    TrialLength {
+        /// The trial.
+        trial: usize,
+        /// Its method.
+        method: Method,
+        /// Samples a trial has.
+        samples: usize,
+    },
+    /// Eq. (12) is not met and `force` is not set.
     #[error(
         "the learning filters do not converge: max |Q(1 - S_n P_n L)| = {0:.4} >= 1 (eq. 12); \
-         change n_q or the controller, or pass --force to learn anyway"
+         change n_q or the controller, or set force to learn anyway"
     )]
     NotConvergent(f64),
+    /// A reference needs more current than `current_limit` and `force` is not set.
     #[error(
         "reference `{reference}` needs {planned:.3} A from the nominal model alone, above \
          current_limit = {limit} A (a reference in mm instead of m?); raise current_limit or \
-         pass --force"
+         set force"
     )]
     CurrentLimit {
+        /// The reference.
         reference: String,
+        /// Its largest rigid-body current from the nominal model [A].
         planned: f64,
+        /// `current_limit` [A].
         limit: f64,
     },
+    /// A basis function cannot give its column on a reference.
     #[error("{method} on reference `{reference}`")]
     Basis {
+        /// The P-ILC method.
         method: &'static str,
+        /// The reference.
         reference: String,
+        /// Why the column is missing.
         #[source]
         source: BasisError,
     },
+    /// A trial failed in the closed loop.
     #[error("trial {trial} ({method})")]
     Trial {
+        /// The trial.
         trial: usize,
+        /// Its method.
         method: &'static str,
+        /// How it failed.
         #[source]
         source: TrialError,
     },
+    /// The least squares of a P-ILC update failed.
     #[error("trial {trial} ({method}): cannot estimate theta on reference `{reference}`")]
     Estimate {
+        /// The trial.
         trial: usize,
+        /// Its method.
         method: &'static str,
+        /// Its reference.
         reference: String,
+        /// Why the estimate failed.
         #[source]
         source: EstimateError,
     },
@@ -94,6 +160,8 @@ pub struct MethodState {
 /// Share of the fitted signal below which a column's parameter is flagged as not excited.
 const MIN_SHARE: f64 = 0.01;
 
+/// The learning of every configured method over a schedule: the design, the sampled
+/// references, each method's state between trials, and the trial it runs next.
 pub struct Learner {
     config: Config,
     design: Design,
@@ -157,7 +225,8 @@ impl Learner {
             };
             if let Some(b) = config
                 .estimator
-                .bounds_for(set, m.name(), &config.nominal)?
+                .bounds_for(set, m.name(), &config.nominal)
+                .map_err(ConfigError::from)?
             {
                 bounds.insert(m, b);
             }
@@ -192,10 +261,12 @@ impl Learner {
         Ok(learner)
     }
 
+    /// The configuration it learns with.
     pub fn config(&self) -> &Config {
         &self.config
     }
 
+    /// The controller and learning filters, designed on `[nominal]`.
     pub fn design(&self) -> &Design {
         &self.design
     }
@@ -205,6 +276,7 @@ impl Learner {
         self.next_trial
     }
 
+    /// Whether every trial of the schedule has run.
     pub fn finished(&self) -> bool {
         self.next_trial > self.config.total_trials()
     }
@@ -289,9 +361,10 @@ impl Learner {
     /// (S-ILC's learned signal, or Psi(r) theta for P-ILC).
     pub fn feedforward(&self, method: Method) -> Result<(String, Vec<f64>), LearnError> {
         let (ref_name, sig) = self.next_reference()?;
-        let state = self.states.get(&method).ok_or_else(|| {
-            LearnError::State(format!("method {} is not configured", method.name()))
-        })?;
+        let state = self
+            .states
+            .get(&method)
+            .ok_or_else(|| LearnError::NotConfigured(method))?;
         let f = match self.regressor(method, &ref_name, sig)? {
             None => state.f_next.clone(),
             Some(cols) => basis::feedforward(&cols, &state.theta_next),
@@ -313,27 +386,23 @@ impl Learner {
     ) -> Result<(), LearnError> {
         let n1 = self.config.n_samples() + 1;
         if next_trial == 0 {
-            return Err(LearnError::State("trials count from 1".into()));
+            return Err(LearnError::TrialZero);
         }
         for &m in &self.config.methods {
-            let s = states
-                .get(&m)
-                .ok_or_else(|| LearnError::State(format!("no state for {}", m.name())))?;
+            let s = states.get(&m).ok_or(LearnError::NoState(m))?;
             let (f_len, theta_len) = self.basis_of(m).map_or((n1, 0), |b| (0, b.len()));
             if s.f_next.len() != f_len || s.theta_next.len() != theta_len {
-                return Err(LearnError::State(format!(
-                    "the state of {} has {} feedforward samples and {} parameters, expected {f_len} and {theta_len}",
-                    m.name(),
-                    s.f_next.len(),
-                    s.theta_next.len()
-                )));
+                return Err(LearnError::StateShape {
+                    method: m,
+                    f_len: s.f_next.len(),
+                    theta_len: s.theta_next.len(),
+                    want_f: f_len,
+                    want_theta: theta_len,
+                });
             }
         }
         if let Some(m) = states.keys().find(|m| !self.config.methods.contains(m)) {
-            return Err(LearnError::State(format!(
-                "a state for {}, which is not configured",
-                m.name()
-            )));
+            return Err(LearnError::UnconfiguredState(*m));
         }
         self.states = states;
         self.next_trial = next_trial;
@@ -344,22 +413,21 @@ impl Learner {
     /// signals, with `r` and `f` as [`Learner::feedforward`] gave them and `x`, `e` measured.
     /// Updates the method's state and returns the trial's row and signals as `run_trial` does.
     /// Call it once per configured method, then [`Learner::end_trial`].
-    /// Learns from the next trial of `method` run elsewhere (a machine): `series` holds its
-    /// signals, with `r` and `f` as [`Learner::feedforward`] gave them and `x`, `e` measured.
-    /// Updates the method's state and returns the trial's row and signals as `run_trial` does.
-    /// Call it once per configured method, then [`Learner::end_trial`].
     pub fn learn_from(&mut self, method: Method, series: TrialSeries) -> Result<Trial, LearnError> {
         let j = self.next_trial;
         let (ref_name, sig) = self.next_reference()?;
-        let state = self.states.get(&method).cloned().ok_or_else(|| {
-            LearnError::State(format!("method {} is not configured", method.name()))
-        })?;
+        let state = self
+            .states
+            .get(&method)
+            .cloned()
+            .ok_or_else(|| LearnError::NotConfigured(method))?;
         let n1 = sig.len();
         if [series.r.len(), series.e.len(), series.f.len()] != [n1; 3] {
-            return Err(LearnError::State(format!(
-                "trial {j} ({}): the signals do not have the trial's {n1} samples",
-                method.name()
-            )));
+            return Err(LearnError::TrialLength {
+                trial: j,
+                method,
+                samples: n1,
+            });
         }
         let psi = self.regressor(method, &ref_name, sig)?;
         let (trial, next) = self.learn(method, j, &state, &ref_name, psi, series)?;
@@ -531,7 +599,7 @@ fn trust_warnings(set: &BasisSet, est: &Estimate) -> Vec<String> {
 /// The learning filter step, eq. (8): f~ = Q(f + L e) (S-ILC's next feedforward, and what P-ILC
 /// projects).
 pub fn learning_step(design: &Design, f: &[f64], e: &[f64]) -> Vec<f64> {
-    design.apply_q_of_f_plus_l(f, e)
+    design.q_of_f_plus_l_e(f, e)
 }
 
 /// eq. (23b): theta = argmin || S_n P_n f~ - S_n P_n X theta || over the columns X (Psi, or

@@ -26,6 +26,7 @@ pub mod estimator;
 pub mod identify;
 pub mod learner;
 pub mod lsq;
+pub mod method;
 pub mod plant;
 pub mod reference;
 pub mod run_folder;

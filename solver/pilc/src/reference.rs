@@ -35,25 +35,42 @@ pub struct CosTerm {
 #[serde(tag = "kind", rename_all = "kebab-case", deny_unknown_fields)]
 pub enum Reference {
     /// r = sum a (1 - cos(2 pi f t)) for t in [0, t_end] (closed), 0 after.
-    Cosines { terms: Vec<CosTerm>, t_end: f64 },
+    Cosines {
+        /// The cosine terms.
+        terms: Vec<CosTerm>,
+        /// End of the motion [s].
+        t_end: f64,
+    },
     /// Quintic minimum-jerk moves between knots (t [s], r [m]), at rest at every knot; r holds
     /// the first knot's value before it and the last knot's value after it.
-    MinJerk { knots: Vec<(f64, f64)> },
+    MinJerk {
+        /// The knots (t [s], r [m]), t strictly increasing.
+        knots: Vec<(f64, f64)>,
+    },
     /// CSV file with header `t,r` (s, m) and optionally more named columns (`t,r,load`),
     /// strictly increasing t, covering the whole trial.
     /// A relative path is relative to the working directory (see [`Reference::with_base_dir`]).
-    Csv { path: PathBuf },
+    Csv {
+        /// The CSV file.
+        path: PathBuf,
+    },
 }
 
 /// A sampled reference: n+1 samples of r [m], r_dot [m/s], r_ddot [m/s^2], jerk [m/s^3],
 /// snap [m/s^4], and a CSV reference's user columns by name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RefSignal {
+    /// Position r [m].
     pub r: Vec<f64>,
+    /// Velocity [m/s].
     pub r_dot: Vec<f64>,
+    /// Acceleration [m/s^2].
     pub r_ddot: Vec<f64>,
+    /// Jerk [m/s^3].
     pub r_dddot: Vec<f64>,
+    /// Snap [m/s^4].
     pub r_ddddot: Vec<f64>,
+    /// A CSV reference's user columns by name, sampled as r.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub columns: BTreeMap<String, Vec<f64>>,
 }
@@ -76,37 +93,53 @@ impl RefSignal {
         self.r.len()
     }
 
+    /// Whether it has no samples.
     pub fn is_empty(&self) -> bool {
         self.r.is_empty()
     }
 }
 
+/// Why a reference cannot be sampled.
 #[derive(Debug, thiserror::Error)]
 pub enum RefError {
+    /// A definition no reference can have (what is wrong).
     #[error("invalid reference: {0}")]
     Invalid(String),
-    #[error("cannot read reference file {}: {source}", path.display())]
+    /// The CSV file cannot be read.
+    #[error("cannot read reference file {}", path.display())]
     Io {
+        /// The CSV file.
         path: PathBuf,
+        /// Why reading failed.
         source: std::io::Error,
     },
+    /// A line of the CSV file that is not a row of the table.
     #[error("{}:{line}: {msg}", path.display())]
     Csv {
+        /// The CSV file.
         path: PathBuf,
+        /// Its line (1-based).
         line: usize,
+        /// What is wrong with it.
         msg: String,
     },
+    /// The table does not cover the trial.
     #[error(
         "{}: the table covers t in [{t_first}, {t_last}] s but the trial needs [0, {t_end}] s; \
          extend the table or shorten the trial",
         path.display()
     )]
     OutOfRange {
+        /// The CSV file.
         path: PathBuf,
+        /// First time of the table [s].
         t_first: f64,
+        /// Last time of the table [s].
         t_last: f64,
+        /// End of the trial [s].
         t_end: f64,
     },
+    /// A built-in name that does not exist.
     #[error("unknown reference {0:?}: expected ref1 .. ref6")]
     UnknownName(String),
 }

@@ -13,9 +13,10 @@ use std::sync::atomic::{AtomicBool, Ordering};
 use std::sync::{mpsc, Condvar, Mutex};
 use std::time::{Instant, SystemTime};
 
-use crate::config::{Config, Method};
+use crate::config::Config;
 use crate::design::MeasuredConvergence;
 use crate::learner::{LearnError, Learner, MethodState};
+use crate::method::Method;
 use crate::plant::{Parameters, Plant, PlantError, PlantInfo, PlantSource, ResetStrategy};
 use crate::run_folder::{
     self, Convergence, MethodTrials, RunFolderError, SignalFormat, StopReason, Summary, Trial,
@@ -25,6 +26,7 @@ use crate::{checks, error, truth};
 
 /// What a run produced: `summary.json` and the signals of every finished trial.
 pub struct RunOutput {
+    /// What `summary.json` holds.
     pub summary: Summary,
     /// The signals of each (method, trial).
     pub series: BTreeMap<(Method, usize), TrialSeries>,

@@ -38,16 +38,38 @@ pub struct TruthSettings {
     pub t_c: f64,
 }
 
+/// A `[truth]` value that is no physical parameter.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum TruthError {
+    /// J, K_T or R is not a positive number.
+    #[error("truth.{key} must be a positive number, got {value}")]
+    NotPositive {
+        /// The key: `J`, `K_T` or `R`.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// D or T_c is negative or not a number.
+    #[error("truth.{key} must be a number >= 0, got {value}")]
+    Negative {
+        /// The key: `D` or `T_c`.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+    },
+}
+
 impl TruthSettings {
-    pub fn validate(&self) -> Result<(), String> {
-        for (k, v) in [("J", self.j), ("K_T", self.k_t), ("R", self.r)] {
-            if !(v.is_finite() && v > 0.0) {
-                return Err(format!("truth.{k} must be a positive number, got {v}"));
+    /// J, K_T and R must be positive, D and T_c at least 0.
+    pub fn validate(&self) -> Result<(), TruthError> {
+        for (key, value) in [("J", self.j), ("K_T", self.k_t), ("R", self.r)] {
+            if !(value.is_finite() && value > 0.0) {
+                return Err(TruthError::NotPositive { key, value });
             }
         }
-        for (k, v) in [("D", self.d), ("T_c", self.t_c)] {
-            if !(v.is_finite() && v >= 0.0) {
-                return Err(format!("truth.{k} must be a number >= 0, got {v}"));
+        for (key, value) in [("D", self.d), ("T_c", self.t_c)] {
+            if !(value.is_finite() && value >= 0.0) {
+                return Err(TruthError::Negative { key, value });
             }
         }
         Ok(())

@@ -21,10 +21,16 @@ pub enum BasisFn {
     /// r_dot [m/s]; theta: D/(R K_T) [A s/m].
     RDot,
     /// b_rf (eq. 18) with its slope width [m] (None: the config's global `x_mu`); theta: T_c/K_T [A].
-    BRf { x_mu: Option<f64> },
+    BRf {
+        /// Its slope width [m] (None: the global `x_mu`).
+        x_mu: Option<f64>,
+    },
     /// The Dahl-shaped friction function with the width of region 1 [m] (None: twice the
     /// global `x_mu`, the paper's ratio); theta: T_c/K_T [A].
-    BDahl { x_region: Option<f64> },
+    BDahl {
+        /// The width of region 1 [m] (None: twice the global `x_mu`).
+        x_region: Option<f64>,
+    },
     /// Jerk r_dddot [m/s^3]; theta [A s^3/m].
     RDddot,
     /// Snap r_ddddot [m/s^4]; theta [A s^4/m].
@@ -32,11 +38,24 @@ pub enum BasisFn {
     /// sign(r_dot), 0 at rest (`motion_sign`); theta [A].
     SignRDot,
     /// b_rf sin(2 pi r / lambda), lambda [m] > 0; theta [A].
-    BRfSin { lambda: f64, x_mu: Option<f64> },
+    BRfSin {
+        /// Period of the ripple in r [m].
+        lambda: f64,
+        /// Slope width of its b_rf [m] (None: the global `x_mu`).
+        x_mu: Option<f64>,
+    },
     /// b_rf cos(2 pi r / lambda), lambda [m] > 0; theta [A].
-    BRfCos { lambda: f64, x_mu: Option<f64> },
+    BRfCos {
+        /// Period of the ripple in r [m].
+        lambda: f64,
+        /// Slope width of its b_rf [m] (None: the global `x_mu`).
+        x_mu: Option<f64>,
+    },
     /// A user column `name` of a CSV reference, sampled as r; theta [A per column unit].
-    Column { name: String },
+    Column {
+        /// The column's name in the CSV header.
+        name: String,
+    },
 }
 
 /// The `fn` names, in the order of the documentation.
@@ -56,15 +75,62 @@ pub const FN_NAMES: [&str; 10] = [
 /// Why a basis function cannot give its column.
 #[derive(Debug, thiserror::Error)]
 pub enum BasisError {
+    /// A `column` function on a reference without that column.
     #[error(
         "basis function `column` (name = {name:?}) needs the column `{name}` of a CSV reference; \
          the reference has {}",
         if available.is_empty() { "no user column".to_string() } else { format!("only {}", available.join(", ")) }
     )]
     MissingColumn {
+        /// The column the function reads.
         name: String,
+        /// The user columns the reference has.
         available: Vec<String>,
     },
+}
+
+/// Why a `[bases]` entry is no basis function.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum BasisSpecError {
+    /// A `fn` name that does not exist.
+    #[error("unknown basis function `{0}` (expected {list})", list = FN_NAMES.join(", "))]
+    UnknownFunction(String),
+    /// A setting the function does not have.
+    #[error(
+        "basis function `{function}` has no setting `{setting}`{}",
+        if allowed.is_empty() {
+            format!(" (it has none: write it as the string \"{function}\")")
+        } else {
+            format!(" (its settings: {})", allowed.join(", "))
+        }
+    )]
+    NoSuchSetting {
+        /// The function's `fn` name.
+        function: String,
+        /// The setting given.
+        setting: &'static str,
+        /// The settings it has.
+        allowed: &'static [&'static str],
+    },
+    /// `b_rf_sin` or `b_rf_cos` without `lambda`.
+    #[error("basis function `{0}` needs `lambda`, the period of the ripple in r [m]")]
+    NeedsLambda(String),
+    /// `column` without `name`.
+    #[error("basis function `column` needs `name`, the column of the reference CSV")]
+    NeedsColumnName,
+    /// A length setting that is not a positive number.
+    #[error("basis function `{function}`: {setting} must be a positive number [m], got {value}")]
+    NotPositive {
+        /// The function's `fn` name.
+        function: &'static str,
+        /// The setting: `x_mu`, `x_region` or `lambda`.
+        setting: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// `column` with an empty name.
+    #[error("basis function `column`: name must not be empty")]
+    EmptyColumnName,
 }
 
 impl BasisFn {
@@ -183,15 +249,16 @@ impl BasisFn {
     }
 
     /// Checks its settings (the config reader calls it on every entry).
-    fn check(self) -> Result<Self, String> {
-        let pos = |what: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+    fn check(self) -> Result<Self, BasisSpecError> {
+        let pos = |setting: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
                 Ok(())
             } else {
-                Err(format!(
-                    "basis function `{}`: {what} must be a positive number [m], got {v}",
-                    self.fn_name()
-                ))
+                Err(BasisSpecError::NotPositive {
+                    function: self.fn_name(),
+                    setting,
+                    value,
+                })
             }
         };
         match &self {
@@ -202,7 +269,7 @@ impl BasisFn {
                 x_mu.map_or(Ok(()), |v| pos("x_mu", v))?;
             }
             BasisFn::Column { name } if name.trim().is_empty() => {
-                return Err("basis function `column`: name must not be empty".into())
+                return Err(BasisSpecError::EmptyColumnName)
             }
             _ => {}
         }
@@ -279,13 +346,6 @@ impl<'de> Deserialize<'de> for BasisFn {
     }
 }
 
-fn unknown_fn(name: &str) -> String {
-    format!(
-        "unknown basis function `{name}` (expected {})",
-        FN_NAMES.join(", ")
-    )
-}
-
 /// The entry's function, with its settings checked.
 fn build(
     name: &str,
@@ -293,14 +353,14 @@ fn build(
     x_mu: Option<f64>,
     x_region: Option<f64>,
     column: Option<String>,
-) -> Result<BasisFn, String> {
-    let allowed: &[&str] = match name {
+) -> Result<BasisFn, BasisSpecError> {
+    let allowed: &'static [&'static str] = match name {
         "b_rf" => &["x_mu"],
         "b_dahl" => &["x_region"],
         "b_rf_sin" | "b_rf_cos" => &["lambda", "x_mu"],
         "column" => &["name"],
         n if FN_NAMES.contains(&n) => &[],
-        n => return Err(unknown_fn(n)),
+        n => return Err(BasisSpecError::UnknownFunction(n.to_string())),
     };
     for (key, given) in [
         ("lambda", lambda.is_some()),
@@ -309,21 +369,14 @@ fn build(
         ("name", column.is_some()),
     ] {
         if given && !allowed.contains(&key) {
-            return Err(format!(
-                "basis function `{name}` has no setting `{key}`{}",
-                if allowed.is_empty() {
-                    " (it has none: write it as the string \"".to_string() + name + "\")"
-                } else {
-                    format!(" (its settings: {})", allowed.join(", "))
-                }
-            ));
+            return Err(BasisSpecError::NoSuchSetting {
+                function: name.to_string(),
+                setting: key,
+                allowed,
+            });
         }
     }
-    let need_lambda = || {
-        lambda.ok_or_else(|| {
-            format!("basis function `{name}` needs `lambda`, the period of the ripple in r [m]")
-        })
-    };
+    let need_lambda = || lambda.ok_or_else(|| BasisSpecError::NeedsLambda(name.to_string()));
     let f = match name {
         "r_ddot" => BasisFn::RDdot,
         "r_dot" => BasisFn::RDot,
@@ -341,9 +394,7 @@ fn build(
             x_mu,
         },
         _ => BasisFn::Column {
-            name: column.ok_or_else(|| {
-                "basis function `column` needs `name`, the column of the reference CSV".to_string()
-            })?,
+            name: column.ok_or(BasisSpecError::NeedsColumnName)?,
         },
     };
     f.check()

@@ -4,8 +4,8 @@
 mod functions;
 mod set;
 
-pub use functions::{BasisError, BasisFn, FN_NAMES};
-pub use set::{Bases, BasisSet};
+pub use functions::{BasisError, BasisFn, BasisSpecError, FN_NAMES};
+pub use set::{Bases, BasisSet, EmptyBasisList};
 
 /// Relative threshold below which r_dot counts as zero (rest): |r_dot| <= 1e-12 max|r_dot|.
 pub const REST_REL_TOL: f64 = 1e-12;
@@ -146,7 +146,7 @@ mod tests {
             "{json}"
         );
         assert_eq!(serde_json::from_str::<Bases>(&json).unwrap(), b);
-        assert_eq!(Bases::default().of(crate::config::Method::SIlc), None);
+        assert_eq!(Bases::default().of(crate::method::Method::SIlc), None);
     }
 
     #[test]

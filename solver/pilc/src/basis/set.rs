@@ -5,7 +5,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::functions::{BasisError, BasisFn};
-use crate::config::Method;
+use crate::method::Method;
 use crate::reference::RefSignal;
 
 /// The basis functions of one P-ILC method: never empty.
@@ -13,10 +13,15 @@ use crate::reference::RefSignal;
 #[serde(try_from = "Vec<BasisFn>", into = "Vec<BasisFn>")]
 pub struct BasisSet(Vec<BasisFn>);
 
-impl TryFrom<Vec<BasisFn>> for BasisSet {
-    type Error = String;
+/// A bases list without functions.
+#[derive(Debug, Clone, Copy, PartialEq, Eq, thiserror::Error)]
+#[error("a bases list is empty: give at least one basis function")]
+pub struct EmptyBasisList;
 
-    fn try_from(v: Vec<BasisFn>) -> Result<Self, String> {
+impl TryFrom<Vec<BasisFn>> for BasisSet {
+    type Error = EmptyBasisList;
+
+    fn try_from(v: Vec<BasisFn>) -> Result<Self, EmptyBasisList> {
         Self::new(v)
     }
 }
@@ -28,9 +33,10 @@ impl From<BasisSet> for Vec<BasisFn> {
 }
 
 impl BasisSet {
-    pub fn new(functions: Vec<BasisFn>) -> Result<Self, String> {
+    /// The list of `functions`, in order; an empty one is an error.
+    pub fn new(functions: Vec<BasisFn>) -> Result<Self, EmptyBasisList> {
         if functions.is_empty() {
-            return Err("a bases list is empty: give at least one basis function".into());
+            return Err(EmptyBasisList);
         }
         Ok(Self(functions))
     }
@@ -49,6 +55,7 @@ impl BasisSet {
         ])
     }
 
+    /// The functions, in column order.
     pub fn functions(&self) -> &[BasisFn] {
         &self.0
     }
@@ -79,6 +86,7 @@ impl BasisSet {
             .collect()
     }
 
+    /// Units of theta's components, in order.
     pub fn parameter_units(&self) -> Vec<String> {
         self.0.iter().map(BasisFn::parameter_unit).collect()
     }

@@ -326,7 +326,7 @@ fn fir_interior<const W: usize>(half: &[f64], seg: &[f64]) -> [f64; W] {
 /// streams block by block, f is added, and the symmetric FIR Q (`q_half`) follows `m` samples
 /// behind, so only the output is ever a whole-trial buffer. Bitwise equal to
 /// `symmetric_fir_into(q_half, f + advanced_iir_fir_into(e))`.
-pub fn q_of_f_plus_l(
+pub fn q_of_f_plus_l_e(
     advance: usize,
     fir: &[f64],
     sections: &[[f64; 2]],
@@ -405,6 +405,7 @@ pub struct AdvancedIirFir<'a> {
 }
 
 impl<'a> AdvancedIirFir<'a> {
+    /// The stream of `u` through `fir` and `sections`, its output `advance` samples early.
     pub fn new(advance: usize, fir: &'a [f64], sections: &'a [[f64; 2]], u: &'a [f64]) -> Self {
         let mut s = Self {
             advance,

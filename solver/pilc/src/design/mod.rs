@@ -57,6 +57,7 @@ impl Default for NominalPlant {
 }
 
 impl NominalPlant {
+    /// P_n(s) = R K_T / (J s^2 + D s), from the current [A] to the position [m].
     pub fn continuous_tf(&self) -> ContinuousTf {
         ContinuousTf::new(
             Poly::constant(self.r * self.k_t),
@@ -107,17 +108,22 @@ impl Default for DesignSettings {
     }
 }
 
+/// Why the controller or the learning filters cannot be designed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DesignError {
+    /// A nominal model or setting no design can take (what is wrong).
     #[error("invalid design input: {0}")]
     Invalid(String),
+    /// The bandwidth is too low for the pole-placement PID (4 w J - D).
     #[error(
         "the pole-placement PID needs 4 w J - D > 0 (tau = J/(4 w J - D) > 0), got 4 w J - D = {0:.6e}: \
          raise the bandwidth"
     )]
     TauNotPositive(f64),
+    /// The discrete closed loop is unstable (its largest pole modulus).
     #[error("the discrete closed loop is unstable: largest pole modulus {0:.6}")]
     UnstableClosedLoop(f64),
+    /// S_n P_n cannot be inverted by zero-phase error tracking (why).
     #[error("S_n P_n has no zero-phase-compensable structure: {0}")]
     Zpetc(String),
 }
@@ -127,10 +133,15 @@ pub enum DesignError {
 pub struct Controller {
     /// Closed-loop pole frequency w = 2 pi bandwidth [rad/s].
     pub w: f64,
+    /// Derivative filter time constant [s].
     pub tau: f64,
+    /// Coefficient of s^2 of the numerator.
     pub b2: f64,
+    /// Coefficient of s of the numerator.
     pub b1: f64,
+    /// Constant of the numerator.
     pub b0: f64,
+    /// C(s).
     pub continuous: ContinuousTf,
     /// Tustin at Ts, monic denominator.
     pub discrete: DiscreteTf,
@@ -139,6 +150,7 @@ pub struct Controller {
 /// A zero of S_n P_n and how L handles it.
 #[derive(Debug, Clone, Copy, PartialEq)]
 pub struct SpZero {
+    /// The zero.
     pub z: Complex<f64>,
     /// true: cancelled by L; false: zero-phase compensated.
     pub cancelled: bool,
@@ -179,10 +191,13 @@ pub struct Zpetc {
 /// The complete design.
 #[derive(Debug, Clone, PartialEq)]
 pub struct Design {
+    /// The nominal model it is designed on.
     pub plant: NominalPlant,
+    /// Its settings.
     pub settings: DesignSettings,
     /// P_n(z), ZOH at Ts (monic denominator).
     pub pn: DiscreteTf,
+    /// The feedback controller C.
     pub controller: Controller,
     /// S_n P_n(z) = P_n / (1 + C P_n) from (f - d) to x (monic denominator).
     pub sp: DiscreteTf,
@@ -190,6 +205,7 @@ pub struct Design {
     pub sp_zeros: Vec<SpZero>,
     /// Poles of S_n P_n (= closed-loop poles).
     pub sp_poles: Vec<Complex<f64>>,
+    /// The learning filter L (zero-phase inverse of S_n P_n).
     pub zpetc: Zpetc,
     /// Q taps h[-N_Q..=N_Q] (symmetric, sum 1).
     pub q_taps: Vec<f64>,
@@ -208,6 +224,7 @@ fn check(ok: bool, msg: impl FnOnce() -> String) -> Result<(), DesignError> {
 }
 
 impl Design {
+    /// The controller, S_n P_n, L and Q for `plant` with `settings`, and eq. (12) on its grid.
     pub fn new(plant: &NominalPlant, settings: &DesignSettings) -> Result<Self, DesignError> {
         let p = *plant;
         let s = settings.clone();
@@ -476,6 +493,7 @@ impl Design {
         out
     }
 
+    /// [`Design::apply_sp`] into `out` (as long as `u`).
     pub fn apply_sp_into(&self, u: &[f64], out: &mut [f64]) {
         ControllerState::new(&self.sp).run_into(u, out);
     }
@@ -487,6 +505,7 @@ impl Design {
         out
     }
 
+    /// [`Design::apply_l`] into `out` (as long as `u`).
     pub fn apply_l_into(&self, u: &[f64], out: &mut [f64]) {
         let z = &self.zpetc;
         filters::advanced_iir_fir_into(z.advance, &z.fir, &z.sections, u, out);
@@ -499,16 +518,17 @@ impl Design {
         out
     }
 
+    /// [`Design::apply_q`] into `out` (as long as `u`).
     pub fn apply_q_into(&self, u: &[f64], out: &mut [f64]) {
         filters::symmetric_fir_into(&self.q_taps[self.settings.n_q..], u, out);
     }
 
     /// `Q(f + L e)` (the learning step of eq. 8) in one pass over the trial, bitwise equal to
     /// `apply_q(f + apply_l(e))`.
-    pub fn apply_q_of_f_plus_l(&self, f: &[f64], e: &[f64]) -> Vec<f64> {
+    pub fn q_of_f_plus_l_e(&self, f: &[f64], e: &[f64]) -> Vec<f64> {
         let z = &self.zpetc;
         let q_half = &self.q_taps[self.settings.n_q..];
-        filters::q_of_f_plus_l(z.advance, &z.fir, &z.sections, q_half, f, e)
+        filters::q_of_f_plus_l_e(z.advance, &z.fir, &z.sections, q_half, f, e)
     }
 
     /// Two-sided impulse response of L at samples `-advance .. len - advance`, from its pieces

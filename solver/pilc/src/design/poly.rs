@@ -48,6 +48,7 @@ impl Poly {
         &self.c
     }
 
+    /// The degree (0 for a constant).
     pub fn degree(&self) -> usize {
         self.c.len() - 1
     }
@@ -57,14 +58,12 @@ impl Poly {
         self.c[self.c.len() - 1]
     }
 
-    pub fn is_zero(&self) -> bool {
-        self.c.iter().all(|&x| x == 0.0)
-    }
-
+    /// The value at `x` (Horner).
     pub fn eval(&self, x: f64) -> f64 {
         self.c.iter().rev().fold(0.0, |acc, &a| acc * x + a)
     }
 
+    /// The value at complex `z` (Horner).
     pub fn eval_c(&self, z: Complex<f64>) -> Complex<f64> {
         self.c
             .iter()
@@ -72,6 +71,7 @@ impl Poly {
             .fold(Complex::new(0.0, 0.0), |acc, &a| acc * z + a)
     }
 
+    /// `k p`.
     pub fn scale(&self, k: f64) -> Self {
         Self::new(self.c.iter().map(|&a| a * k).collect())
     }
@@ -90,6 +90,7 @@ impl Poly {
         Self::new(self.c.iter().rev().copied().collect())
     }
 
+    /// `dp/dx`.
     pub fn derivative(&self) -> Self {
         if self.c.len() == 1 {
             return Self::constant(0.0);

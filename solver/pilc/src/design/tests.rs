@@ -387,7 +387,7 @@ fn one_pass_learning_step_is_bitwise_the_two_pass_one() {
         let le = d.apply_l(&e);
         let sum: Vec<f64> = f.iter().zip(&le).map(|(a, b)| a + b).collect();
         let want = d.apply_q(&sum);
-        assert!(same_bits(&d.apply_q_of_f_plus_l(&f, &e), &want), "n = {n}");
+        assert!(same_bits(&d.q_of_f_plus_l_e(&f, &e), &want), "n = {n}");
     }
 }
 

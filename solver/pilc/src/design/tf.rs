@@ -7,15 +7,19 @@ use super::poly::Poly;
 /// `num(s) / den(s)`.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ContinuousTf {
+    /// Numerator in s.
     pub num: Poly,
+    /// Denominator in s.
     pub den: Poly,
 }
 
 impl ContinuousTf {
+    /// `num / den`.
     pub fn new(num: Poly, den: Poly) -> Self {
         Self { num, den }
     }
 
+    /// The value at complex frequency `s`.
     pub fn eval(&self, s: Complex<f64>) -> Complex<f64> {
         self.num.eval_c(s) / self.den.eval_c(s)
     }
@@ -46,12 +50,16 @@ impl ContinuousTf {
 /// `num(z) / den(z)` at sample time `ts`. May be improper (a non-causal operator, e.g. L).
 #[derive(Debug, Clone, PartialEq)]
 pub struct DiscreteTf {
+    /// Numerator in z.
     pub num: Poly,
+    /// Denominator in z.
     pub den: Poly,
+    /// Sample time [s].
     pub ts: f64,
 }
 
 impl DiscreteTf {
+    /// `num / den` at sample time `ts`.
     pub fn new(num: Poly, den: Poly, ts: f64) -> Self {
         Self { num, den, ts }
     }
@@ -73,14 +81,12 @@ impl DiscreteTf {
         self.num.eval_c(z) / self.den.eval_c(z)
     }
 
-    pub fn dc_gain(&self) -> f64 {
-        self.num.eval(1.0) / self.den.eval(1.0)
-    }
-
+    /// Roots of the numerator.
     pub fn zeros(&self) -> Vec<Complex<f64>> {
         self.num.roots()
     }
 
+    /// Roots of the denominator.
     pub fn poles(&self) -> Vec<Complex<f64>> {
         self.den.roots()
     }

@@ -3,7 +3,7 @@
 
 use std::f64::consts::PI;
 
-use super::settings::{FrfSettings, FrictionSettings};
+use crate::config::{FrfSettings, FrictionSettings};
 
 /// Harmonics of 1/period to excite: `lines` of them, spaced logarithmically from 1 to
 /// floor(f_max period), each at least one above the last (so the low end is dense).

@@ -13,14 +13,19 @@ use crate::run_folder::TrialSeries;
 /// How an experiment ended early, with what it measured until then.
 #[derive(Debug)]
 pub struct Stopped {
+    /// The samples until it stopped.
     pub record: TrialSeries,
+    /// Why it stopped.
     pub reason: StopCause,
 }
 
+/// Why an experiment stopped.
 #[derive(Debug, thiserror::Error)]
 pub enum StopCause {
+    /// The closed loop failed.
     #[error(transparent)]
     Trial(#[from] TrialError),
+    /// An interrupt, at this time [s].
     #[error("interrupted at t = {0:.3} s (SIGINT or SIGTERM)")]
     Interrupted(f64),
 }

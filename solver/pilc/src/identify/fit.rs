@@ -21,9 +21,10 @@ pub struct RigidFit {
     pub m: f64,
     /// D/(R K_T) [A s/m].
     pub c: f64,
-    /// Standard errors of m and c from the residual and the Jacobian (the usual least-squares
+    /// Standard error of m from the residual and the Jacobian (the usual least-squares
     /// covariance s^2 (J^T J)^-1).
     pub m_std: f64,
+    /// Standard error of c, likewise.
     pub c_std: f64,
     /// Correlation of the two estimates.
     pub correlation: f64,
@@ -31,17 +32,26 @@ pub struct RigidFit {
     pub rms_relative_misfit: f64,
     /// Lines fitted.
     pub lines_used: usize,
+    /// Gauss-Newton iterations taken.
     pub iterations: usize,
 }
 
+/// Why the rigid model cannot be fitted.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FitError {
+    /// Fewer than two lines below `fit_max_hz`.
     #[error("fewer than two lines to fit (identify.frf.fit_max_hz too low?)")]
     TooFewLines,
+    /// The fitted m or c is no rigid body's.
     #[error(
         "the response is not that of a rigid body: the fit gives m = {m:.4e} A s^2/m, c = {c:.4e} A s/m"
     )]
-    NotRigid { m: f64, c: f64 },
+    NotRigid {
+        /// The fitted J/(R K_T) [A s^2/m].
+        m: f64,
+        /// The fitted D/(R K_T) [A s/m].
+        c: f64,
+    },
 }
 
 /// The ZOH model's response at `freq_hz` for sample time `ts`.

@@ -33,14 +33,17 @@ impl Frf {
         }
     }
 
+    /// X/I at line `l` [m/A].
     pub fn value(&self, l: usize) -> Complex<f64> {
         Complex::new(self.re[l], self.im[l])
     }
 
+    /// Number of lines.
     pub fn len(&self) -> usize {
         self.freq_hz.len()
     }
 
+    /// Whether it has no lines.
     pub fn is_empty(&self) -> bool {
         self.freq_hz.is_empty()
     }

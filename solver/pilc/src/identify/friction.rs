@@ -7,7 +7,7 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::excitation::{stroke_sign, BackAndForth};
-use super::settings::FrictionSettings;
+use crate::config::FrictionSettings;
 
 /// Share of the Coulomb level that ends region 1 (docs/protocol.md: the Dahl truth reaches
 /// 95 % of T_c after x_region).
@@ -16,8 +16,9 @@ pub const REGION_END: f64 = 0.95;
 /// A reversal of the measured motion and the region-1 width after it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Reversal {
-    /// Sample and time of the position's extremum [s].
+    /// Sample of the position's extremum.
     pub sample: usize,
+    /// Its time [s].
     pub t_s: f64,
     /// Position there [m].
     pub x_m: f64,
@@ -51,30 +52,54 @@ pub struct FrictionAnalysis {
     pub x_region_m: f64,
     /// Its standard error over the reversals [m].
     pub x_region_std_m: f64,
+    /// Each reversal, in time order.
     pub reversals: Vec<Reversal>,
+    /// Each stroke's level, in time order.
     pub strokes: Vec<StrokeLevel>,
     /// The friction estimate per sample [A] (NaN at the first and last sample).
     #[serde(skip)]
     pub friction_a: Vec<f64>,
+    /// What the user should know about the analysis.
     pub warnings: Vec<String>,
 }
 
+/// Why the friction test gives no Coulomb level or no region 1.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum FrictionError {
+    /// The record ends before the test's last reversal.
     #[error("the record ends at t = {end:.3} s, before the test's last reversal at {t:.3} s")]
-    Short { end: f64, t: f64 },
+    Short {
+        /// End of the record [s].
+        end: f64,
+        /// The last reversal [s].
+        t: f64,
+    },
+    /// A stroke without a sample at constant speed in its second half.
     #[error("stroke {stroke} has no sample in its second half at constant speed")]
-    NoPlateau { stroke: usize },
+    NoPlateau {
+        /// The stroke (0-based).
+        stroke: usize,
+    },
+    /// The two levels do not differ: no Coulomb friction.
     #[error(
         "the forward and backward friction levels ({forward:.4e} A, {backward:.4e} A) do not \
          differ: no Coulomb friction to identify"
     )]
-    NoCoulomb { forward: f64, backward: f64 },
+    NoCoulomb {
+        /// Forward level [A].
+        forward: f64,
+        /// Backward level [A].
+        backward: f64,
+    },
+    /// Region 1 does not end within the first half of a stroke.
     #[error(
         "after the reversal at t = {t:.3} s the friction does not reach 95 % of the Coulomb \
          level within the first half of the stroke: raise identify.friction.stroke"
     )]
-    RegionTooWide { t: f64 },
+    RegionTooWide {
+        /// The reversal [s].
+        t: f64,
+    },
 }
 
 fn mean_std_error(v: &[f64]) -> (f64, f64) {

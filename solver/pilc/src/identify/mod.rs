@@ -22,7 +22,6 @@ pub mod frf;
 pub mod friction;
 mod output;
 pub mod resonance;
-mod settings;
 
 use std::sync::atomic::AtomicBool;
 use std::time::{Instant, SystemTime};
@@ -31,9 +30,8 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 pub use output::{nominal_toml, write_identification, FRF_CSV_HEADER, FRICTION_CSV_HEADER};
-pub use settings::{FrfSettings, FrictionSettings, IdentifySettings};
 
-use crate::config::Config;
+use crate::config::{Config, IdentifySettings, IdentifySettingsError};
 use crate::design::{
     measured_warning, Design, DesignError, DesignSettings, MeasuredConvergence, NominalPlant,
 };
@@ -51,12 +49,16 @@ pub const SCHEMA_VERSION: u32 = 1;
 /// Halvings of the excitation tried when it reverses the motion.
 const MAX_ATTEMPTS: usize = 4;
 
+/// Why an identification cannot start (a failure during it ends it with what it had).
 #[derive(Debug, thiserror::Error)]
 pub enum IdentifyError {
-    #[error("invalid identification settings: {0}")]
-    Settings(String),
+    /// `[identify]` has a value the experiments cannot run with.
+    #[error("invalid identification settings")]
+    Settings(#[source] IdentifySettingsError),
+    /// The controller of the FRF experiment cannot be designed.
     #[error("the identification controller cannot be designed on [nominal]")]
     Design(#[source] DesignError),
+    /// The plant failed before the first experiment.
     #[error(transparent)]
     Plant(#[from] PlantError),
 }
@@ -79,36 +81,45 @@ pub struct FrfExperiment {
 /// `identified.json`: what was identified, from which plant, how, and how it ended.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Identification {
+    /// Version of this file's format ([`SCHEMA_VERSION`]).
     pub schema_version: u32,
+    /// The pilc that wrote it.
     pub pilc_version: String,
+    /// The plant identified.
     pub plant: PlantInfo,
     /// When it started (RFC 3339, UTC) and how long it took [s].
     pub started: String,
+    /// How long it took [s].
     pub duration_s: f64,
     /// J/(R K_T) [A s^2/m] and its standard error.
     #[serde(rename = "m_A_s2_per_m")]
     pub m: Option<f64>,
+    /// Standard error of `m` [A s^2/m].
     #[serde(rename = "m_std_A_s2_per_m")]
     pub m_std: Option<f64>,
     /// D/(R K_T) [A s/m] and its standard error.
     #[serde(rename = "c_A_s_per_m")]
     pub c: Option<f64>,
+    /// Standard error of `c` [A s/m].
     #[serde(rename = "c_std_A_s_per_m")]
     pub c_std: Option<f64>,
     /// Coulomb level T_c/K_T [A] and its standard error over the strokes.
     #[serde(rename = "coulomb_A")]
     pub coulomb: Option<f64>,
+    /// Standard error of the Coulomb level over the strokes [A].
     #[serde(rename = "coulomb_std_A")]
     pub coulomb_std: Option<f64>,
     /// Width of region 1 [m] (travel from a reversal to 95 % of the Coulomb level) and its
     /// standard error over the reversals.
     pub x_region_m: Option<f64>,
+    /// Standard error of the width of region 1 over the reversals [m].
     pub x_region_std_m: Option<f64>,
     /// The slope width of the proposed basis written to `nominal.toml`: x_region / 2, the
     /// paper's ratio (region 1 of 10 um, x_mu = 5 um).
     pub x_mu_m: Option<f64>,
-    /// K_T [N m/A] and R [m/rad] of `nominal.toml`: as given in `[identify]`, else 1.
+    /// K_T [N m/A] of `nominal.toml`: as given in `[identify]`, else 1.
     pub k_t: f64,
+    /// R [m/rad] of `nominal.toml`: as given in `[identify]`, else 1.
     pub r: f64,
     /// The frequency-response experiment, when it ran to the end.
     pub frf: Option<FrfExperiment>,
@@ -126,12 +137,17 @@ pub struct Identification {
     pub plant_parameters: Parameters,
     /// true when both experiments ran and everything was identified.
     pub completed: bool,
+    /// Why it ended early, when it did.
     pub stopped: Option<StopReason>,
+    /// The failure that ended it, when one did.
     pub error: Option<String>,
+    /// What the user should know about the results.
     pub warnings: Vec<String>,
-    /// Sample time [s], the prior model the FRF controller was designed on, the settings.
+    /// Sample time of the experiments [s].
     pub ts: f64,
+    /// The prior model the FRF controller was designed on (`[nominal]`).
     pub prior: NominalPlant,
+    /// The `[identify]` settings it ran with.
     pub settings: IdentifySettings,
 }
 
@@ -150,6 +166,7 @@ impl Identification {
 
 /// An identification: `identified.json` and the signals of its experiments.
 pub struct IdentifyRun {
+    /// What `identified.json` holds.
     pub summary: Identification,
     /// The FRF experiment's samples (of its last attempt, or as far as it got).
     pub frf_record: Option<TrialSeries>,

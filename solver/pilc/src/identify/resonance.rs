@@ -32,11 +32,13 @@ pub struct ResonanceFit {
     pub frequency_hz: f64,
     /// Damping ratio of the mode.
     pub damping_ratio: f64,
-    /// J/(R K_T) [A s^2/m] and D/(R K_T) [A s/m] fitted with the mode.
+    /// J/(R K_T) [A s^2/m] fitted with the mode.
     pub m: f64,
+    /// D/(R K_T) [A s/m] fitted with the mode.
     pub c: f64,
-    /// RMS of ln(H/P) over all lines, with the mode and with the rigid model alone.
+    /// RMS of ln(H/P) over all lines, with the mode.
     pub rms_relative_misfit: f64,
+    /// RMS of ln(H/P) over all lines, with the rigid model alone.
     pub rigid_rms_relative_misfit: f64,
 }
 

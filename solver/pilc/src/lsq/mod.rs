@@ -23,10 +23,13 @@ pub const MAX_COND: f64 = 1e12;
 /// Box bounds on theta (original units); +-inf for "no bound".
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Bounds {
+    /// Lower bound of each component.
     pub lower: Vec<f64>,
+    /// Upper bound of each component.
     pub upper: Vec<f64>,
 }
 
+/// What a least squares solves beyond min ||A theta - b||: a row subset, bounds, names.
 #[derive(Debug, Clone, Default, PartialEq)]
 pub struct LsOptions {
     /// Row mask (length = rows): use only the rows marked true. None: all rows.
@@ -41,14 +44,18 @@ pub struct LsOptions {
 #[derive(Debug, Clone, Copy, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum BoundSide {
+    /// On its lower bound.
     Lower,
+    /// On its upper bound.
     Upper,
     /// lower == upper: the component is fixed.
     Fixed,
 }
 
+/// A least-squares estimate of theta with its diagnostics.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Estimate {
+    /// The estimate (original units).
     pub theta: Vec<f64>,
     /// 2-norm condition number of A with its columns scaled to unit norm.
     pub cond: f64,
@@ -68,26 +75,43 @@ pub struct Estimate {
     pub solver: String,
 }
 
+/// Why no estimate could be computed.
 #[derive(Debug, thiserror::Error)]
 pub enum EstimateError {
+    /// Columns, b, row mask or bounds of different lengths (what differs).
     #[error("dimension mismatch: {0}")]
     Dimension(String),
+    /// A NaN or infinite value in A or b.
     #[error("non-finite value in {what} at row {row}")]
-    NonFinite { what: String, row: usize },
+    NonFinite {
+        /// `b` or the column's name.
+        what: String,
+        /// The row (0-based).
+        row: usize,
+    },
+    /// A (near-)rank-deficient regressor: theta is not determined.
     #[error("rank-deficient regressor: {msg}")]
     RankDeficient {
         /// Columns involved (0-based): the zero column, or those in the near-null direction.
         columns: Vec<usize>,
+        /// Scaled 2-norm condition number.
         cond: f64,
+        /// What is degenerate, in words.
         msg: String,
     },
+    /// A lower bound above its upper bound.
     #[error("infeasible bounds on {name}: lower {lower} > upper {upper}")]
     InfeasibleBounds {
+        /// The component (0-based).
         index: usize,
+        /// Its name.
         name: String,
+        /// Its lower bound.
         lower: f64,
+        /// Its upper bound.
         upper: f64,
     },
+    /// Clarabel found no solution (its status).
     #[error("bounded least squares failed: {0}")]
     Solver(String),
 }

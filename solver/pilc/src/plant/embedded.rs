@@ -6,7 +6,7 @@ use std::collections::BTreeMap;
 use ballscrew_model::{FrictionModel, Params, Plant as ModelPlant};
 
 use super::model_description::{BaseUnit, Causality, Kind, ModelDescription, Variable};
-use super::parameters::{self, Typed};
+use super::parameters::{self, ParameterProblem, Typed};
 use super::variables;
 use super::{Outputs, Parameters, Plant, PlantError, PlantInfo, PlantOverrides};
 
@@ -85,18 +85,17 @@ pub struct EmbeddedPlant {
 }
 
 impl EmbeddedPlant {
+    /// The model with the `[plant]` settings, checked as an FMU's would be.
     pub fn new(overrides: &PlantOverrides) -> Result<Self, PlantError> {
         let md = model_description();
         // Only BallScrewStage's own variables: anything else is an error naming it.
-        variables::resolve(&md, &overrides.variables).map_err(PlantError::Setting)?;
-        let entries = overrides.settings().map_err(PlantError::Setting)?;
+        variables::resolve(&md, &overrides.variables)?;
+        let entries = overrides.settings()?;
         let settings = parameters::resolve(&md, &entries, Some(("i", 0))).map_err(|e| {
-            if e.ends_with("has no such variable") {
-                PlantError::Setting(format!(
-                    "{e}: it needs an FMU plant, not the embedded model"
-                ))
+            if matches!(*e.problem, ParameterProblem::NoSuchVariable { .. }) {
+                PlantError::NeedsFmu(e)
             } else {
-                PlantError::Setting(e)
+                PlantError::Parameter(e)
             }
         })?;
         let mut p = Params::default();
@@ -109,10 +108,7 @@ impl EmbeddedPlant {
                 }
                 ("noise_seed", Typed::Real(v)) => {
                     if !(v.fract() == 0.0 && (0.0..=f64::from(i32::MAX)).contains(&v)) {
-                        return Err(PlantError::Setting(format!(
-                            "noise_seed must be a whole number in [0, {}], got {v}",
-                            i32::MAX
-                        )));
+                        return Err(PlantError::NoiseSeed(v));
                     }
                     p.noise_seed = v as i32;
                 }

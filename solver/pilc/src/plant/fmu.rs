@@ -105,13 +105,15 @@ impl FmuFile {
                 path: path.to_path_buf(),
                 source,
             })?;
-        let md_err = |detail: String| PlantError::ModelDescription {
-            path: path.to_path_buf(),
-            detail,
-        };
         let xml = std::fs::read_to_string(import.archive_path().join("modelDescription.xml"))
-            .map_err(|e| md_err(e.to_string()))?;
-        let md = ModelDescription::parse(&xml).map_err(md_err)?;
+            .map_err(|source| PlantError::ReadModelDescription {
+                path: path.to_path_buf(),
+                source,
+            })?;
+        let md = ModelDescription::parse(&xml).map_err(|source| PlantError::ModelDescription {
+            path: path.to_path_buf(),
+            source,
+        })?;
         let once_per_process = import
             .model_description()
             .co_simulation
@@ -138,14 +140,13 @@ impl FmuFile {
 
     fn configured(fmu: Arc<Unpacked>, overrides: &PlantOverrides) -> Result<Self, PlantError> {
         let md = &fmu.md;
-        let mapping = variables::resolve(md, &overrides.variables).map_err(PlantError::Setting)?;
-        let entries = overrides.settings().map_err(PlantError::Setting)?;
+        let mapping = variables::resolve(md, &overrides.variables)?;
+        let entries = overrides.settings()?;
         let current = (
             mapping.current.name.as_str(),
             mapping.current.value_reference,
         );
-        let settings =
-            parameters::resolve(md, &entries, Some(current)).map_err(PlantError::Setting)?;
+        let settings = parameters::resolve(md, &entries, Some(current))?;
         Ok(Self {
             shared: Arc::new(Shared {
                 fmu,
@@ -302,11 +303,10 @@ impl FmuPlant {
     /// initialisation again, and a new snapshot of the initial state.
     pub fn configure(&mut self, file: &FmuFile, stop_time: f64) -> Result<(), PlantError> {
         if !Arc::ptr_eq(&self.shared.fmu, &file.shared.fmu) {
-            return Err(PlantError::Setting(format!(
-                "an instance of {} cannot be configured as one of another unpacked FMU ({})",
-                self.shared.fmu.path.display(),
-                file.path().display()
-            )));
+            return Err(PlantError::OtherFmu {
+                instance: self.shared.fmu.path.clone(),
+                file: file.path().to_path_buf(),
+            });
         }
         let same = self.shared.settings == file.shared.settings
             && self.stop_time.to_bits() == stop_time.to_bits()
@@ -408,11 +408,6 @@ impl FmuPlant {
             status: "fmi2Discard",
             detail: reached + &ends,
         }
-    }
-
-    /// How the FMU is put back to its initial state now.
-    pub fn reset_strategy(&self) -> ResetStrategy {
-        self.strategy
     }
 
     /// A hint for a failed step when the FMU's default step is shorter than pilc's.

@@ -17,7 +17,10 @@ use serde::{Deserialize, Serialize};
 
 pub use embedded::EmbeddedPlant;
 pub use fmu::{FmuFile, FmuLog, FmuPlant, INSTANCE_NAME};
-pub use overrides::{Entry, FrictionName, PlantOverrides, PlantPreset};
+pub use model_description::ModelDescriptionError;
+pub use overrides::{FrictionName, OverridesError, PlantOverrides, PlantPreset};
+pub use parameters::{Entry, ParameterError, ParameterProblem};
+pub use variables::{ChannelProblem, VariableError};
 
 /// A plant's parameters by name (its FMU variable names), as it uses them.
 pub type Parameters = BTreeMap<String, f64>;
@@ -51,7 +54,9 @@ pub enum ResetStrategy {
 pub struct FmuIdentity {
     /// Absolute path of the `.fmu` file.
     pub path: PathBuf,
+    /// Its `guid`.
     pub guid: String,
+    /// Its co-simulation `modelIdentifier`.
     pub model_identifier: String,
     /// `generationTool` of its model description, when it names one.
     pub generation_tool: Option<String>,
@@ -126,8 +131,11 @@ impl PlantSource for EmbeddedSource {
 
 /// Instances of an FMU, initialised for trials of `stop_time` seconds, logging as `log` says.
 pub struct FmuSource {
+    /// The unpacked FMU with its `[plant]` settings.
     pub file: FmuFile,
+    /// The stop time each instance is set up for [s] (a trial's length).
     pub stop_time: f64,
+    /// Which of its log messages reach the log.
     pub log: FmuLog,
 }
 
@@ -150,51 +158,118 @@ impl PlantSource for FmuSource {
     }
 }
 
+/// Why a plant cannot be opened, set up, stepped or read.
 #[derive(Debug, thiserror::Error)]
 pub enum PlantError {
+    /// The FMU file is not there.
     #[error("FMU file {} does not exist", .0.display())]
     NotFound(PathBuf),
-    #[error("{}: cannot read its modelDescription.xml: {detail}", path.display())]
-    ModelDescription { path: PathBuf, detail: String },
+    /// The unpacked FMU's `modelDescription.xml` cannot be read.
+    #[error("{}: cannot read its modelDescription.xml", path.display())]
+    ReadModelDescription {
+        /// The FMU file.
+        path: PathBuf,
+        /// Why reading failed.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The FMU's `modelDescription.xml` is not one pilc can use.
+    #[error("{}: cannot read its modelDescription.xml", path.display())]
+    ModelDescription {
+        /// The FMU file.
+        path: PathBuf,
+        /// What is wrong with it.
+        #[source]
+        source: ModelDescriptionError,
+    },
+    /// The `fmi` crate cannot unpack or load the FMU.
     #[error("{} is not a loadable FMU", path.display())]
     Import {
+        /// The FMU file.
         path: PathBuf,
+        /// The `fmi` crate's error.
         #[source]
         source: fmi::Error,
     },
+    /// fmi2Instantiate failed.
     #[error("{}: instantiation failed", path.display())]
     Instantiate {
+        /// The FMU file.
         path: PathBuf,
+        /// The `fmi` crate's error.
         #[source]
         source: fmi::Error,
     },
-    /// A setting the plant cannot take, or a variable it does not have (checked before it is
-    /// instantiated).
-    #[error("{0}")]
-    Setting(String),
+    /// `[plant.variables]` does not fit the plant (checked before it is instantiated).
+    #[error(transparent)]
+    Variables(#[from] VariableError),
+    /// `[plant]` sets a variable twice, or a value no plant takes.
+    #[error(transparent)]
+    Overrides(#[from] OverridesError),
+    /// A parameter the plant cannot take, or a variable it does not have (checked before it
+    /// is instantiated).
+    #[error(transparent)]
+    Parameter(#[from] ParameterError),
+    /// A parameter the embedded model does not have: only an FMU plant can take it.
+    #[error("{0}: it needs an FMU plant, not the embedded model")]
+    NeedsFmu(ParameterError),
+    /// `noise_seed` that is no whole number in [0, 2^31 - 1].
+    #[error("noise_seed must be a whole number in [0, {max}], got {0}", max = i32::MAX)]
+    NoiseSeed(f64),
+    /// [`FmuPlant::configure`] with a file of another unpacked FMU.
+    #[error(
+        "an instance of {} cannot be configured as one of another unpacked FMU ({})",
+        instance.display(),
+        file.display()
+    )]
+    OtherFmu {
+        /// The instance's FMU.
+        instance: PathBuf,
+        /// The file it was to be configured as.
+        file: PathBuf,
+    },
     /// The model rejects the parameters.
     #[error("invalid plant parameters: {0}")]
     InvalidParameters(String),
+    /// An FMI call returned an error status.
     #[error("FMU call {call} failed at t = {time:.6} s{detail}")]
     Call {
+        /// The FMI function, e.g. `fmi2SetReal`.
         call: &'static str,
+        /// The simulation time [s].
         time: f64,
         /// What was set or read, with a leading ": ", or empty.
         detail: String,
+        /// The status the FMU returned.
         #[source]
         source: fmi::fmi2::Fmi2Error,
     },
     /// fmi2DoStep from `time` did not complete: `status` is what it returned.
     #[error("fmi2DoStep from t = {time:.6} s returned {status}{detail}")]
     Step {
+        /// Where the step started [s].
         time: f64,
+        /// The status, e.g. `fmi2Discard`.
         status: &'static str,
+        /// Where the FMU got to and a hint, or empty.
         detail: String,
     },
     /// The embedded model failed to advance.
     #[error("the model failed at t = {time:.6} s: {detail}")]
-    Model { time: f64, detail: String },
+    Model {
+        /// Where the step started [s].
+        time: f64,
+        /// The model's message.
+        detail: String,
+    },
     /// fmi2GetReal gave a NaN or infinite value of an output the learner reads.
     #[error("fmi2GetReal returned {name} = {value} at t = {time:.6} s")]
-    NonFiniteOutput { name: String, value: f64, time: f64 },
+    NonFiniteOutput {
+        /// The output variable.
+        name: String,
+        /// Its value.
+        value: f64,
+        /// The simulation time [s].
+        time: f64,
+    },
 }

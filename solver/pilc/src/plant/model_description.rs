@@ -14,8 +14,11 @@ pub const BASE_UNITS: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"]
 /// A unit as FMI 2.0 defines it: `value_in_base_units = factor * value + offset`.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BaseUnit {
+    /// Exponents of [`BASE_UNITS`], in their order.
     pub exponents: [i32; 8],
+    /// Multiplies a value to give it in base units.
     pub factor: f64,
+    /// Added after the factor (a temperature in degrees Celsius, say).
     pub offset: f64,
 }
 
@@ -42,17 +45,25 @@ impl BaseUnit {
     }
 }
 
+/// A variable's `causality` (FMI 2.0).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Causality {
+    /// Set by the importer between steps.
     Input,
+    /// Computed by the FMU, read by the importer.
     Output,
+    /// Set before initialisation, constant during the simulation.
     Parameter,
+    /// Computed from parameters during initialisation.
     CalculatedParameter,
+    /// Internal to the FMU (FMI's default).
     Local,
+    /// The independent variable (time).
     Independent,
 }
 
 impl Causality {
+    /// The attribute's spelling, e.g. `calculatedParameter`.
     pub fn name(self) -> &'static str {
         match self {
             Causality::Input => "input",
@@ -70,18 +81,24 @@ impl Causality {
 pub enum Kind {
     /// `unit`: its own, or that of its declared type.
     Real {
+        /// The unit name, when one is declared.
         unit: Option<String>,
     },
+    /// A 32-bit integer.
     Integer,
+    /// True or false.
     Boolean,
+    /// Text (pilc sets none).
     String,
     /// The items (name, value) of its declared type.
     Enumeration {
+        /// Each item's name and value, in declaration order.
         items: Vec<(String, i32)>,
     },
 }
 
 impl Kind {
+    /// The element's name, e.g. `Real`.
     pub fn name(&self) -> &'static str {
         match self {
             Kind::Real { .. } => "Real",
@@ -93,13 +110,18 @@ impl Kind {
     }
 }
 
+/// One `ScalarVariable`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variable {
+    /// Its name.
     pub name: String,
+    /// Its `valueReference`.
     pub value_reference: u32,
+    /// Its causality.
     pub causality: Causality,
     /// `constant`, `fixed`, `tunable`, `discrete` or `continuous` (FMI's default: continuous).
     pub variability: String,
+    /// Its type.
     pub kind: Kind,
 }
 
@@ -108,9 +130,11 @@ pub struct Variable {
 pub struct ModelDescription {
     /// Who has these variables, for messages: "the FMU" or "the embedded model".
     pub owner: &'static str,
+    /// Every `ScalarVariable`, in file order.
     pub variables: Vec<Variable>,
     /// Unit name -> its base units.
     pub units: BTreeMap<String, BaseUnit>,
+    /// `canGetAndSetFMUstate` of its co-simulation capabilities.
     pub can_get_and_set_fmu_state: bool,
     /// `DefaultExperiment stepSize`, when given.
     pub default_step: Option<f64>,
@@ -241,6 +265,7 @@ struct XmlVariable {
 
 #[derive(Deserialize)]
 struct XmlReal {
+    /// The unit name, when one is declared.
     #[serde(rename = "@unit")]
     unit: Option<String>,
     #[serde(rename = "@declaredType")]
@@ -264,10 +289,21 @@ impl From<XmlBaseUnit> for BaseUnit {
     }
 }
 
+/// Why a text is no `modelDescription.xml` pilc can use.
+#[derive(Debug, thiserror::Error)]
+pub enum ModelDescriptionError {
+    /// The text is no XML of the FMI 2.0 schema.
+    #[error("not an FMI 2.0 model description")]
+    Xml(#[from] quick_xml::DeError),
+    /// A variable declares none of Real, Integer, Boolean, String or Enumeration.
+    #[error("variable {0} has no type element")]
+    Untyped(String),
+}
+
 impl ModelDescription {
     /// Parses the text of a `modelDescription.xml`.
-    pub fn parse(xml: &str) -> Result<Self, String> {
-        let root: XmlRoot = quick_xml::de::from_str(xml).map_err(|e| e.to_string())?;
+    pub fn parse(xml: &str) -> Result<Self, ModelDescriptionError> {
+        let root: XmlRoot = quick_xml::de::from_str(xml)?;
         let units: BTreeMap<String, BaseUnit> = root
             .unit_definitions
             .map(|u| u.units)
@@ -326,7 +362,7 @@ impl ModelDescription {
                     .unwrap_or_default();
                 Kind::Enumeration { items }
             } else {
-                return Err(format!("variable {} has no type element", v.name));
+                return Err(ModelDescriptionError::Untyped(v.name));
             };
             variables.push(Variable {
                 name: v.name,
@@ -348,6 +384,7 @@ impl ModelDescription {
         })
     }
 
+    /// The variable named `name`.
     pub fn variable(&self, name: &str) -> Option<&Variable> {
         self.variables.iter().find(|v| v.name == name)
     }

@@ -13,26 +13,51 @@ use ballscrew_model::{FrictionModel, Params};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::parameters::ParamValue;
+use super::parameters::{Entry, ParamValue};
 use super::variables::VariableMap;
+
+/// A `[plant]` setting that no plant can take (checked without the plant).
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum OverridesError {
+    /// `substeps = 0`.
+    #[error("[plant] substeps must be at least 1")]
+    ZeroSubsteps,
+    /// One variable set under two spellings.
+    #[error("{table} {name}: also set under {first}")]
+    SetTwice {
+        /// The table of the second setting.
+        table: &'static str,
+        /// The variable.
+        name: String,
+        /// The table of the first.
+        first: &'static str,
+    },
+}
 
 /// Plant settings; a parameter left out keeps the plant's own start value. Names are the
 /// plant's variable names.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct PlantOverrides {
+    /// Inertia [kg m^2].
     #[serde(rename = "J", skip_serializing_if = "Option::is_none")]
     pub j: Option<f64>,
+    /// Viscous friction [N m s/rad].
     #[serde(rename = "D", skip_serializing_if = "Option::is_none")]
     pub d: Option<f64>,
+    /// Torque constant [N m/A].
     #[serde(rename = "K_T", skip_serializing_if = "Option::is_none")]
     pub k_t: Option<f64>,
+    /// Lead [m/rad].
     #[serde(rename = "R", skip_serializing_if = "Option::is_none")]
     pub r: Option<f64>,
+    /// Coulomb friction [N m].
     #[serde(rename = "T_c", skip_serializing_if = "Option::is_none")]
     pub t_c: Option<f64>,
+    /// Width of the rolling-friction region 1 [m] (the Dahl model's).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub x_region: Option<f64>,
+    /// Slope width of the approximate friction model [m].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub x_mu: Option<f64>,
     /// `none`, `dahl` or `approx`.
@@ -88,11 +113,16 @@ fn is_default<T: Default + PartialEq>(v: &T) -> bool {
     *v == T::default()
 }
 
+/// `[plant] friction_model`: the stage's friction law.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum FrictionName {
+    /// No friction.
     None,
+    /// The Dahl model, exponent 1 (the default truth).
     Dahl,
+    /// An elasto-plastic element equal to the paper's approximation (17) after saturated
+    /// reversals.
     Approx,
 }
 
@@ -135,14 +165,6 @@ impl PlantPreset {
     }
 }
 
-/// One parameter the config sets: the table it is under, the variable name and the value.
-#[derive(Clone, Debug, PartialEq)]
-pub struct Entry {
-    pub table: &'static str,
-    pub name: String,
-    pub value: ParamValue,
-}
-
 impl PlantOverrides {
     /// Plant steps per sample.
     pub fn substeps(&self) -> usize {
@@ -152,7 +174,7 @@ impl PlantOverrides {
     /// Every parameter the config sets, by variable name, from all three spellings; a name set
     /// twice is an error. The preset's parameters come first, each left out where a key sets
     /// the same name.
-    pub fn settings(&self) -> Result<Vec<Entry>, String> {
+    pub fn settings(&self) -> Result<Vec<Entry>, OverridesError> {
         let own = [
             ("J", self.j),
             ("D", self.d),
@@ -205,10 +227,11 @@ impl PlantOverrides {
         }));
         for (k, e) in out.iter().enumerate() {
             if let Some(first) = out[..k].iter().find(|f| f.name == e.name) {
-                return Err(format!(
-                    "{} {}: also set under {}",
-                    e.table, e.name, first.table
-                ));
+                return Err(OverridesError::SetTwice {
+                    table: e.table,
+                    name: e.name.clone(),
+                    first: first.table,
+                });
             }
         }
         if let Some(preset) = self.preset {
@@ -257,9 +280,9 @@ impl PlantOverrides {
     }
 
     /// What can be checked without the plant.
-    pub fn validate(&self) -> Result<(), String> {
+    pub fn validate(&self) -> Result<(), OverridesError> {
         if self.substeps == Some(0) {
-            return Err("[plant] substeps must be at least 1".into());
+            return Err(OverridesError::ZeroSubsteps);
         }
         self.settings().map(|_| ())
     }
@@ -288,11 +311,11 @@ mod tests {
     fn a_name_set_twice_is_an_error() {
         let p: PlantOverrides = toml::from_str("J = 0.02\n[parameters]\nJ = 0.03\n").unwrap();
         assert_eq!(
-            p.settings().unwrap_err(),
+            p.settings().unwrap_err().to_string(),
             "[plant.parameters] J: also set under [plant]"
         );
         let p: PlantOverrides = toml::from_str("substeps = 0").unwrap();
-        assert!(p.validate().unwrap_err().contains("substeps"));
+        assert_eq!(p.validate(), Err(OverridesError::ZeroSubsteps));
     }
 
     #[test]

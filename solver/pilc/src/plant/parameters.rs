@@ -7,7 +7,6 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::model_description::{Causality, Kind, ModelDescription};
-use super::overrides::Entry;
 
 /// A value as the config writes it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -16,9 +15,13 @@ use super::overrides::Entry;
     expecting = "a number, true or false, or the name of an enumeration item"
 )]
 pub enum ParamValue {
+    /// `true` or `false`.
     Boolean(bool),
+    /// A whole number.
     Integer(i64),
+    /// A number with a fraction or an exponent.
     Real(f64),
+    /// An enumeration item's name.
     Name(String),
 }
 
@@ -33,19 +36,101 @@ impl std::fmt::Display for ParamValue {
     }
 }
 
+/// One parameter the config sets: the table it is under, the variable name and the value.
+#[derive(Clone, Debug, PartialEq)]
+pub struct Entry {
+    /// Where the config sets it: `[plant]`, `[plant.parameters]`, `[plant.fmu_parameters]` or
+    /// `[plant] preset`.
+    pub table: &'static str,
+    /// The plant's variable name.
+    pub name: String,
+    /// The value as the config writes it.
+    pub value: ParamValue,
+}
+
+/// Why an [`Entry`] cannot be written to the plant: `{table} {name}: {problem}`.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+#[error("{table} {name}: {problem}")]
+pub struct ParameterError {
+    /// The entry's table.
+    pub table: &'static str,
+    /// The entry's variable name.
+    pub name: String,
+    /// What is wrong with it.
+    pub problem: Box<ParameterProblem>,
+}
+
+/// What is wrong with a parameter the config sets, said of its variable.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ParameterProblem {
+    /// The plant has no variable of that name; `owner` names the plant (`the FMU`).
+    #[error("{owner} has no such variable")]
+    NoSuchVariable {
+        /// The model description's owner, e.g. `the FMU`.
+        owner: &'static str,
+    },
+    /// Neither a parameter nor an input.
+    #[error("`{name}` has causality {causality}: only parameters and inputs can be set")]
+    NotSettable {
+        /// The variable.
+        name: String,
+        /// Its causality.
+        causality: &'static str,
+    },
+    /// A constant.
+    #[error("`{0}` is a constant")]
+    Constant(String),
+    /// A value of the wrong type for the variable.
+    #[error("{value} is not {want} (`{name}` is {article} {kind})")]
+    WrongType {
+        /// The value as written.
+        value: ParamValue,
+        /// What it should be, e.g. `an integer`.
+        want: &'static str,
+        /// The variable.
+        name: String,
+        /// `a` or `an`.
+        article: &'static str,
+        /// The variable's type.
+        kind: &'static str,
+    },
+    /// An Enumeration item that does not exist.
+    #[error("`{name}` has no item {value}; its items: {items}")]
+    NoSuchItem {
+        /// The variable.
+        name: String,
+        /// The value as written.
+        value: ParamValue,
+        /// Its items, `name (value), ...`.
+        items: String,
+    },
+    /// A String variable.
+    #[error("`{0}` is a String, which pilc does not set")]
+    StringVariable(String),
+    /// The variable is the current input the learner drives.
+    #[error("`{0}` is the current the learner drives")]
+    DrivenCurrent(String),
+}
+
 /// A value typed for its FMI setter.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub enum Typed {
+    /// For fmi2SetReal.
     Real(f64),
+    /// For fmi2SetInteger (an Enumeration too).
     Integer(i32),
+    /// For fmi2SetBoolean.
     Boolean(bool),
 }
 
 /// A parameter ready to be written: (name, value reference, value).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Setting {
+    /// The variable.
     pub name: String,
+    /// Its value reference.
     pub value_reference: u32,
+    /// The value.
     pub value: Typed,
 }
 
@@ -77,29 +162,33 @@ fn alias_item(md: &ModelDescription, vr: u32, name: &str) -> Option<i32> {
     })
 }
 
-fn typed(md: &ModelDescription, name: &str, value: &ParamValue) -> Result<Setting, String> {
+fn typed(
+    md: &ModelDescription,
+    name: &str,
+    value: &ParamValue,
+) -> Result<Setting, ParameterProblem> {
     let var = md
         .variable(name)
-        .ok_or_else(|| format!("{} has no such variable", md.owner))?;
+        .ok_or(ParameterProblem::NoSuchVariable { owner: md.owner })?;
     if !matches!(var.causality, Causality::Parameter | Causality::Input) {
-        return Err(format!(
-            "`{name}` has causality {}: only parameters and inputs can be set",
-            var.causality.name()
-        ));
+        return Err(ParameterProblem::NotSettable {
+            name: name.to_string(),
+            causality: var.causality.name(),
+        });
     }
     if var.variability == "constant" {
-        return Err(format!("`{name}` is a constant"));
+        return Err(ParameterProblem::Constant(name.to_string()));
     }
-    let wrong = |want: &str| {
-        format!(
-            "{value} is not {want} (`{name}` is {} {})",
-            if matches!(var.kind, Kind::Integer | Kind::Enumeration { .. }) {
-                "an"
-            } else {
-                "a"
-            },
-            var.kind.name()
-        )
+    let wrong = |want: &'static str| ParameterProblem::WrongType {
+        value: value.clone(),
+        want,
+        name: name.to_string(),
+        article: if matches!(var.kind, Kind::Integer | Kind::Enumeration { .. }) {
+            "an"
+        } else {
+            "a"
+        },
+        kind: var.kind.name(),
     };
     let value = match (&var.kind, value) {
         (Kind::Real { .. }, ParamValue::Real(r)) if r.is_finite() => Typed::Real(*r),
@@ -123,14 +212,15 @@ fn typed(md: &ModelDescription, name: &str, value: &ParamValue) -> Result<Settin
             match found {
                 Some((_, value)) => Typed::Integer(*value),
                 None => {
-                    return Err(format!(
-                        "`{name}` has no item {v}; its items: {}",
-                        item_names(items)
-                    ))
+                    return Err(ParameterProblem::NoSuchItem {
+                        name: name.to_string(),
+                        value: v.clone(),
+                        items: item_names(items),
+                    })
                 }
             }
         }
-        (Kind::String, _) => return Err(format!("`{name}` is a String, which pilc does not set")),
+        (Kind::String, _) => return Err(ParameterProblem::StringVariable(name.to_string())),
     };
     Ok(Setting {
         name: name.to_string(),
@@ -146,7 +236,7 @@ pub fn resolve(
     md: &ModelDescription,
     entries: &[Entry],
     reserved: Option<(&str, u32)>,
-) -> Result<Vec<Setting>, String> {
+) -> Result<Vec<Setting>, ParameterError> {
     entries
         .iter()
         .map(|e| {
@@ -155,11 +245,15 @@ pub fn resolve(
                 Some((current, vr))
                     if matches!(s.value, Typed::Real(_)) && s.value_reference == vr =>
                 {
-                    Err(format!("`{current}` is the current the learner drives"))
+                    Err(ParameterProblem::DrivenCurrent(current.to_string()))
                 }
                 _ => Ok(s),
             });
-            s.map_err(|why| format!("{} {}: {why}", e.table, e.name))
+            s.map_err(|problem| ParameterError {
+                table: e.table,
+                name: e.name.clone(),
+                problem: Box::new(problem),
+            })
         })
         .collect()
 }
@@ -181,13 +275,16 @@ mod tests {
 </ModelVariables></fmiModelDescription>"#;
 
     fn one(name: &str, v: ParamValue) -> Result<Typed, String> {
+        // The message, as the user reads it.
         let md = ModelDescription::parse(XML).unwrap();
         let e = Entry {
             table: "[plant.parameters]",
             name: name.into(),
             value: v,
         };
-        resolve(&md, &[e], None).map(|s| s[0].value)
+        resolve(&md, &[e], None)
+            .map(|s| s[0].value)
+            .map_err(|e| e.to_string())
     }
 
     #[test]

@@ -15,13 +15,17 @@ use super::model_description::{Causality, Kind, ModelDescription};
     expecting = "a variable name, or a table { name = \"...\", scale = ... }"
 )]
 pub enum VariableSpec {
+    /// Just the name: the declared unit converts it.
     Name(String),
+    /// The name with its own factor.
     Table(VariableTable),
 }
 
+/// `{ name = "...", scale = ... }`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct VariableTable {
+    /// The variable's name.
     pub name: String,
     /// SI value = scale * FMU value; replaces the conversion of the declared unit.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -29,6 +33,7 @@ pub struct VariableTable {
 }
 
 impl VariableSpec {
+    /// The variable's name.
     pub fn name(&self) -> &str {
         match self {
             VariableSpec::Name(n) => n,
@@ -68,13 +73,18 @@ pub struct VariableMap {
 /// What each of the three is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
+    /// The current the learner drives [A].
     Current,
+    /// The position it tracks [m].
     Position,
+    /// The friction torque [N m].
     Friction,
+    /// The trial-number input.
     Trial,
 }
 
 impl Quantity {
+    /// Its key under `[plant.variables]`.
     pub fn key(self) -> &'static str {
         match self {
             Quantity::Current => "current",
@@ -115,17 +125,23 @@ impl Quantity {
 /// One mapped variable: its value reference and `SI = factor * value + offset`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Channel {
+    /// The variable's name.
     pub name: String,
+    /// Its value reference.
     pub value_reference: u32,
+    /// SI value per plant value.
     pub factor: f64,
+    /// SI value at plant value 0.
     pub offset: f64,
 }
 
 impl Channel {
+    /// A plant value in SI units.
     pub fn to_si(&self, v: f64) -> f64 {
         self.factor * v + self.offset
     }
 
+    /// An SI value in the plant's unit.
     pub fn from_si(&self, v: f64) -> f64 {
         (v - self.offset) / self.factor
     }
@@ -134,11 +150,111 @@ impl Channel {
 /// The variables of a plant as a trial uses them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mapping {
+    /// The current input [A].
     pub current: Channel,
+    /// The position output [m].
     pub position: Channel,
+    /// The friction-torque output [N m], when the plant has one.
     pub friction: Option<Channel>,
     /// The trial-number input, when the plant has one.
     pub trial: Option<Channel>,
+}
+
+/// Why `[plant.variables]` does not fit the plant.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum VariableError {
+    /// The plant has neither a Real input nor a Real output.
+    #[error(
+        "the FMU has no Real input and no Real output: pilc drives a current input [A] and \
+         tracks a position output [m]"
+    )]
+    NoRealInputOrOutput,
+    /// One quantity's variable does not fit.
+    #[error("[plant.variables] {key}: {problem}")]
+    Channel {
+        /// The key under `[plant.variables]`: `current`, `position`, `friction`, `trial`.
+        key: &'static str,
+        /// What is wrong with its variable.
+        problem: Box<ChannelProblem>,
+    },
+}
+
+/// What is wrong with the variable of one quantity.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum ChannelProblem {
+    /// The plant has no variable of that name.
+    #[error("the FMU has no variable `{name}`{}; {listing}", if *default {
+        format!(" (BallScrewStage's name, the default): name its {key} in [plant.variables] {key} = \"...\"")
+    } else {
+        String::new()
+    })]
+    Missing {
+        /// The variable looked for.
+        name: String,
+        /// Whether it is the default name (nothing was given).
+        default: bool,
+        /// The quantity's key.
+        key: &'static str,
+        /// The variables it could be: `its Real inputs: ...`.
+        listing: String,
+    },
+    /// Not a Real variable.
+    #[error("`{name}` is {article} {kind} variable, not a Real")]
+    NotReal {
+        /// The variable.
+        name: String,
+        /// `a` or `an`.
+        article: &'static str,
+        /// Its type.
+        kind: &'static str,
+    },
+    /// The wrong causality (an output where an input is needed, ...).
+    #[error("`{name}` has causality {has}, not {wants}")]
+    Causality {
+        /// The variable.
+        name: String,
+        /// Its causality.
+        has: &'static str,
+        /// The causality the quantity needs.
+        wants: &'static str,
+    },
+    /// `scale` is zero or not finite.
+    #[error("scale must be a finite non-zero number, got {0}")]
+    BadScale(f64),
+    /// A unit the model description does not define, and no `scale`.
+    #[error(
+        "`{name}` is in `{unit}`, which the model description's UnitDefinitions does not \
+         define: give its factor to {si}, {key} = {{ name = \"{name}\", scale = ... }}"
+    )]
+    UndefinedUnit {
+        /// The variable.
+        name: String,
+        /// Its unit.
+        unit: String,
+        /// The SI unit of the quantity.
+        si: &'static str,
+        /// The quantity's key.
+        key: &'static str,
+    },
+    /// A unit of another dimension than the quantity's.
+    #[error(
+        "`{name}` is in `{unit}` (base units {base}), not {what} ({si}): map the right \
+         variable, or give its factor to {si} with {key} = {{ name = \"{name}\", scale = ... }}"
+    )]
+    WrongDimension {
+        /// The variable.
+        name: String,
+        /// Its unit.
+        unit: String,
+        /// The unit's base units.
+        base: String,
+        /// The quantity in words (`a length`).
+        what: &'static str,
+        /// Its SI unit.
+        si: &'static str,
+        /// The quantity's key.
+        key: &'static str,
+    },
 }
 
 fn listing(md: &ModelDescription, causality: Causality) -> String {
@@ -165,65 +281,70 @@ fn channel(
     md: &ModelDescription,
     q: Quantity,
     spec: Option<&VariableSpec>,
-) -> Result<Option<Channel>, String> {
+) -> Result<Option<Channel>, VariableError> {
     let key = q.key();
+    let bad = |problem| VariableError::Channel {
+        key,
+        problem: Box::new(problem),
+    };
     let name = spec.map_or(q.default_name(), |s| s.name());
     let Some(var) = md.variable(name) else {
         if spec.is_none() && matches!(q, Quantity::Friction | Quantity::Trial) {
             return Ok(None);
         }
-        let how = if spec.is_none() {
-            format!(" (BallScrewStage's name, the default): name its {key} in [plant.variables] {key} = \"...\"")
-        } else {
-            String::new()
-        };
-        return Err(format!(
-            "[plant.variables] {key}: the FMU has no variable `{name}`{how}; {}",
-            listing(md, q.causality())
-        ));
+        return Err(bad(ChannelProblem::Missing {
+            name: name.to_string(),
+            default: spec.is_none(),
+            key,
+            listing: listing(md, q.causality()),
+        }));
     };
     let Kind::Real { unit } = &var.kind else {
-        return Err(format!(
-            "[plant.variables] {key}: `{name}` is {} variable, not a Real",
-            match var.kind.name() {
-                k @ ("Integer" | "Enumeration") => format!("an {k}"),
-                k => format!("a {k}"),
-            }
-        ));
+        let kind = var.kind.name();
+        return Err(bad(ChannelProblem::NotReal {
+            name: name.to_string(),
+            article: if matches!(kind, "Integer" | "Enumeration") {
+                "an"
+            } else {
+                "a"
+            },
+            kind,
+        }));
     };
     if var.causality != q.causality() {
-        return Err(format!(
-            "[plant.variables] {key}: `{name}` has causality {}, not {}",
-            var.causality.name(),
-            q.causality().name()
-        ));
+        return Err(bad(ChannelProblem::Causality {
+            name: name.to_string(),
+            has: var.causality.name(),
+            wants: q.causality().name(),
+        }));
     }
     let (si, what, exponents) = q.si();
     let (factor, offset) = match (spec.and_then(VariableSpec::scale), unit) {
         (Some(scale), _) => {
             if !(scale.is_finite() && scale != 0.0) {
-                return Err(format!(
-                    "[plant.variables] {key}: scale must be a finite non-zero number, got {scale}"
-                ));
+                return Err(bad(ChannelProblem::BadScale(scale)));
             }
             (scale, 0.0)
         }
         (None, None) => (1.0, 0.0),
         (None, Some(u)) => {
             let Some(base) = md.base_unit(u) else {
-                return Err(format!(
-                    "[plant.variables] {key}: `{name}` is in `{u}`, which the model description's \
-                     UnitDefinitions does not define: give its factor to {si}, \
-                     {key} = {{ name = \"{name}\", scale = ... }}"
-                ));
+                return Err(bad(ChannelProblem::UndefinedUnit {
+                    name: name.to_string(),
+                    unit: u.clone(),
+                    si,
+                    key,
+                }));
             };
             if base.exponents != exponents {
-                return Err(format!(
-                    "[plant.variables] {key}: `{name}` is in `{u}` (base units {}), not {what} \
-                     ({si}): map the right variable, or give its factor to {si} with \
-                     {key} = {{ name = \"{name}\", scale = ... }}",
-                    base.describe()
-                ));
+                return Err(bad(ChannelProblem::WrongDimension {
+                    name: name.to_string(),
+                    unit: u.clone(),
+                    base: base.describe(),
+                    what,
+                    si,
+                    key,
+                }));
             }
             (base.factor, base.offset)
         }
@@ -237,18 +358,14 @@ fn channel(
 }
 
 /// Checks the variables of `map` against `md` and returns how to read and write them.
-pub fn resolve(md: &ModelDescription, map: &VariableMap) -> Result<Mapping, String> {
+pub fn resolve(md: &ModelDescription, map: &VariableMap) -> Result<Mapping, VariableError> {
     let real = |c: Causality| {
         md.variables
             .iter()
             .any(|v| v.causality == c && matches!(v.kind, Kind::Real { .. }))
     };
     if !real(Causality::Input) && !real(Causality::Output) {
-        return Err(
-            "the FMU has no Real input and no Real output: pilc drives a current input [A] and \
-             tracks a position output [m]"
-                .into(),
-        );
+        return Err(VariableError::NoRealInputOrOutput);
     }
     let current = channel(md, Quantity::Current, map.current.as_ref())?.expect("required");
     let position = channel(md, Quantity::Position, map.position.as_ref())?.expect("required");
@@ -315,7 +432,7 @@ mod tests {
     #[test]
     fn each_mistake_is_one_error_naming_it() {
         let d = md(AXIS, UNITS);
-        let err = |v: VariableMap| resolve(&d, &v).unwrap_err();
+        let err = |v: VariableMap| resolve(&d, &v).unwrap_err().to_string();
         let e = err(map("drive.iq", "angle"));
         assert!(
             e.contains("`angle` is in `rad` (base units rad), not a length"),
@@ -344,7 +461,9 @@ mod tests {
         v.friction = Some(VariableSpec::Name("T_f".into()));
         assert!(err(v).contains("friction: the FMU has no variable `T_f`"));
         let undefined = md(AXIS, "");
-        let e = resolve(&undefined, &map("drive.iq", "angle")).unwrap_err();
+        let e = resolve(&undefined, &map("drive.iq", "angle"))
+            .unwrap_err()
+            .to_string();
         assert!(
             e.contains("`rad`, which the model description's UnitDefinitions does not define"),
             "{e}"
@@ -357,7 +476,9 @@ mod tests {
             r#"<ScalarVariable name="n" valueReference="0" causality="output"><Integer/></ScalarVariable>"#,
             "",
         );
-        let e = resolve(&d, &VariableMap::default()).unwrap_err();
+        let e = resolve(&d, &VariableMap::default())
+            .unwrap_err()
+            .to_string();
         assert!(
             e.starts_with("the FMU has no Real input and no Real output"),
             "{e}"

@@ -23,42 +23,64 @@ pub use write::{
     write_trial_csv, SignalFormat,
 };
 
+/// Why a run folder cannot be written or read.
 #[derive(Debug, thiserror::Error)]
 pub enum RunFolderError {
+    /// A file or folder cannot be read or written.
     #[error("cannot access {}", path.display())]
     Io {
+        /// The file or folder.
         path: PathBuf,
+        /// Why.
         #[source]
         source: std::io::Error,
     },
+    /// `summary.json` does not parse.
     #[error("{}: not a pilc summary", path.display())]
     Json {
+        /// The file.
         path: PathBuf,
+        /// Why it does not parse.
         #[source]
         source: serde_json::Error,
     },
+    /// `summary.json` of another schema version.
     #[error(
         "{}: written by another version of pilc (schema_version {}, this pilc reads {SCHEMA_VERSION})",
         path.display(),
         found.map_or("missing".to_string(), |v| v.to_string())
     )]
-    Version { path: PathBuf, found: Option<u32> },
+    Version {
+        /// The file.
+        path: PathBuf,
+        /// Its `schema_version`, when it has one.
+        found: Option<u32>,
+    },
+    /// A trial CSV that is not one pilc writes.
     #[error("{}", path.display())]
     Csv {
+        /// The file.
         path: PathBuf,
+        /// What is wrong with it.
         #[source]
         source: CsvError,
     },
+    /// A trial Parquet file that cannot be read or written.
     #[error("{}", path.display())]
     Parquet {
+        /// The file.
         path: PathBuf,
+        /// The Parquet error.
         #[source]
         source: ::parquet::errors::ParquetError,
     },
+    /// The folder's files contradict each other (what is missing or extra).
     #[error("{0}")]
     Inconsistent(String),
-    #[error("{} already exists: choose another --out, or pass --overwrite to replace it", .0.display())]
+    /// The folder to write exists, and is not to be replaced.
+    #[error("{} already exists: choose another folder, or replace it", .0.display())]
     Exists(PathBuf),
+    /// Another process holds the folder's lock.
     #[error("another pilc run is writing {} (its lock is held)", .0.display())]
     Locked(PathBuf),
 }

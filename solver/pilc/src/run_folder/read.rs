@@ -8,12 +8,14 @@ use super::parquet::read_trial_parquet;
 use super::schema::{Summary, TrialSeries, SCHEMA_VERSION, TRIAL_CSV_HEADER};
 use super::write::{trial_signal_path, SignalFormat};
 use super::RunFolderError;
-use crate::config::Method;
+use crate::method::Method;
 
 /// A run folder: its `summary.json`, and its trial CSVs on demand.
 #[derive(Clone, Debug)]
 pub struct RunFolder {
+    /// The folder.
     pub dir: PathBuf,
+    /// Its `summary.json`.
     pub summary: Summary,
 }
 
@@ -149,10 +151,18 @@ impl RunFolder {
 /// What is wrong in a trial CSV (the reader adds the file).
 #[derive(Debug, thiserror::Error)]
 pub enum CsvError {
+    /// Another header than [`TRIAL_CSV_HEADER`].
     #[error("the header is not {}", TRIAL_CSV_HEADER.join(","))]
     Header,
+    /// A row that is not one of a trial.
     #[error("line {line}: {msg}")]
-    Line { line: u64, msg: String },
+    Line {
+        /// Its line (1-based).
+        line: u64,
+        /// What is wrong with it.
+        msg: String,
+    },
+    /// Not CSV.
     #[error(transparent)]
     Csv(#[from] csv::Error),
 }

@@ -8,9 +8,10 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 use super::SignalFormat;
-use crate::config::{Config, Method};
+use crate::config::Config;
 use crate::design::MeasuredConvergence;
 use crate::lsq::Estimate;
+use crate::method::Method;
 use crate::plant::PlantInfo;
 
 /// Version of the run-folder format (`summary.json` and the trial CSVs). Raise it when a field
@@ -31,7 +32,9 @@ pub const REPORT_FIGURES_DIR: &str = "figures";
 /// A component of theta: its name and unit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Parameter {
+    /// Its name, e.g. `J/(R K_T)`.
     pub name: String,
+    /// Its unit, e.g. `A s^2/m`.
     pub unit: String,
 }
 
@@ -74,6 +77,7 @@ pub enum StopReason {
 pub struct Convergence {
     /// max_w |Q(1 - S_n P_n L)|.
     pub max_gain: f64,
+    /// N_Q of the Q filter.
     pub n_q: usize,
     /// Eq. (12) on the frequency response of `measured_frf`, when the run has one.
     #[serde(default, skip_serializing_if = "Option::is_none")]
@@ -83,8 +87,11 @@ pub struct Convergence {
 /// One trial of one method: a row of `summary.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct TrialRecord {
+    /// The trial (1-based).
     pub trial: usize,
+    /// The method.
     pub method: Method,
+    /// The reference's name.
     pub reference: String,
     /// RMS of e over all N+1 samples [m].
     pub rms_m: f64,
@@ -132,6 +139,7 @@ impl TrialSeries {
         self.t.len()
     }
 
+    /// Whether it has no samples.
     pub fn is_empty(&self) -> bool {
         self.t.is_empty()
     }
@@ -140,28 +148,35 @@ impl TrialSeries {
 /// What one trial of one method produced: its row and its signals.
 #[derive(Clone, Debug)]
 pub struct Trial {
+    /// Its row of `summary.json`.
     pub record: TrialRecord,
+    /// Its signals.
     pub series: TrialSeries,
 }
 
 /// The trials of one method in `summary.json`.
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct MethodTrials {
+    /// The rows, in trial order.
     pub trials: Vec<TrialRecord>,
 }
 
 /// `summary.json`: what ran (settings, plant, pilc), when, and each trial's numbers per method.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Summary {
+    /// Version of the format ([`SCHEMA_VERSION`]).
     pub schema_version: u32,
     /// The pilc that wrote it.
     pub pilc_version: String,
+    /// The run's name (`name` of the config: `case1`, ...).
     pub case: String,
     /// What the plant is: its description and, for an FMU, its file, GUID and model identifier.
     pub plant: PlantInfo,
-    /// When the run started (RFC 3339, UTC) and how long it took [s].
+    /// When the run started (RFC 3339, UTC).
     pub started: String,
+    /// How long it took [s].
     pub duration_s: f64,
+    /// Eq. (12) of the run's design.
     pub convergence: Convergence,
     /// Names and units of the physical theta's components, in order (`theta_true`; with the
     /// default bases lists also `theta_applied` and `theta_next`, of which Conv. P-ILC has the
@@ -177,7 +192,9 @@ pub struct Summary {
     pub plant_parameters: BTreeMap<String, f64>,
     /// False when the run stopped before the end of its schedule; `stopped` and `error` say why.
     pub completed: bool,
+    /// Why the run ended early, when it did.
     pub stopped: Option<StopReason>,
+    /// The error that ended it, when one did.
     pub error: Option<String>,
     /// What the user should know about the whole run (per-trial warnings are in the trials).
     #[serde(default)]
@@ -186,6 +203,7 @@ pub struct Summary {
     pub signals: SignalFormat,
     /// Trials per method, in trial order.
     pub methods: BTreeMap<Method, MethodTrials>,
+    /// The configuration it ran with.
     pub settings: Config,
 }
 

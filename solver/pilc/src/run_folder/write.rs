@@ -20,7 +20,7 @@ use serde::{Deserialize, Serialize};
 use super::parquet::write_trial_parquet;
 use super::schema::{trial_csv_path, Summary, TrialSeries, TRIAL_CSV_HEADER};
 use super::{RunFolderError, WRITE_GATE};
-use crate::config::Method;
+use crate::method::Method;
 
 /// How a run's signals are written (`pilc run --signals`); `summary.json` says which.
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]

@@ -10,9 +10,11 @@
 use sha2::{Digest, Sha256};
 
 use crate::basis::{BasisFn, BasisSet, REST_REL_TOL};
-use crate::config::Method;
+use crate::method::Method;
 
+/// The C header's file name.
 pub const C_HEADER_FILE: &str = "pilc_feedforward.h";
+/// The C source's file name.
 pub const C_SOURCE_FILE: &str = "pilc_feedforward.c";
 
 /// What goes into the C files.
@@ -22,6 +24,7 @@ pub struct CExport<'a> {
     pub method: Method,
     /// Its basis functions (the session's `[bases]` list).
     pub bases: &'a BasisSet,
+    /// The learned theta, one per basis function.
     pub theta: &'a [f64],
     /// The global slope width of b_rf [m] (a b_rf entry without its own x_mu uses it).
     pub x_mu: f64,

@@ -7,8 +7,8 @@ use std::path::{Path, PathBuf};
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::Method;
 use crate::design::Design;
+use crate::method::Method;
 
 /// Columns of a feedforward file: time [s], reference [m], feedforward to apply [A].
 pub const FEEDFORWARD_HEADER: [&str; 3] = ["t_s", "r_m", "f_A"];
@@ -62,24 +62,35 @@ pub fn table_csv(ts: f64, columns: &[(&str, &[f64])]) -> Vec<u8> {
     out
 }
 
+/// Why bytes are no feedforward file of [`feedforward_csv`].
+#[derive(Debug, thiserror::Error)]
+pub enum FeedforwardFileError {
+    /// Not CSV.
+    #[error("not a CSV table")]
+    Csv(#[from] csv::Error),
+    /// Another header than [`FEEDFORWARD_HEADER`].
+    #[error("the header is not {}", FEEDFORWARD_HEADER.join(","))]
+    Header,
+    /// An `f_A` field that is no number.
+    #[error("`{0}` is not a number (f_A)")]
+    NotANumber(String),
+}
+
 /// The `f_A` column of a feedforward file written by [`feedforward_csv`].
-pub fn parse_feedforward_csv(bytes: &[u8]) -> Result<Vec<f64>, String> {
+pub(super) fn parse_feedforward_csv(bytes: &[u8]) -> Result<Vec<f64>, FeedforwardFileError> {
     let mut reader = csv::Reader::from_reader(bytes);
-    let header = reader.headers().map_err(|e| e.to_string())?;
+    let header = reader.headers()?;
     if header.iter().ne(FEEDFORWARD_HEADER) {
-        return Err(format!(
-            "the header is not {}",
-            FEEDFORWARD_HEADER.join(",")
-        ));
+        return Err(FeedforwardFileError::Header);
     }
     let mut f = Vec::new();
     for record in reader.records() {
-        let record = record.map_err(|e| e.to_string())?;
+        let record = record?;
         let field = record.get(2).unwrap_or("");
         f.push(
             field
                 .parse()
-                .map_err(|_| format!("`{field}` is not a number (f_A)"))?,
+                .map_err(|_| FeedforwardFileError::NotANumber(field.to_string()))?,
         );
     }
     Ok(f)
@@ -124,6 +135,7 @@ const CONTROLLER_DESCRIPTION: &str = "Per sample k (t = k ts_s): e[k] = r[k] - x
      to (k+1) ts_s.";
 
 impl ControllerFile {
+    /// The controller of `design`: C(z) and the continuous PID it comes from.
     pub fn of(design: &Design) -> Self {
         let c = &design.controller;
         let tf = &c.discrete;
@@ -154,8 +166,11 @@ impl ControllerFile {
 /// A number with its name and unit.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct NamedValue {
+    /// The name.
     pub name: String,
+    /// Its unit.
     pub unit: String,
+    /// The number.
     pub value: f64,
 }
 
@@ -173,6 +188,7 @@ pub struct ThetaFile {
 }
 
 impl ThetaFile {
+    /// `theta.json` before trial `next_trial`: each P-ILC method's theta named by its bases.
     pub fn new(
         next_trial: usize,
         x_mu: f64,

@@ -11,23 +11,27 @@ use std::path::{Path, PathBuf};
 
 use sha2::{Digest, Sha256};
 
-use crate::config::Method;
+use crate::method::Method;
 use crate::reference::TIME_TOL;
 
 /// Largest difference [m] between an echoed `r_m` and the trial's reference (the 1 nm of the
 /// time grid's 1e-9 s: far below any difference between two references, far above the
 /// rounding of 10 significant digits).
-pub const ECHO_TOL_R: f64 = 1e-9;
+const ECHO_TOL_R: f64 = 1e-9;
 /// Largest difference [A] between an echoed `f_A` and the trial's feedforward (1 uA).
-pub const ECHO_TOL_F: f64 = 1e-6;
+const ECHO_TOL_F: f64 = 1e-6;
 
 /// What a measured file must match: the trial it claims to be.
 pub struct Expected<'a> {
+    /// The trial (1-based).
     pub trial: usize,
+    /// Its method.
     pub method: Method,
+    /// The sample time [s].
     pub ts: f64,
     /// The trial's reference and feedforward (N+1 samples each).
     pub r: &'a [f64],
+    /// The feedforward the trial applied [A].
     pub f: &'a [f64],
 }
 
@@ -38,75 +42,109 @@ pub struct Measured {
     pub path: PathBuf,
     /// SHA-256 (hex) of its bytes.
     pub sha256: String,
+    /// Position `x_m` [m], one per sample.
     pub x: Vec<f64>,
+    /// Current `i_A` [A], when the file has it.
     pub i: Option<Vec<f64>>,
+    /// Friction torque `T_f_Nm` [N m], when the file has it.
     pub t_f: Option<Vec<f64>>,
     /// Columns pilc does not read.
     pub ignored: Vec<String>,
 }
 
+/// Why a measured file is not the trial it claims to be.
 #[derive(Debug, thiserror::Error)]
 pub enum MeasuredError {
+    /// The file cannot be read.
     #[error("cannot read it")]
     Io(#[source] std::io::Error),
+    /// The file is not CSV.
     #[error("it is not CSV")]
     Csv(#[source] csv::Error),
+    /// Another header than `t_s,x_m,...` (the header found).
     #[error(
         "the header must be `t_s,x_m` (time [s], position [m]; more columns such as `i_A` may \
          follow), found `{0}`"
     )]
     Header(String),
+    /// A column named twice.
     #[error("the header names column `{0}` twice")]
     DuplicateColumn(String),
+    /// A field that is no number.
     #[error("line {line}: `{field}` in column {column} is not a number")]
     NotANumber {
+        /// Line of the file (1-based, the header is line 1).
         line: usize,
+        /// The column.
         column: String,
+        /// The field as written.
         field: String,
     },
+    /// A NaN or infinite value.
     #[error("line {line}: {column} = {value} is not finite")]
     NonFinite {
+        /// Line of the file (1-based, the header is line 1).
         line: usize,
+        /// The column.
         column: String,
+        /// The value read.
         value: f64,
     },
+    /// Another number of rows than the trial has samples.
     #[error(
         "{rows} rows of data, but trial {trial} has {expected} samples (t = 0 to {t_end} s \
          every {ts} s)"
     )]
     Length {
+        /// Rows of data in the file.
         rows: usize,
+        /// Samples of the trial.
         expected: usize,
+        /// The trial (1-based).
         trial: usize,
+        /// The trial's last time [s].
         t_end: f64,
+        /// The sample time [s].
         ts: f64,
     },
+    /// A time off the trial's grid.
     #[error(
         "line {line}: t_s = {t} s is off the trial's time grid (sample {k} is at {expected} s; \
          tolerance {TIME_TOL:e} s)"
     )]
     Grid {
+        /// Line of the file (1-based, the header is line 1).
         line: usize,
+        /// The sample the line should be.
         k: usize,
+        /// The time read [s].
         t: f64,
+        /// The time of sample `k` [s].
         expected: f64,
     },
+    /// An echoed `r_m` or `f_A` that is not the trial's: another trial's or method's file.
     #[error(
         "line {line}: {column} = {value}, but trial {trial} of {method} has {expected} there: \
          this file belongs to another trial or method"
     )]
     Echo {
+        /// Line of the file (1-based, the header is line 1).
         line: usize,
+        /// The column, `r_m` or `f_A`.
         column: &'static str,
+        /// The value read.
         value: f64,
+        /// The value the trial has there.
         expected: f64,
+        /// The trial (1-based).
         trial: usize,
+        /// The method.
         method: &'static str,
     },
 }
 
 /// SHA-256 of `bytes` in lower-case hex.
-pub fn sha256_hex(bytes: &[u8]) -> String {
+pub(super) fn sha256_hex(bytes: &[u8]) -> String {
     Sha256::digest(bytes)
         .iter()
         .map(|b| format!("{b:02x}"))

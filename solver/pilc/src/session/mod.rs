@@ -14,6 +14,7 @@
 //! as hard links) and swaps the two in one step ([`crate::run_folder::Staging::begin_update`]):
 //! a rejected or interrupted step leaves the session as it was.
 
+mod error;
 mod export_c;
 mod files;
 mod measured;
@@ -23,25 +24,25 @@ use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::time::SystemTime;
 
+pub use error::SessionError;
 pub use export_c::{c_header, c_source, CExport, C_HEADER_FILE, C_SOURCE_FILE};
+use files::parse_feedforward_csv;
 pub use files::{
-    feedforward_csv, feedforward_rel, parse_feedforward_csv, table_csv, trial_dir_name,
-    ContinuousPid, ControllerFile, NamedValue, ThetaFile, CONTROLLER_FILE, FEEDFORWARD_HEADER,
-    THETA_FILE,
+    feedforward_csv, feedforward_rel, table_csv, trial_dir_name, ContinuousPid, ControllerFile,
+    FeedforwardFileError, NamedValue, ThetaFile, CONTROLLER_FILE, FEEDFORWARD_HEADER, THETA_FILE,
 };
-pub use measured::{
-    parse_measured, read_measured, sha256_hex, Expected, Measured, MeasuredError, ECHO_TOL_F,
-    ECHO_TOL_R,
-};
+use measured::sha256_hex;
+pub use measured::{parse_measured, read_measured, Expected, Measured, MeasuredError};
 pub use state::{LearnedFile, SessionState, SESSION_VERSION, STATE_FILE};
 
 use crate::basis;
-use crate::config::{Config, ConfigError, Method};
-use crate::learner::{LearnError, Learner, MethodState};
-use crate::reference::{RefError, RefSignal, Reference, TIME_TOL};
+use crate::config::Config;
+use crate::learner::{Learner, MethodState};
+use crate::method::Method;
+use crate::reference::{RefSignal, Reference, TIME_TOL};
 use crate::run_folder::{
-    self, write_atomic, Convergence, MethodTrials, RunFolder, RunFolderError, SignalFormat,
-    Summary, Trial, TrialRecord, TrialSeries, SCHEMA_VERSION,
+    self, write_atomic, Convergence, MethodTrials, RunFolder, SignalFormat, Summary, Trial,
+    TrialRecord, TrialSeries, SCHEMA_VERSION,
 };
 use crate::{checks, plant::PlantInfo};
 
@@ -50,58 +51,6 @@ pub const MACHINE_PLANT: &str = "a machine: trials measured outside pilc, learne
 
 /// Folder of a session's copies of its CSV references.
 pub const REFERENCES_DIR: &str = "references";
-
-#[derive(Debug, thiserror::Error)]
-pub enum SessionError {
-    #[error(
-        "{} is not a pilc session: it has no {STATE_FILE} (`pilc init` makes one{})",
-        dir.display(),
-        if *run_folder { "; this is the folder of a `pilc run`" } else { "" }
-    )]
-    NotASession { dir: PathBuf, run_folder: bool },
-    #[error("{}: not a pilc session state", path.display())]
-    State {
-        path: PathBuf,
-        #[source]
-        source: serde_json::Error,
-    },
-    #[error(
-        "{}: written by another version of pilc (session_version {found}, this pilc reads {SESSION_VERSION})",
-        path.display()
-    )]
-    Version { path: PathBuf, found: u32 },
-    #[error("cannot access {}", path.display())]
-    Io {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error(transparent)]
-    Learn(#[from] LearnError),
-    #[error(transparent)]
-    Config(#[from] ConfigError),
-    #[error(transparent)]
-    RunFolder(#[from] RunFolderError),
-    #[error("the session is inconsistent: {0}")]
-    Inconsistent(String),
-    #[error(
-        "{}: changed since pilc wrote it (its SHA-256 differs): the learner cannot know what \
-         the machine applied; restore the file",
-        .0.display()
-    )]
-    Tampered(PathBuf),
-    #[error("--measured {method}={}", path.display())]
-    Measured {
-        method: &'static str,
-        path: PathBuf,
-        #[source]
-        source: MeasuredError,
-    },
-    #[error("{0}")]
-    Request(String),
-    #[error("reference {0}")]
-    Reference(String, #[source] RefError),
-}
 
 fn io_err(path: &Path) -> impl FnOnce(std::io::Error) -> SessionError + '_ {
     move |source| SessionError::Io {
@@ -132,7 +81,9 @@ fn resolved(config: &Config, dir: &Path) -> Config {
 /// next trial on.
 #[derive(Clone, Debug, Default)]
 pub struct StepRequest {
+    /// The measured file of each method.
     pub measured: Vec<(Method, PathBuf)>,
+    /// The reference of the next trials (None: the schedule's).
     pub reference: Option<String>,
 }
 
@@ -141,8 +92,9 @@ pub struct StepRequest {
 pub struct StepOutcome {
     /// The rows of the trial learned, one per method, in the order of `methods`.
     pub records: Vec<TrialRecord>,
-    /// The trial the machine runs next, and its reference.
+    /// The trial the machine runs next.
     pub next_trial: usize,
+    /// Its reference.
     pub next_reference: String,
     /// Things to tell the user (ignored columns, a schedule extended).
     pub notes: Vec<String>,
@@ -153,14 +105,19 @@ pub struct StepOutcome {
 pub struct InitOutcome {
     /// eq. (12).
     pub max_gain: f64,
+    /// The reference of trial 1.
     pub first_reference: String,
+    /// Samples of a trial (N+1).
     pub samples: usize,
+    /// What the user should know before the first trial.
     pub warnings: Vec<String>,
 }
 
 /// An open session: its state and the learner resumed from it.
 pub struct Session {
+    /// The session folder.
     pub dir: PathBuf,
+    /// Its `session.json`.
     pub state: SessionState,
     /// `summary.json` (None before the first step).
     pub summary: Option<Summary>,
@@ -186,10 +143,7 @@ impl Session {
                     .all(|c| c.is_ascii_alphanumeric() || "-_.".contains(c))
                 || name.starts_with('.')
             {
-                return Err(SessionError::Request(format!(
-                    "reference `{name}`: a session keeps a copy of its CSV file named after it, \
-                     so its name may only have letters, digits, `-`, `_` and `.`"
-                )));
+                return Err(SessionError::ReferenceName(name.clone()));
             }
             let rel = Path::new(REFERENCES_DIR).join(format!("{name}.csv"));
             let dest = out.join(&rel);
@@ -276,8 +230,11 @@ impl Session {
             }
             let s = match state.config.bases.of(m) {
                 None => MethodState {
-                    f_next: parse_feedforward_csv(&bytes).map_err(|e| {
-                        SessionError::Inconsistent(format!("{}: {e}", file.display()))
+                    f_next: parse_feedforward_csv(&bytes).map_err(|source| {
+                        SessionError::FeedforwardFile {
+                            path: file.clone(),
+                            source,
+                        }
                     })?,
                     theta_next: Vec::new(),
                     average: None,
@@ -318,10 +275,12 @@ impl Session {
     }
 
     /// The configuration, its CSV references resolved.
+    /// The session's configuration, its references resolved against the folder.
     pub fn config(&self) -> &Config {
         self.learner.config()
     }
 
+    /// The controller and learning filters of the session.
     pub fn design(&self) -> &crate::design::Design {
         self.learner.design()
     }
@@ -330,14 +289,12 @@ impl Session {
     pub fn theta(&self, method: Method) -> Result<&[f64], SessionError> {
         self.check_method(method)?;
         if self.config().bases.of(method).is_none() {
-            return Err(SessionError::Request(format!(
-                "{} learns a signal for one reference, not parameters: its feedforward for the \
-                 next trial is {}",
-                method.name(),
-                self.dir
-                    .join(feedforward_rel(self.state.next_trial, method))
-                    .display()
-            )));
+            return Err(SessionError::NoParameters {
+                method,
+                feedforward: self
+                    .dir
+                    .join(feedforward_rel(self.state.next_trial, method)),
+            });
         }
         Ok(&self.state.theta_next[&method])
     }
@@ -346,11 +303,10 @@ impl Session {
         if self.state.config.methods.contains(&method) {
             Ok(())
         } else {
-            Err(SessionError::Request(format!(
-                "the session does not learn {} (its methods: {})",
-                method.name(),
-                method_list(&self.state.config.methods)
-            )))
+            Err(SessionError::NotLearned {
+                method,
+                methods: self.state.config.methods.clone(),
+            })
         }
     }
 
@@ -365,12 +321,9 @@ impl Session {
         self.config()
             .reference(arg)
             .map(|r| (arg.to_string(), r))
-            .ok_or_else(|| {
-                SessionError::Request(format!(
-                    "unknown reference `{arg}`: name a built-in one (ref1 .. ref6), one of the \
-                     session's config{}, or a CSV file `t,r`",
-                    defined_names(self.config())
-                ))
+            .ok_or_else(|| SessionError::UnknownReference {
+                name: arg.to_string(),
+                defined: defined_names(self.config()),
             })
     }
 
@@ -402,7 +355,7 @@ impl Session {
             .map_err(|e| SessionError::Reference(name.to_string(), e))?;
         let cols = basis
             .columns(&sig, self.config().x_mu)
-            .map_err(|e| SessionError::Request(format!("reference `{name}`: {e}")))?;
+            .map_err(|e| SessionError::Basis(name.to_string(), e))?;
         let f = basis::feedforward(&cols, theta);
         Ok((sig, f))
     }
@@ -422,11 +375,10 @@ impl Session {
         let mut config = self.state.config.clone();
         if let Some(name) = &request.reference {
             if config.reference(name).is_none() {
-                return Err(SessionError::Request(format!(
-                    "--reference {name}: unknown reference; name a built-in one (ref1 .. ref6) \
-                     or one of the session's config{}",
-                    defined_names(&config)
-                )));
+                return Err(SessionError::UnknownNextReference {
+                    name: name.clone(),
+                    defined: defined_names(&config),
+                });
             }
             let total = config.total_trials().max(j + 1);
             config.set_total_trials(j);
@@ -474,20 +426,18 @@ impl Session {
                 f: &f,
             };
             let m = read_measured(path, &exp).map_err(|source| SessionError::Measured {
-                method: method.name(),
+                method: *method,
                 path: path.clone(),
                 source,
             })?;
             if let Some(old) = self.state.learned_with_digest(&m.sha256, *method) {
-                return Err(SessionError::Request(format!(
-                    "--measured {}={}: this is the content of the file learned as trial {} of \
-                     {} ({}): every measured trial is learned once",
-                    method.name(),
-                    path.display(),
-                    old.trial,
-                    old.method.name(),
-                    old.path.display()
-                )));
+                return Err(SessionError::LearnedBefore {
+                    method: *method,
+                    path: path.clone(),
+                    trial: old.trial,
+                    earlier_method: old.method,
+                    earlier_path: old.path.clone(),
+                });
             }
             if !m.ignored.is_empty() {
                 notes.push(format!(
@@ -500,15 +450,11 @@ impl Session {
         }
         for (a, b) in pairs(&inputs) {
             if a.3.sha256 == b.3.sha256 && a.2 != b.2 {
-                return Err(SessionError::Request(format!(
-                    "--measured {}={} and {}={} have the same content, but the two methods \
-                     applied different feedforwards in trial {j}: one file belongs to the other \
-                     method",
-                    a.0.name(),
-                    a.3.path.display(),
-                    b.0.name(),
-                    b.3.path.display()
-                )));
+                return Err(SessionError::SameContent {
+                    first: (a.0, a.3.path.clone()),
+                    second: (b.0, b.3.path.clone()),
+                    trial: j,
+                });
             }
         }
 
@@ -555,10 +501,7 @@ impl Session {
         for (k, (m, _)) in request.measured.iter().enumerate() {
             self.check_method(*m)?;
             if request.measured[..k].iter().any(|(x, _)| x == m) {
-                return Err(SessionError::Request(format!(
-                    "--measured names {} twice",
-                    m.name()
-                )));
+                return Err(SessionError::MeasuredTwice(*m));
             }
         }
         let missing: Vec<Method> = methods
@@ -567,13 +510,11 @@ impl Session {
             .filter(|m| !request.measured.iter().any(|(x, _)| x == m))
             .collect();
         if !missing.is_empty() {
-            return Err(SessionError::Request(format!(
-                "trial {} needs a measured file for every method of the session; missing: {} \
-                 (give --measured <method>=FILE for each of {})",
-                self.state.next_trial,
-                method_list(&missing),
-                method_list(methods)
-            )));
+            return Err(SessionError::MeasuredMissing {
+                trial: self.state.next_trial,
+                missing,
+                methods: methods.clone(),
+            });
         }
         Ok(())
     }
@@ -747,13 +688,13 @@ fn measured_series(
     let e: Vec<f64> = r.iter().zip(&m.x).map(|(r, x)| r - x).collect();
     let bound = learner.config().divergence_bound;
     if let Some((k, e_k)) = e.iter().enumerate().find(|(_, e)| e.abs() > bound) {
-        return Err(SessionError::Request(format!(
-            "trial {trial} ({}): the tracking error {:.3e} m at t = {:.3} s exceeds \
-             divergence_bound = {bound:e} m: pilc does not learn from a diverged trial",
-            method.name(),
-            e_k.abs(),
-            k as f64 * ts
-        )));
+        return Err(SessionError::Diverged {
+            trial,
+            method,
+            error: e_k.abs(),
+            time: k as f64 * ts,
+            bound,
+        });
     }
     let i = match &m.i {
         Some(i) => i.clone(),
@@ -778,14 +719,6 @@ fn pairs<T>(v: &[T]) -> impl Iterator<Item = (&T, &T)> {
     v.iter()
         .enumerate()
         .flat_map(move |(k, a)| v[k + 1..].iter().map(move |b| (a, b)))
-}
-
-fn method_list(methods: &[Method]) -> String {
-    methods
-        .iter()
-        .map(|m| m.name())
-        .collect::<Vec<_>>()
-        .join(", ")
 }
 
 fn defined_names(config: &Config) -> String {

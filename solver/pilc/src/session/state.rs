@@ -7,8 +7,9 @@ use std::path::PathBuf;
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Config, Method};
+use crate::config::Config;
 use crate::estimator::ThetaAverage;
+use crate::method::Method;
 
 /// Version of the session format (`session.json` and the files it names); a reader refuses
 /// others.
@@ -21,6 +22,7 @@ pub const STATE_FILE: &str = "session.json";
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct SessionState {
+    /// Version of the state's format ([`SESSION_VERSION`]).
     pub session_version: u32,
     /// The pilc that wrote it.
     pub pilc_version: String,
@@ -48,7 +50,9 @@ pub struct SessionState {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 #[serde(deny_unknown_fields)]
 pub struct LearnedFile {
+    /// The trial it was (1-based).
     pub trial: usize,
+    /// Its method.
     pub method: Method,
     /// The file as given (absolute).
     pub path: PathBuf,

@@ -3,6 +3,44 @@
 
 use crate::config::{Config, ConfigError};
 
+/// Why a varied value cannot be set in the base config.
+#[derive(Debug, thiserror::Error)]
+pub enum ApplyError {
+    /// The base config has no TOML form.
+    #[error("the base config as TOML")]
+    BaseToml(#[source] toml::ser::Error),
+    /// A part of the setting's path is a value, not a table.
+    #[error("{name}: `{part}` is not a table")]
+    NotATable {
+        /// The varied setting.
+        name: String,
+        /// The part of its path.
+        part: String,
+    },
+    /// A whole-number setting given a fraction.
+    #[error("{name} is an integer setting, got {value}")]
+    NotAnInteger {
+        /// The varied setting.
+        name: String,
+        /// The value.
+        value: f64,
+    },
+    /// A setting that is no number.
+    #[error("{name} is a {kind} setting, not a number")]
+    NotANumber {
+        /// The varied setting.
+        name: String,
+        /// Its TOML type.
+        kind: &'static str,
+    },
+    /// The config with the values set does not parse (an unknown key, ...).
+    #[error("{0}")]
+    Parse(String),
+    /// The config with the values set is not valid.
+    #[error(transparent)]
+    Config(#[from] ConfigError),
+}
+
 /// Where `name` lives in the config's TOML tree.
 fn path_of(base: &toml::Table, name: &str) -> Vec<String> {
     if name.contains('.') {
@@ -15,9 +53,8 @@ fn path_of(base: &toml::Table, name: &str) -> Vec<String> {
 }
 
 /// `base` with `values` set.
-pub fn apply(base: &Config, values: &[(String, f64)]) -> Result<Config, ConfigError> {
-    let mut tree = toml::Table::try_from(base)
-        .map_err(|e| ConfigError::invalid(format!("the base config as TOML: {e}")))?;
+pub fn with_values(base: &Config, values: &[(String, f64)]) -> Result<Config, ApplyError> {
+    let mut tree = toml::Table::try_from(base).map_err(ApplyError::BaseToml)?;
     for (name, value) in values {
         let path = path_of(&tree, name);
         let (last, parents) = path.split_last().expect("a path has a name");
@@ -27,30 +64,34 @@ pub fn apply(base: &Config, values: &[(String, f64)]) -> Result<Config, ConfigEr
                 .entry(p.clone())
                 .or_insert_with(|| toml::Value::Table(toml::Table::new()))
                 .as_table_mut()
-                .ok_or_else(|| ConfigError::invalid(format!("{name}: `{p}` is not a table")))?;
+                .ok_or_else(|| ApplyError::NotATable {
+                    name: name.clone(),
+                    part: p.clone(),
+                })?;
         }
         let v = match table.get(last) {
             Some(toml::Value::Integer(_)) => {
                 if value.fract() != 0.0 {
-                    return Err(ConfigError::invalid(format!(
-                        "{name} is an integer setting, got {value}"
-                    )));
+                    return Err(ApplyError::NotAnInteger {
+                        name: name.clone(),
+                        value: *value,
+                    });
                 }
                 toml::Value::Integer(*value as i64)
             }
             Some(toml::Value::Float(_)) | None => toml::Value::Float(*value),
             Some(other) => {
-                return Err(ConfigError::invalid(format!(
-                    "{name} is a {} setting, not a number",
-                    other.type_str()
-                )))
+                return Err(ApplyError::NotANumber {
+                    name: name.clone(),
+                    kind: other.type_str(),
+                })
             }
         };
         table.insert(last.clone(), v);
     }
     let config: Config = tree
         .try_into()
-        .map_err(|e: toml::de::Error| ConfigError::invalid(e.message().trim_end().to_string()))?;
+        .map_err(|e: toml::de::Error| ApplyError::Parse(e.message().trim_end().to_string()))?;
     config.validate()?;
     Ok(config)
 }
@@ -62,7 +103,7 @@ mod tests {
     #[test]
     fn keys_nested_keys_and_plant_parameters() {
         let base = Config::case(1).unwrap();
-        let c = apply(
+        let c = with_values(
             &base,
             &[
                 ("x_mu".into(), 4e-6),
@@ -76,11 +117,11 @@ mod tests {
         assert_eq!(c.design.n_q, 8);
         assert_eq!(c.nominal.j, 0.02);
         assert_eq!(c.plant.t_c, Some(2.5));
-        let e = apply(&base, &[("design.n_q".into(), 8.5)]).unwrap_err();
+        let e = with_values(&base, &[("design.n_q".into(), 8.5)]).unwrap_err();
         assert!(e.to_string().contains("integer"), "{e}");
-        let e = apply(&base, &[("design.nq".into(), 8.0)]).unwrap_err();
+        let e = with_values(&base, &[("design.nq".into(), 8.0)]).unwrap_err();
         assert!(e.to_string().contains("nq"), "{e}");
-        let e = apply(&base, &[("x_mu".into(), -1.0)]).unwrap_err();
+        let e = with_values(&base, &[("x_mu".into(), -1.0)]).unwrap_err();
         assert!(e.to_string().contains("x_mu"), "{e}");
     }
 }

@@ -18,27 +18,82 @@ use std::sync::atomic::{AtomicBool, AtomicUsize, Ordering};
 
 use serde::{Deserialize, Serialize};
 
-use crate::config::{Config, ConfigError, Method};
+use crate::config::{Config, ConfigError};
+use crate::method::Method;
 use crate::run_folder::{write_atomic, Summary};
+use apply::ApplyError;
 
 pub use plants::SweepPlant;
 pub use results::Row;
-pub use spec::{RunPoint, SpecError, SweepSpec, Variation};
+pub use spec::{RunPoint, SpecError, SweepSpec, Variation, VaryProblem};
 
+/// Why a sweep cannot be expanded, run, resumed or merged.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepError {
+    /// The spec is not valid.
     #[error(transparent)]
     Spec(#[from] SpecError),
+    /// The base config cannot be read or is not valid.
     #[error("the sweep's base config")]
     Base(#[source] ConfigError),
+    /// A file of the sweep folder cannot be read or written.
     #[error("cannot access {}", path.display())]
     Io {
+        /// The file.
         path: PathBuf,
+        /// Why.
         #[source]
         source: std::io::Error,
     },
-    #[error("{0}")]
-    Folder(String),
+    /// The folder of a fresh sweep exists already.
+    #[error("{} already exists: resume the sweep in it, or choose another folder", .0.display())]
+    Exists(PathBuf),
+    /// The folder to resume holds another sweep or shard.
+    #[error("{} holds another sweep (or shard): only the same spec and shard can be resumed", .0.display())]
+    OtherSweep(PathBuf),
+    /// A `sweep.json` that does not parse.
+    #[error("{}: not a sweep record", path.display())]
+    Record {
+        /// The file.
+        path: PathBuf,
+        /// Why it does not parse.
+        #[source]
+        source: serde_json::Error,
+    },
+    /// [`merge`] without folders.
+    #[error("sweep merge needs at least one shard folder")]
+    NoShards,
+    /// A shard folder of another sweep than the first.
+    #[error("{} is a shard of another sweep", .0.display())]
+    ForeignShard(PathBuf),
+    /// Two folders of the same shard.
+    #[error("{} and {} are the same shard", .0.display(), .1.display())]
+    SameShard(PathBuf, PathBuf),
+    /// A shard whose runs have not all finished.
+    #[error("{} is not complete ({finished} runs finished): resume it first", dir.display())]
+    Incomplete {
+        /// The shard folder.
+        dir: PathBuf,
+        /// Its finished runs.
+        finished: usize,
+    },
+    /// Shards without a folder, `K/N` each.
+    #[error("shards missing: {}", .0.join(", "))]
+    MissingShards(Vec<String>),
+}
+
+/// A `K/N` that is no shard.
+#[derive(Debug, Clone, PartialEq, Eq, thiserror::Error)]
+pub enum ShardError {
+    /// Not of the form `K/N`.
+    #[error("{0}: expected K/N, e.g. 0/4")]
+    Form(String),
+    /// K or N is no number.
+    #[error("{0}: K and N must be whole numbers")]
+    NotANumber(String),
+    /// Not 0 <= K < N.
+    #[error("{0}: needs 0 <= K < N")]
+    Range(String),
 }
 
 fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
@@ -51,26 +106,26 @@ fn io(path: &Path) -> impl FnOnce(std::io::Error) -> SweepError + '_ {
 /// `K/N`: the K-th of N shards (0-based), the runs whose index is K modulo N.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize)]
 pub struct Shard {
+    /// Which shard (0-based).
     pub k: usize,
+    /// Of how many.
     pub n: usize,
 }
 
 impl FromStr for Shard {
-    type Err = String;
-    fn from_str(s: &str) -> Result<Self, String> {
+    type Err = ShardError;
+    fn from_str(s: &str) -> Result<Self, ShardError> {
         let (k, n) = s
             .split_once('/')
-            .ok_or_else(|| format!("--shard {s}: expected K/N, e.g. 0/4"))?;
-        let (k, n): (usize, usize) = (
-            k.trim()
-                .parse()
-                .map_err(|_| format!("--shard {s}: K is not a number"))?,
-            n.trim()
-                .parse()
-                .map_err(|_| format!("--shard {s}: N is not a number"))?,
-        );
+            .ok_or_else(|| ShardError::Form(s.to_string()))?;
+        let number = |v: &str| {
+            v.trim()
+                .parse::<usize>()
+                .map_err(|_| ShardError::NotANumber(s.to_string()))
+        };
+        let (k, n) = (number(k)?, number(n)?);
         if n == 0 || k >= n {
-            return Err(format!("--shard {s}: needs 0 <= K < N"));
+            return Err(ShardError::Range(s.to_string()));
         }
         Ok(Shard { k, n })
     }
@@ -85,26 +140,38 @@ impl std::fmt::Display for Shard {
 /// `sweep.json`.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
 pub struct SweepRecord {
+    /// The pilc that wrote it.
     pub pilc_version: String,
     /// A hash of what defines the runs (base config, methods, report trials, run points):
     /// resuming and merging refuse folders of another sweep.
     pub fingerprint: String,
+    /// The shard this folder holds (None: the whole sweep).
     pub shard: Option<Shard>,
+    /// Runs of the whole sweep.
     pub runs: usize,
+    /// The varied settings, in the spec's order.
     pub varied: Vec<String>,
+    /// The methods run.
     pub methods: Vec<Method>,
+    /// The trials whose errors are reported.
     pub report_trials: Vec<usize>,
-    /// Runs of this folder (its shard) that finished, and whether all did.
+    /// Runs of this folder (its shard) that finished.
     pub finished: usize,
+    /// Whether all of them did.
     pub complete: bool,
 }
 
 /// A sweep, expanded.
 pub struct Sweep {
+    /// The base config every run varies.
     pub base: Config,
+    /// The methods run.
     pub methods: Vec<Method>,
+    /// The trials whose errors are reported.
     pub report_trials: Vec<usize>,
+    /// The varied settings, in the spec's order.
     pub varied: Vec<String>,
+    /// Every run, in index order.
     pub runs: Vec<RunPoint>,
 }
 
@@ -132,10 +199,10 @@ impl Sweep {
             .iter()
             .find(|&&j| j == 0 || j > base.total_trials())
         {
-            return Err(SpecError::Invalid(format!(
-                "report_trials names trial {j}, the schedule has {}",
-                base.total_trials()
-            ))
+            return Err(SpecError::ReportTrial {
+                trial: *j,
+                trials: base.total_trials(),
+            }
             .into());
         }
         let runs = spec.runs()?;
@@ -151,21 +218,18 @@ impl Sweep {
             runs,
         };
         for p in &sweep.runs {
-            sweep.config_of(p).map_err(|e| {
-                SpecError::Invalid(format!(
-                    "run {} ({}): {}",
-                    p.index,
-                    describe(p),
-                    crate::error::chain(&e)
-                ))
+            sweep.config_of(p).map_err(|source| SpecError::Run {
+                index: p.index,
+                values: describe(p),
+                source: Box::new(source),
             })?;
         }
         Ok(sweep)
     }
 
     /// The config of run `p`.
-    pub fn config_of(&self, p: &RunPoint) -> Result<Config, ConfigError> {
-        let mut c = apply::apply(&self.base, &p.values)?;
+    pub fn config_of(&self, p: &RunPoint) -> Result<Config, ApplyError> {
+        let mut c = apply::with_values(&self.base, &p.values)?;
         c.name = format!("{}-run{}", self.base.name, p.index);
         Ok(c)
     }
@@ -335,19 +399,16 @@ impl Sweep {
                     serde_json::to_string_pretty(&self.record(shard, 0)).expect("serialises");
                 write_atomic(&path, json.as_bytes()).map_err(io(&path))
             }
-            (true, false) => Err(SweepError::Folder(format!(
-                "{} already exists: pass --resume to go on with it, or choose another --out",
-                dir.display()
-            ))),
+            (true, false) => Err(SweepError::Exists(dir.to_path_buf())),
             (true, true) => {
                 let text = std::fs::read_to_string(&path).map_err(io(&path))?;
-                let rec: SweepRecord = serde_json::from_str(&text)
-                    .map_err(|e| SweepError::Folder(format!("{}: {e}", path.display())))?;
+                let rec: SweepRecord =
+                    serde_json::from_str(&text).map_err(|source| SweepError::Record {
+                        path: path.clone(),
+                        source,
+                    })?;
                 if rec.fingerprint != self.fingerprint() || rec.shard != shard {
-                    return Err(SweepError::Folder(format!(
-                        "{} holds another sweep (or shard): --resume continues only the same spec",
-                        dir.display()
-                    )));
+                    return Err(SweepError::OtherSweep(dir.to_path_buf()));
                 }
                 Ok(())
             }
@@ -362,6 +423,8 @@ pub trait Runner: Sync {
     type Worker;
     /// A new worker's state.
     fn worker(&self) -> Self::Worker;
+    /// Runs `config` to its summary; `Err` is why it could not, the text of the run's rows in
+    /// `results.csv` (a runner joins the causes of its own error, [`crate::error::chain`]).
     fn run(&self, worker: &mut Self::Worker, config: &Config) -> Result<Summary, String>;
     /// How many workers may run at once.
     fn max_workers(&self) -> usize {
@@ -388,38 +451,31 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<SweepRecord, SweepError> 
     for d in shards {
         let path = d.join("sweep.json");
         let text = std::fs::read_to_string(&path).map_err(io(&path))?;
-        let rec: SweepRecord = serde_json::from_str(&text)
-            .map_err(|e| SweepError::Folder(format!("{}: {e}", path.display())))?;
+        let rec: SweepRecord =
+            serde_json::from_str(&text).map_err(|source| SweepError::Record {
+                path: path.clone(),
+                source,
+            })?;
         records.push((d.clone(), rec));
     }
     let Some((_, first)) = records.first() else {
-        return Err(SweepError::Folder(
-            "sweep merge needs at least one shard folder".into(),
-        ));
+        return Err(SweepError::NoShards);
     };
     let first = first.clone();
     let mut seen: BTreeMap<usize, PathBuf> = BTreeMap::new();
     for (d, r) in &records {
         if r.fingerprint != first.fingerprint {
-            return Err(SweepError::Folder(format!(
-                "{} is a shard of another sweep",
-                d.display()
-            )));
+            return Err(SweepError::ForeignShard(d.clone()));
         }
         let k = r.shard.map_or(0, |s| s.k);
         if let Some(other) = seen.insert(k, d.clone()) {
-            return Err(SweepError::Folder(format!(
-                "{} and {} are the same shard",
-                other.display(),
-                d.display()
-            )));
+            return Err(SweepError::SameShard(other, d.clone()));
         }
         if !r.complete {
-            return Err(SweepError::Folder(format!(
-                "{} is not complete ({} runs finished): resume it first",
-                d.display(),
-                r.finished
-            )));
+            return Err(SweepError::Incomplete {
+                dir: d.clone(),
+                finished: r.finished,
+            });
         }
     }
     let n = first.shard.map_or(1, |s| s.n);
@@ -428,10 +484,7 @@ pub fn merge(out: &Path, shards: &[PathBuf]) -> Result<SweepRecord, SweepError> 
             .filter(|k| !seen.contains_key(k))
             .map(|k| format!("{k}/{n}"))
             .collect();
-        return Err(SweepError::Folder(format!(
-            "shards missing: {}",
-            missing.join(", ")
-        )));
+        return Err(SweepError::MissingShards(missing));
     }
     let mut table = Vec::new();
     {

@@ -19,7 +19,12 @@ pub enum SweepPlant {
     /// The embedded model, made anew for each run (it costs nothing to make).
     Embedded,
     /// Instances of one FMU, one per worker thread, reused across runs.
-    Fmu { file: FmuFile, log: FmuLog },
+    Fmu {
+        /// The unpacked FMU.
+        file: FmuFile,
+        /// Which of its log messages reach the log.
+        log: FmuLog,
+    },
 }
 
 impl SweepPlant {

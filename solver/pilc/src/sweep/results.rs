@@ -2,7 +2,7 @@
 //! count or shard that produced it.
 
 use crate::claims::{self, ClaimTrials};
-use crate::config::Method;
+use crate::method::Method;
 use crate::run_folder::Summary;
 
 use super::spec::RunPoint;
@@ -10,18 +10,25 @@ use super::spec::RunPoint;
 /// Outcome of one run for one method.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Row {
+    /// The run's index.
     pub run: usize,
+    /// Its varied values, in the order of the spec.
     pub values: Vec<f64>,
+    /// The method.
     pub method: Method,
     /// `ok`, `stopped` (the run ended early: some columns empty) or `error` (it never ran).
     pub status: &'static str,
     /// (RMS, max) [m] at each reported trial.
     pub errors: Vec<Option<(f64, f64)>>,
-    /// theta estimated after the last reported trial, and its relative error to the truth.
+    /// theta estimated after the last reported trial.
     pub theta: Vec<Option<f64>>,
+    /// Relative error of each component of `theta` to the truth, where the truth is known.
     pub theta_error: Vec<Option<f64>>,
+    /// Whether the paper's claims 1-3 hold (None where a claim does not apply or the run stopped).
     pub claims: [Option<bool>; 3],
+    /// Warnings of the run.
     pub warnings: usize,
+    /// Why the run stopped or never ran (empty when it finished).
     pub error: String,
 }
 

@@ -8,7 +8,8 @@ use rand_chacha::ChaCha8Rng;
 use rand_distr::{Distribution, Normal};
 use serde::Deserialize;
 
-use crate::config::Method;
+use super::apply::ApplyError;
+use crate::method::Method;
 
 /// ```toml
 /// case = 1                       # or: config = "my.toml" (relative to the spec)
@@ -38,6 +39,7 @@ pub struct SweepSpec {
     /// Number of random draws when some variation is random.
     #[serde(default)]
     pub samples: usize,
+    /// Seed of the random draws (the same seed, the same runs).
     #[serde(default)]
     pub seed: u64,
     /// Varied settings, in order: a config key (`x_mu`, `design.n_q`, `nominal.J`, ...) or a
@@ -48,16 +50,24 @@ pub struct SweepSpec {
 /// How one setting varies.
 #[derive(Clone, Debug, PartialEq)]
 pub enum Variation {
+    /// These values (a list, or a range with a count).
     Grid(Vec<f64>),
+    /// Uniform in [low, high).
     Uniform {
+        /// Lower end.
         low: f64,
+        /// Upper end.
         high: f64,
     },
     /// Normal, redrawn until within [min, max].
     Normal {
+        /// Mean.
         mean: f64,
+        /// Standard deviation.
         std: f64,
+        /// Smallest value drawn.
         min: f64,
+        /// Largest value drawn.
         max: f64,
     },
 }
@@ -71,22 +81,109 @@ impl Variation {
 /// One run of the sweep: its index (stable across machines and shards) and the varied values.
 #[derive(Clone, Debug, PartialEq)]
 pub struct RunPoint {
+    /// Its index (the position in the product of the grids, then the draw).
     pub index: usize,
+    /// Each varied setting and its value, in the spec's order.
     pub values: Vec<(String, f64)>,
 }
 
+/// Why a sweep spec cannot be read or expanded.
 #[derive(Debug, thiserror::Error)]
 pub enum SpecError {
+    /// The spec file cannot be read.
     #[error("cannot read sweep spec {}", path.display())]
     Read {
+        /// The spec file.
         path: PathBuf,
+        /// Why reading failed.
         #[source]
         source: std::io::Error,
     },
+    /// The spec is no valid TOML of a sweep spec.
     #[error("sweep spec {}: {message}", path.display())]
-    Parse { path: PathBuf, message: String },
-    #[error("sweep spec: {0}")]
-    Invalid(String),
+    Parse {
+        /// The spec file.
+        path: PathBuf,
+        /// The TOML reader's message.
+        message: String,
+    },
+    /// A `[vary]` entry that is no variation.
+    #[error("sweep spec: vary.{name}: {problem}")]
+    Vary {
+        /// The varied setting.
+        name: String,
+        /// What is wrong with its entry.
+        problem: VaryProblem,
+    },
+    /// Both `case` and `config`.
+    #[error("sweep spec: give case or config, not both")]
+    CaseAndConfig,
+    /// `[vary]` is empty.
+    #[error("sweep spec: [vary] names no setting")]
+    NothingVaried,
+    /// A random variation without `samples`.
+    #[error("sweep spec: a random variation needs samples = N (the number of draws)")]
+    NoSamples,
+    /// `samples` without a random variation.
+    #[error("sweep spec: samples is set but no variation is random")]
+    SamplesWithoutRandom,
+    /// `report_trials` names a trial the schedule does not have.
+    #[error("sweep spec: report_trials names trial {trial}, the schedule has {trials}")]
+    ReportTrial {
+        /// The trial named.
+        trial: usize,
+        /// Trials of the schedule.
+        trials: usize,
+    },
+    /// The config of a run is not valid.
+    #[error("sweep spec: run {index} ({values})")]
+    Run {
+        /// The run's index.
+        index: usize,
+        /// Its values, `name = value, ...`.
+        values: String,
+        /// Why its config is not valid.
+        #[source]
+        source: Box<ApplyError>,
+    },
+}
+
+/// What is wrong with one `[vary]` entry.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum VaryProblem {
+    /// `[]`.
+    #[error("an empty grid")]
+    EmptyGrid,
+    /// Neither a list nor a table.
+    #[error("expected a list of numbers or a table")]
+    NotListOrTable,
+    /// A range without `from`, `to` or `count`.
+    #[error("a range needs from, to and count")]
+    IncompleteRange,
+    /// A range of fewer than two values with different ends.
+    #[error("count must be >= 2 (or 1 with from = to)")]
+    RangeCount,
+    /// `uniform` that is no pair.
+    #[error("uniform = [low, high]")]
+    UniformForm,
+    /// `uniform` with low >= high.
+    #[error("uniform needs low < high")]
+    UniformOrder,
+    /// `normal` that is no pair.
+    #[error("normal = [mean, std]")]
+    NormalForm,
+    /// `normal` without its bounds.
+    #[error("normal needs min and max (the draws are bounded)")]
+    NormalBounds,
+    /// `normal` with std <= 0 or the mean outside its bounds.
+    #[error("normal needs std > 0 and min <= mean <= max")]
+    NormalValues,
+    /// A table of no known form.
+    #[error("expected [values], {{ from, to, count }}, {{ uniform }} or {{ normal, min, max }}")]
+    UnknownForm,
+    /// A key its form does not have.
+    #[error("unknown key `{0}`")]
+    UnknownKey(String),
 }
 
 fn number(v: &toml::Value) -> Option<f64> {
@@ -99,16 +196,19 @@ fn numbers(v: &toml::Value) -> Option<Vec<f64>> {
 
 /// Parses one `[vary]` entry.
 fn variation(name: &str, v: &toml::Value) -> Result<Variation, SpecError> {
-    let bad = |why: &str| SpecError::Invalid(format!("vary.{name}: {why}"));
+    let bad = |problem| SpecError::Vary {
+        name: name.to_string(),
+        problem,
+    };
     if let Some(values) = numbers(v) {
         if values.is_empty() {
-            return Err(bad("an empty grid"));
+            return Err(bad(VaryProblem::EmptyGrid));
         }
         return Ok(Variation::Grid(values));
     }
     let t = v
         .as_table()
-        .ok_or_else(|| bad("expected a list of numbers or a table"))?;
+        .ok_or_else(|| bad(VaryProblem::NotListOrTable))?;
     let get = |k: &str| t.get(k).and_then(number);
     let keys: Vec<&str> = t.keys().map(String::as_str).collect();
     let var = match keys.as_slice() {
@@ -119,10 +219,10 @@ fn variation(name: &str, v: &toml::Value) -> Result<Variation, SpecError> {
                 t.get("count").and_then(|c| c.as_integer()),
             );
             let (Some(from), Some(to), Some(count)) = (from, to, count) else {
-                return Err(bad("a range needs from, to and count"));
+                return Err(bad(VaryProblem::IncompleteRange));
             };
             if count < 1 || (count == 1 && from != to) {
-                return Err(bad("count must be >= 2 (or 1 with from = to)"));
+                return Err(bad(VaryProblem::RangeCount));
             }
             let n = count as usize;
             Variation::Grid(
@@ -138,11 +238,11 @@ fn variation(name: &str, v: &toml::Value) -> Result<Variation, SpecError> {
         }
         k if k.contains(&"uniform") => {
             let lh = t.get("uniform").and_then(numbers).filter(|v| v.len() == 2);
-            let [low, high] = lh.as_deref().ok_or_else(|| bad("uniform = [low, high]"))? else {
+            let [low, high] = lh.as_deref().ok_or_else(|| bad(VaryProblem::UniformForm))? else {
                 unreachable!("two values checked")
             };
             if low.partial_cmp(high) != Some(std::cmp::Ordering::Less) {
-                return Err(bad("uniform needs low < high"));
+                return Err(bad(VaryProblem::UniformOrder));
             }
             Variation::Uniform {
                 low: *low,
@@ -151,15 +251,15 @@ fn variation(name: &str, v: &toml::Value) -> Result<Variation, SpecError> {
         }
         k if k.contains(&"normal") => {
             let ms = t.get("normal").and_then(numbers).filter(|v| v.len() == 2);
-            let [mean, std] = ms.as_deref().ok_or_else(|| bad("normal = [mean, std]"))? else {
+            let [mean, std] = ms.as_deref().ok_or_else(|| bad(VaryProblem::NormalForm))? else {
                 unreachable!("two values checked")
             };
             let (min, max) = (get("min"), get("max"));
             let (Some(min), Some(max)) = (min, max) else {
-                return Err(bad("normal needs min and max (the draws are bounded)"));
+                return Err(bad(VaryProblem::NormalBounds));
             };
             if !(*std > 0.0 && min < max && (min..=max).contains(mean)) {
-                return Err(bad("normal needs std > 0 and min <= mean <= max"));
+                return Err(bad(VaryProblem::NormalValues));
             }
             Variation::Normal {
                 mean: *mean,
@@ -168,11 +268,7 @@ fn variation(name: &str, v: &toml::Value) -> Result<Variation, SpecError> {
                 max,
             }
         }
-        _ => {
-            return Err(bad(
-                "expected [values], { from, to, count }, { uniform } or { normal, min, max }",
-            ))
-        }
+        _ => return Err(bad(VaryProblem::UnknownForm)),
     };
     let allowed: &[&str] = match &var {
         Variation::Grid(_) => &["from", "to", "count"],
@@ -180,12 +276,13 @@ fn variation(name: &str, v: &toml::Value) -> Result<Variation, SpecError> {
         Variation::Normal { .. } => &["normal", "min", "max"],
     };
     if let Some(k) = keys.iter().find(|k| !allowed.contains(k)) {
-        return Err(bad(&format!("unknown key `{k}`")));
+        return Err(bad(VaryProblem::UnknownKey(k.to_string())));
     }
     Ok(var)
 }
 
 impl SweepSpec {
+    /// Reads and checks a spec file; a relative `config` is taken relative to its folder.
     pub fn from_file(path: &Path) -> Result<Self, SpecError> {
         let text = std::fs::read_to_string(path).map_err(|source| SpecError::Read {
             path: path.to_path_buf(),
@@ -205,10 +302,10 @@ impl SweepSpec {
     /// The varied settings, in the spec's order.
     pub fn variations(&self) -> Result<Vec<(String, Variation)>, SpecError> {
         if self.case.is_some() && self.config.is_some() {
-            return Err(SpecError::Invalid("give case or config, not both".into()));
+            return Err(SpecError::CaseAndConfig);
         }
         if self.vary.is_empty() {
-            return Err(SpecError::Invalid("[vary] names no setting".into()));
+            return Err(SpecError::NothingVaried);
         }
         let vars: Vec<(String, Variation)> = self
             .vary
@@ -217,14 +314,10 @@ impl SweepSpec {
             .collect::<Result<_, _>>()?;
         let random = vars.iter().any(|(_, v)| v.is_random());
         if random && self.samples == 0 {
-            return Err(SpecError::Invalid(
-                "a random variation needs samples = N (the number of draws)".into(),
-            ));
+            return Err(SpecError::NoSamples);
         }
         if !random && self.samples > 0 {
-            return Err(SpecError::Invalid(
-                "samples is set but no variation is random".into(),
-            ));
+            return Err(SpecError::SamplesWithoutRandom);
         }
         Ok(vars)
     }

@@ -1,4 +1,4 @@
-//! Shared by the integration tests that need a packaged FMU.
+//! Shared by the tests that need a packaged FMU or another build artefact.
 
 use std::path::PathBuf;
 
@@ -21,7 +21,6 @@ pub fn artefact(var: &str, rel: &str, how: &str) -> PathBuf {
 }
 
 /// The packaged BallScrewStage.fmu.
-#[allow(dead_code)] // not every test file uses both
 pub fn packaged_fmu() -> PathBuf {
     artefact(
         "BALLSCREW_FMU",

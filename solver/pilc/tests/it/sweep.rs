@@ -2,7 +2,7 @@
 //! fresh run gives; the table does not depend on the number of threads; a failing run is a row
 //! with its error; an interrupted sweep resumes without redoing a finished run.
 
-mod common;
+use crate::common;
 
 use std::collections::BTreeMap;
 use std::path::Path;

@@ -15,7 +15,9 @@ pub struct IdentifySettings {
     /// Lead R [m/rad] written to `nominal.toml` (1 when not given).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub r: Option<f64>,
+    /// The frequency-response experiment.
     pub frf: FrfSettings,
+    /// The rolling-friction test.
     pub friction: FrictionSettings,
 }
 
@@ -92,14 +94,75 @@ impl Default for FrictionSettings {
     }
 }
 
+/// A value of `[identify]` that the experiments cannot run with; each variant names its key.
+#[derive(Debug, Clone, PartialEq, thiserror::Error)]
+pub enum IdentifySettingsError {
+    /// A setting that must be a positive number is not.
+    #[error("identify.{key} must be a positive number, got {value}")]
+    NotPositive {
+        /// The key under `[identify]`, e.g. `frf.period`.
+        key: &'static str,
+        /// Its value.
+        value: f64,
+    },
+    /// `frf.period` is no whole number (at least 8) of samples.
+    #[error(
+        "identify.frf.period = {period} s must be a whole number (at least 8) of samples of {ts} s"
+    )]
+    PeriodNotWholeSamples {
+        /// `frf.period` [s].
+        period: f64,
+        /// The sample time [s].
+        ts: f64,
+    },
+    /// `frf.f_max_hz` is at or above the Nyquist frequency.
+    #[error(
+        "identify.frf.f_max_hz = {f_max_hz} Hz must be below the Nyquist frequency {nyquist} Hz"
+    )]
+    AboveNyquist {
+        /// `frf.f_max_hz` [Hz].
+        f_max_hz: f64,
+        /// 1/(2 Ts) [Hz].
+        nyquist: f64,
+    },
+    /// `frf.lines` is outside 2 ..= the harmonics of 1/period up to f_max_hz.
+    #[error(
+        "identify.frf.lines = {lines} must be between 2 and {most} (the harmonics of 1/period up \
+         to f_max_hz)"
+    )]
+    Lines {
+        /// `frf.lines`.
+        lines: usize,
+        /// The most lines there are.
+        most: usize,
+    },
+    /// `frf.settle_periods` or `frf.periods` is 0.
+    #[error("identify.frf.settle_periods and periods must be at least 1")]
+    NoPeriods,
+    /// `friction.strokes` is below 2.
+    #[error("identify.friction.strokes = {0} must be at least 2 (one reversal)")]
+    TooFewStrokes(usize),
+    /// `friction.turn_time` is not shorter than half a stroke.
+    #[error(
+        "identify.friction.turn_time = {turn_time} s must be shorter than half a stroke \
+         ({half_stroke} s)"
+    )]
+    TurnTooLong {
+        /// `friction.turn_time` [s].
+        turn_time: f64,
+        /// Half a stroke's duration [s].
+        half_stroke: f64,
+    },
+}
+
 impl IdentifySettings {
-    /// Checks every value against the sample time `ts` [s]; the message names the key.
-    pub fn validate(&self, ts: f64) -> Result<(), String> {
-        let positive = |key: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+    /// Checks every value against the sample time `ts` [s]; the error names the key.
+    pub fn validate(&self, ts: f64) -> Result<(), IdentifySettingsError> {
+        let positive = |key: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
                 Ok(())
             } else {
-                Err(format!("identify.{key} must be a positive number, got {v}"))
+                Err(IdentifySettingsError::NotPositive { key, value })
             }
         };
         for (key, v) in [("k_t", self.k_t), ("r", self.r)] {
@@ -118,27 +181,27 @@ impl IdentifySettings {
         }
         let samples = f.period / ts;
         if (samples - samples.round()).abs() > 1e-6 * samples || samples.round() < 8.0 {
-            return Err(format!(
-                "identify.frf.period = {} s must be a whole number (at least 8) of samples of {ts} s",
-                f.period
-            ));
+            return Err(IdentifySettingsError::PeriodNotWholeSamples {
+                period: f.period,
+                ts,
+            });
         }
         let nyquist = 0.5 / ts;
         if f.f_max_hz >= nyquist {
-            return Err(format!(
-                "identify.frf.f_max_hz = {} Hz must be below the Nyquist frequency {nyquist} Hz",
-                f.f_max_hz
-            ));
+            return Err(IdentifySettingsError::AboveNyquist {
+                f_max_hz: f.f_max_hz,
+                nyquist,
+            });
         }
-        let top = (f.f_max_hz * f.period).floor() as usize;
-        if f.lines < 2 || f.lines > top {
-            return Err(format!(
-                "identify.frf.lines = {} must be between 2 and {top} (the harmonics of 1/period up to f_max_hz)",
-                f.lines
-            ));
+        let most = (f.f_max_hz * f.period).floor() as usize;
+        if f.lines < 2 || f.lines > most {
+            return Err(IdentifySettingsError::Lines {
+                lines: f.lines,
+                most,
+            });
         }
         if f.settle_periods < 1 || f.periods < 1 {
-            return Err("identify.frf.settle_periods and periods must be at least 1".into());
+            return Err(IdentifySettingsError::NoPeriods);
         }
         let r = &self.friction;
         positive("friction.speed", r.speed)?;
@@ -146,17 +209,13 @@ impl IdentifySettings {
         positive("friction.turn_time", r.turn_time)?;
         positive("friction.bandwidth_hz", r.bandwidth_hz)?;
         if r.strokes < 2 {
-            return Err(format!(
-                "identify.friction.strokes = {} must be at least 2 (one reversal)",
-                r.strokes
-            ));
+            return Err(IdentifySettingsError::TooFewStrokes(r.strokes));
         }
         if r.turn_time >= 0.5 * r.stroke / r.speed {
-            return Err(format!(
-                "identify.friction.turn_time = {} s must be shorter than half a stroke ({} s)",
-                r.turn_time,
-                0.5 * r.stroke / r.speed
-            ));
+            return Err(IdentifySettingsError::TurnTooLong {
+                turn_time: r.turn_time,
+                half_stroke: 0.5 * r.stroke / r.speed,
+            });
         }
         Ok(())
     }

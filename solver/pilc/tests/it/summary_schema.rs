@@ -1,6 +1,6 @@
 //! `docs/summary.schema.json` is the JSON Schema of `summary.json`, generated from the very types
 //! the writer serialises (`pilc::run_folder::Summary`): this test fails when they drift apart.
-//! Regenerate with `PILC_WRITE_SCHEMA=1 cargo test -p pilc --test summary_schema`. Real outputs
+//! Regenerate with `PILC_WRITE_SCHEMA=1 cargo test -p pilc --test it summary_schema`. Real outputs
 //! are validated against the file by `tests/python/test_run_folder.py`.
 
 use pilc::run_folder::Summary;
@@ -19,7 +19,7 @@ fn committed_schema_is_the_schema_of_the_types() {
     assert!(
         committed == text,
         "{} is not the schema of run_folder::Summary: regenerate it with \
-         PILC_WRITE_SCHEMA=1 cargo test -p pilc --test summary_schema",
+         PILC_WRITE_SCHEMA=1 cargo test -p pilc --test it summary_schema",
         path.display()
     );
 }

@@ -7,8 +7,7 @@ use pilc::plant::{EmbeddedPlant, FmuPlant, FrictionName, PlantPreset};
 use pilc::schedule::run_schedule;
 use pilc::truth;
 
-mod common;
-use common::packaged_fmu;
+use crate::common::packaged_fmu;
 
 fn compare(config: &Config) {
     let mut fmu = FmuPlant::load(&packaged_fmu(), &config.plant, config.trial_length).unwrap();
@@ -24,8 +23,8 @@ fn compare(config: &Config) {
     let (a, b) = (rows(&a), rows(&b));
     assert_eq!(a.len(), b.len());
     for (x, y) in a.iter().zip(&b) {
-        // Same plant code, same inputs, same arithmetic: 1e-12 relative leaves room only for
-        // nothing but rounding, as the issue asks.
+        // Same plant code, same inputs, same arithmetic: 1e-12 relative leaves room for
+        // nothing but rounding.
         let rel = ((x.rms_m - y.rms_m) / y.rms_m).abs();
         assert!(
             rel <= 1e-12,

@@ -151,7 +151,7 @@ fn case3_warns_about_untrustworthy_parameters() {
     );
 }
 
-/// Issue 4's Case 1 option: `filtered,motion-rows` brings every theta component within 5 % of
+/// The estimator option for Case 1: `filtered,motion-rows` brings every theta component within 5 % of
 /// the truth after trial 5 and keeps claims 1 and 3 in Cases 1 and 2. What it misses (measured,
 /// in docs/estimation.md): T_c/K_T is -6.9 % after trial 10, and in Case 1 claim 2's trial-6 RMS
 /// is 2.04x trial 5 (limit 2x), so claim 2 is asserted for Case 2 only.
@@ -180,7 +180,7 @@ fn filtered_motion_rows_estimator() {
     }
 }
 
-/// Issue 4's Case 3 option: bounds around the nominal model keep theta physical, the viscosity
+/// The estimator option for Case 3: bounds around the nominal model keep theta physical, the viscosity
 /// within 2x of the truth, and the error at trial 6 within 2x of trial 5.
 #[test]
 fn nominal_bounds_keep_case3_physical() {

@@ -16,7 +16,7 @@ use pilc::plant::{FmuFile, FmuLog, FmuPlant, FmuSource, Plant, PlantOverrides, R
 use pilc::schedule::{run_parallel, run_schedule};
 use pilc::truth::TruthSettings;
 
-mod common;
+use crate::common;
 
 fn feed_axis() -> PathBuf {
     common::artefact(

@@ -1,17 +1,17 @@
 //! `pilc identify` (the paper's Section 2) on BallScrewStage, whose parameters are known: the
-//! issue's goals against the Dahl truth, the same numbers through the packaged FMU, another
+//! identification goals against the Dahl truth, the same numbers through the packaged FMU, another
 //! friction law, and what a failure keeps. FMU tests need `cargo xtask fmu` and
 //! `cargo xtask fixtures` first (scripts/test.sh does both).
 
 use std::collections::BTreeMap;
 use std::sync::atomic::AtomicBool;
 
-use pilc::config::Config;
-use pilc::identify::{identify, longest_experiment, IdentifyRun, IdentifySettings};
+use pilc::config::{Config, IdentifySettings};
+use pilc::identify::{identify, longest_experiment, IdentifyRun};
 use pilc::plant::{EmbeddedPlant, FmuPlant, FrictionName, Plant};
 use pilc::run_folder::StopReason;
 
-mod common;
+use crate::common;
 
 /// The truth of the default stage (docs/protocol.md section 4).
 const M: f64 = 0.015 / (1.91e-3 * 0.715);
@@ -34,14 +34,14 @@ fn rel(got: Option<f64>, want: f64) -> f64 {
     (got.expect("identified") - want) / want
 }
 
-/// The issue's goals on the Dahl truth: m, c and T_c/K_T within 2 %, region 1 within 10 %.
+/// The identification goals on the Dahl truth: m, c and T_c/K_T within 2 %, region 1 within 10 %.
 /// The simulation has no noise, the plant is linear between reversals with constant friction
 /// on the FRF ramp, and the fitted model is its exact ZOH discretisation, so the estimates are
 /// in fact far closer: m, c and T_c/K_T within 1e-6 (what is left is the RK4 integrator and
 /// the period-to-period transient), region 1 within 0.5 % (the travel per sample at 10 um/s
 /// is 10 nm, 0.1 % of it, and the crossing is interpolated). Both bounds are asserted.
 #[test]
-fn dahl_truth_within_the_issue_goals() {
+fn dahl_truth_within_the_goals() {
     let config = Config::case(1).unwrap();
     let mut plant = EmbeddedPlant::new(&config.plant).unwrap();
     let out = run(&mut plant, &config);
@@ -206,10 +206,10 @@ fn an_interrupt_stops_at_the_next_sample() {
 }
 
 /// The experiment preset (docs/protocol.md section 1a): `pilc identify` finds its 150 Hz
-/// drive-train mode within 2 % (the issue's check of the resonance; the lines are 17 % apart,
+/// drive-train mode within 2 % (the goal for the resonance; the lines are 17 % apart,
 /// so it is the fit of the mode, not the nearest line, that gets there), and eq. (12) of the
 /// learning design, evaluated on the response it measured, passes 1 near the mode, with the
-/// warning. The ideal stage, through the same code, has no mode (`dahl_truth_within_the_issue_goals`
+/// warning. The ideal stage, through the same code, has no mode (`dahl_truth_within_the_goals`
 /// asserts no warning at all).
 #[test]
 fn the_experiment_presets_mode_and_measured_convergence() {

@@ -8,109 +8,20 @@ use ballscrew_model::Params;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
+mod error;
+mod identify;
+
+pub use error::ConfigError;
+pub use identify::{FrfSettings, FrictionSettings, IdentifySettings, IdentifySettingsError};
+
 use crate::basis::Bases;
 use crate::design::{DesignSettings, NominalPlant};
 use crate::estimator::EstimatorSettings;
-use crate::identify::IdentifySettings;
+/// Re-exported beside [`Config::methods`], which lists them.
+pub use crate::method::Method;
 use crate::plant::PlantOverrides;
 use crate::reference::Reference;
 use crate::truth::TruthSettings;
-
-#[derive(Debug, thiserror::Error)]
-pub enum ConfigError {
-    #[error("cannot read config {}", path.display())]
-    Read {
-        path: PathBuf,
-        #[source]
-        source: std::io::Error,
-    },
-    #[error("config {}:{line}:{column}: {message}", path.display())]
-    Parse {
-        path: PathBuf,
-        line: usize,
-        column: usize,
-        message: String,
-    },
-    #[error("config")]
-    ParseText(#[source] toml::de::Error),
-    /// A value the config may not take; `path` is the file, when there is one.
-    #[error("{}{message}", path.as_ref().map_or(String::new(), |p| format!("config {}: ", p.display())))]
-    Invalid {
-        path: Option<PathBuf>,
-        message: String,
-    },
-    #[error("unknown case {0} (expected 1, 2 or 3)")]
-    UnknownCase(u32),
-    #[error("unknown method `{0}` (expected s-ilc, conv-pilc or prop-pilc)")]
-    UnknownMethod(String),
-    #[error("unknown reference `{0}`")]
-    UnknownReference(String),
-    #[error("the schedule has no trial {0}")]
-    NoSuchTrial(usize),
-}
-
-/// 1-based line and column (in characters) of byte `offset` of `text`.
-fn line_column(text: &str, offset: usize) -> (usize, usize) {
-    let before = &text[..offset.min(text.len())];
-    let line = before.matches('\n').count() + 1;
-    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
-    (line, column)
-}
-
-impl ConfigError {
-    pub fn invalid(message: impl Into<String>) -> Self {
-        ConfigError::Invalid {
-            path: None,
-            message: message.into(),
-        }
-    }
-
-    /// The same error, said of the config file `path`.
-    fn in_file(self, path: &Path) -> Self {
-        match self {
-            ConfigError::Invalid { message, .. } => ConfigError::Invalid {
-                path: Some(path.to_path_buf()),
-                message,
-            },
-            other => other,
-        }
-    }
-}
-
-/// A learning method (docs/protocol.md section 4).
-#[derive(
-    Clone, Copy, Debug, PartialEq, Eq, PartialOrd, Ord, Hash, Serialize, Deserialize, JsonSchema,
-)]
-pub enum Method {
-    /// Standard ILC, eq. (8).
-    #[serde(rename = "s-ilc")]
-    SIlc,
-    /// P-ILC with `[bases] conv-pilc`, by default the conventional [r_ddot, r_dot], eq. (16).
-    #[serde(rename = "conv-pilc")]
-    ConvPilc,
-    /// P-ILC with `[bases] prop-pilc`, by default the proposed [r_ddot, r_dot, b_rf], eq. (19).
-    #[serde(rename = "prop-pilc")]
-    PropPilc,
-}
-
-impl Method {
-    pub const ALL: [Method; 3] = [Method::SIlc, Method::ConvPilc, Method::PropPilc];
-
-    pub fn name(self) -> &'static str {
-        match self {
-            Method::SIlc => "s-ilc",
-            Method::ConvPilc => "conv-pilc",
-            Method::PropPilc => "prop-pilc",
-        }
-    }
-
-    pub fn parse(s: &str) -> Result<Self, ConfigError> {
-        Self::ALL
-            .into_iter()
-            .find(|m| m.name() == s)
-            .ok_or_else(|| ConfigError::UnknownMethod(s.to_string()))
-    }
-}
 
 /// `trials` consecutive trials on one reference.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
@@ -118,9 +29,12 @@ impl Method {
 pub struct Phase {
     /// A built-in reference (`ref1` .. `ref6`) or a name defined under `[references]`.
     pub reference: String,
+    /// Number of trials.
     pub trials: usize,
 }
 
+/// A run: the trial, the methods and their bases, the nominal model, the design, the
+/// estimator, the plant, the references and the schedule.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct Config {
@@ -138,11 +52,13 @@ pub struct Config {
     /// Largest current [A] a reference may need from the nominal model (rigid body, without
     /// friction) before the learner refuses to run it.
     pub current_limit: f64,
+    /// The methods compared, in the order of the tables.
     pub methods: Vec<Method>,
     /// The basis functions of each P-ILC method (docs/bases.md).
     pub bases: Bases,
     /// The model the controller and the learning filters are designed for.
     pub nominal: NominalPlant,
+    /// The controller and the learning filters (docs/protocol.md sections 2-3).
     pub design: DesignSettings,
     /// How P-ILC estimates theta (default: the paper's least squares, eq. 23b).
     pub estimator: EstimatorSettings,
@@ -175,6 +91,14 @@ impl Default for Config {
     fn default() -> Self {
         Self::case(1).expect("case 1 exists")
     }
+}
+
+/// 1-based line and column (in characters) of byte `offset` of `text`.
+fn line_column(text: &str, offset: usize) -> (usize, usize) {
+    let before = &text[..offset.min(text.len())];
+    let line = before.matches('\n').count() + 1;
+    let column = before.rsplit('\n').next().map_or(0, |l| l.chars().count()) + 1;
+    (line, column)
 }
 
 fn phases(a: &str, b: &str) -> Vec<Phase> {
@@ -240,7 +164,10 @@ impl Config {
             .map(|(k, r)| (k, r.with_base_dir(dir)))
             .collect();
         c.measured_frf = c.measured_frf.map(|p| dir.join(p));
-        c.validate().map_err(|e| e.in_file(path))?;
+        c.validate().map_err(|e| ConfigError::InFile {
+            path: path.to_path_buf(),
+            source: Box::new(e),
+        })?;
         Ok(c)
     }
 
@@ -261,6 +188,7 @@ impl Config {
         (self.trial_length / self.design.ts).round() as usize
     }
 
+    /// Trials of the schedule.
     pub fn total_trials(&self) -> usize {
         self.schedule.iter().map(|p| p.trials).sum()
     }
@@ -279,6 +207,7 @@ impl Config {
         None
     }
 
+    /// The reference named `name`: defined under `[references]`, else built in.
     pub fn reference(&self, name: &str) -> Option<Reference> {
         self.references
             .get(name)
@@ -336,14 +265,13 @@ impl Config {
         }
     }
 
+    /// Checks every value that can be checked without the plant and the reference files.
     pub fn validate(&self) -> Result<(), ConfigError> {
-        let pos = |name: &str, v: f64| {
-            if v.is_finite() && v > 0.0 {
+        let pos = |field: &'static str, value: f64| {
+            if value.is_finite() && value > 0.0 {
                 Ok(())
             } else {
-                Err(ConfigError::invalid(format!(
-                    "{name} must be a positive number, got {v}"
-                )))
+                Err(ConfigError::NotPositive { field, value })
             }
         };
         pos("trial_length", self.trial_length)?;
@@ -352,43 +280,40 @@ impl Config {
         pos("current_limit", self.current_limit)?;
         pos("design.ts", self.design.ts)?;
         if self.n_samples() < 2 {
-            return Err(ConfigError::invalid(
-                "trial_length must span at least two samples",
-            ));
+            return Err(ConfigError::TooFewSamples {
+                trial_length: self.trial_length,
+                ts: self.design.ts,
+            });
         }
         let lists = self
             .methods
             .iter()
             .filter_map(|&m| self.bases.of(m).map(|b| (m.name(), b)));
         self.estimator.validate(lists, &self.nominal)?;
-        self.plant.validate().map_err(ConfigError::invalid)?;
+        self.plant.validate()?;
         if let Some(t) = &self.truth {
-            t.validate().map_err(ConfigError::invalid)?;
+            t.validate()?;
         }
         if self.methods.is_empty() {
-            return Err(ConfigError::invalid("methods is empty"));
+            return Err(ConfigError::NoMethods);
         }
-        if let Some(m) = self
+        if let Some(&m) = self
             .methods
             .iter()
             .enumerate()
             .find_map(|(k, m)| self.methods[..k].contains(m).then_some(m))
         {
-            return Err(ConfigError::invalid(format!(
-                "methods lists {} twice",
-                m.name()
-            )));
+            return Err(ConfigError::MethodTwice(m));
         }
         if self.schedule.is_empty() || self.total_trials() == 0 {
-            return Err(ConfigError::invalid("the schedule has no trials"));
+            return Err(ConfigError::NoTrials);
         }
-        for p in &self.schedule {
-            if self.reference(&p.reference).is_none() {
-                return Err(ConfigError::invalid(format!(
-                    "schedule names reference `{}`, which is neither built in (ref1..ref6) nor defined under [references]",
-                    p.reference
-                )));
-            }
+        if let Some(p) = self
+            .schedule
+            .iter()
+            .find(|p| self.reference(&p.reference).is_none())
+        {
+            return Err(ConfigError::UndefinedReference(p.reference.clone()));
         }
         self.check_user_columns()
     }
@@ -405,13 +330,11 @@ impl Config {
             };
             for p in &self.schedule {
                 if !matches!(self.reference(&p.reference), Some(Reference::Csv { .. })) {
-                    return Err(ConfigError::invalid(format!(
-                        "[bases] {} has the user column `{column}`, but reference `{}` is not a \
-                         CSV table and has no user column: use a CSV reference with a `{column}` \
-                         column (header `t,r,{column}`) or drop the column from the list",
-                        m.name(),
-                        p.reference
-                    )));
+                    return Err(ConfigError::ColumnWithoutCsv {
+                        method: m,
+                        column: column.to_string(),
+                        reference: p.reference.clone(),
+                    });
                 }
             }
         }

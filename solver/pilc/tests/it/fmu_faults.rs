@@ -11,7 +11,7 @@ use pilc::config::{Config, Method};
 use pilc::plant::{EmbeddedPlant, FmuPlant};
 use pilc::schedule::{run_schedule, RunOutput};
 
-mod common;
+use crate::common;
 
 /// The fixture, which must exist (a missing fixture fails the test, it is not skipped).
 fn fixture() -> PathBuf {

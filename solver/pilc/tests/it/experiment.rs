@@ -1,7 +1,7 @@
-//! Issue 16 measured on the experiment preset (docs/estimation.md, "The experiment preset"),
+//! The experiment preset's goals measured (docs/estimation.md, "The experiment preset"),
 //! through the embedded plant (the FMU gives the same runs, `fmu_plant.rs`): the paper's
 //! Fig. 14 tendencies with the paper's P-ILC (`examples/experiment.toml`), and the goals with
-//! the bases and estimator of `examples/experiment_bases.toml`. The thresholds are the issue's.
+//! the bases and estimator of `examples/experiment_bases.toml`. The thresholds are the goals'.
 
 use std::path::PathBuf;
 

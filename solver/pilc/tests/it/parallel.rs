@@ -7,7 +7,7 @@ use pilc::plant::{EmbeddedPlant, EmbeddedSource, FmuFile, FmuLog, FmuPlant, FmuS
 use pilc::run_folder::{summary_json, Trial};
 use pilc::schedule::{run_parallel, run_schedule, RunOutput};
 
-mod common;
+use crate::common;
 
 /// What `on_trial` saw: per call, the (trial, method) of each result.
 type Calls = Vec<Vec<(usize, Method)>>;
