@@ -6,7 +6,7 @@ after trials 5 and 10 against the paper's P-ILC on the same plant, T_c/K_T error
 
     python3 scripts/experiment_table.py [path/to/pilc] > table.md
 
-Every run is `pilc run --plant embedded` (bitwise the FMU's results, `solver/pilc/tests/
+Every run is `pilc run --plant embedded` (bitwise the FMU's results, `solver/pilc/tests/it/
 fmu_plant.rs`) with a config written here.
 """
 import json

@@ -8,7 +8,7 @@ pub fn specs() -> Vec<FmuSpec> {
 }
 
 /// `FaultyStage.fmu`: the stage with an injected fault (tests/faulty-fmu), for the learner's
-/// fault tests (solver/pilc/tests/fmu_faults.rs).
+/// fault tests (solver/pilc/tests/it/fmu_faults.rs).
 fn faulty_stage() -> FmuSpec {
     FmuSpec {
         package: "faulty-fmu",
