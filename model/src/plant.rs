@@ -34,6 +34,8 @@ pub struct State {
     pub noise_pos: f64,
 }
 
+/// The stage: its parameters, its state and the integrator that advances it from one
+/// communication point to the next ([`Plant::advance`]).
 #[derive(Clone, Debug)]
 pub struct Plant {
     params: Params,
@@ -247,12 +249,15 @@ impl Plant {
             generic: params.needs_generic_path(),
         })
     }
+    /// The parameters the plant was built with.
     pub fn params(&self) -> &Params {
         &self.params
     }
+    /// The current state.
     pub fn state(&self) -> &State {
         &self.state
     }
+    /// Continues from `state` (the noise generator seeks to its word position).
     pub fn set_state(&mut self, state: State) {
         self.state = state;
         self.law = self.params.law(state.branch);
@@ -499,9 +504,5 @@ impl Plant {
         } else {
             tf
         }
-    }
-    /// Motor speed [rad/s] (the table's, `w`, when the drive train is rigid).
-    pub fn motor_speed(&self) -> f64 {
-        self.state.w_m
     }
 }

@@ -1,11 +1,10 @@
 //! Requirements on the plant (see the design notes in the crate's lib.rs).
-mod common;
+use crate::common::*;
 use ballscrew_model::{
     Branch, FrictionModel, Params, Plant, State, DEFAULT_MAX_SUBSTEP, STATE_LEN,
 };
-use common::*;
 
-/// Requirement 1: without friction the plant is `J th'' + D th' = K_T i`. RK4 at the default
+/// Without friction the plant is `J th'' + D th' = K_T i`. RK4 at the default
 /// sub-step has a relative error ~ (h/tau)^4 ~ 2e-13 (tau = J/D = 0.15 s), and x reaches 4e-2 m,
 /// so 1e-12 m holds with margin yet fails with a wrong equation or a step ~3x too coarse.
 #[test]
@@ -30,7 +29,7 @@ fn no_friction_matches_closed_form() {
     );
 }
 
-/// Requirement 2: after a reversal from saturated friction the Dahl friction is within 5 % of
+/// After a reversal from saturated friction the Dahl friction is within 5 % of
 /// `s T_c` from x_region = 10 um of travel on, and not yet within 5 % before 9 um (the bound is
 /// `2 T_c 40^(-travel/x_region)`, 7.2 % at 9 um). A +-20 A square current (K_T i = 14.3 N m >> T_c)
 /// makes each branch monotone over many x_region, sampled every 10 us. 1e-12 m of slack in the
@@ -84,7 +83,7 @@ fn dahl_region_width() {
     );
 }
 
-/// Requirement 3: the approx element has slope `2 T_c R / x_mu` after every reversal until it
+/// The approx element has slope `2 T_c R / x_mu` after every reversal until it
 /// saturates at exactly +-T_c. The slope is checked to 1e-9 relative.
 #[test]
 fn approx_slope_and_saturation() {
@@ -120,7 +119,7 @@ fn approx_slope_and_saturation() {
     );
 }
 
-/// Requirement 3: the approx friction holds its value at rest. Exactly at equilibrium nothing
+/// The approx friction holds its value at rest. Exactly at equilibrium nothing
 /// moves; after a saturated motion and a constant current below T_c/K_T the stage comes to rest
 /// (elastic oscillation damped by D) with T_f = K_T i, not 0 or T_c.
 #[test]
@@ -168,7 +167,7 @@ fn approx_holds_at_rest() {
     );
 }
 
-/// Requirement 4: halving max_substep changes x by < 1e-9 m at every 1 ms sample over 3 s, for
+/// Halving max_substep changes x by < 1e-9 m at every 1 ms sample over 3 s, for
 /// runs with several reversals. Measured at 2e-4 s: ~4.6e-11 m (sine), ~1.2e-12 m (PD), a 20x margin.
 #[test]
 fn substep_convergence() {
@@ -210,7 +209,7 @@ fn scenarios_exercise_reversals() {
     }
 }
 
-/// Requirement 5: exact landing on t + h, bad input rejected without touching the state.
+/// Exact landing on t + h, bad input rejected without touching the state.
 #[test]
 fn advance_lands_exactly_and_rejects_bad_input() {
     let mut plant = Plant::new(Params::default()).unwrap();

@@ -1,8 +1,7 @@
 //! Cost of one 1 ms advance. Run in release:
-//! `cargo test --release -p ballscrew-model --test speed -- --ignored --nocapture`.
-mod common;
+//! `cargo test --release -p ballscrew-model --test it speed -- --ignored --nocapture`.
+use crate::common::*;
 use ballscrew_model::{FrictionModel, Params, Plant, DEFAULT_MAX_SUBSTEP};
-use common::*;
 use std::f64::consts::PI;
 use std::time::Instant;
 

@@ -2,9 +2,8 @@
 //! that does not reuse the code under test: encoder quanta counted on the output, noise
 //! recovered from the speed it causes, ripple fitted on the friction output, the resonance
 //! measured by sine excitation, and the generic integrator against the rigid path.
-mod common;
+use crate::common::*;
 use ballscrew_model::{FrictionModel, Params, Plant, State, STATE_LEN};
-use common::*;
 use nalgebra::{DMatrix, DVector};
 use std::f64::consts::PI;
 

@@ -1,5 +1,4 @@
 //! Shared drivers for the integration tests.
-#![allow(dead_code)]
 
 use ballscrew_model::{FrictionModel, Params, Plant};
 use std::f64::consts::PI;
