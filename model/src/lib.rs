@@ -23,6 +23,7 @@ mod generic;
 mod noise;
 mod params;
 mod plant;
+pub mod step_inputs;
 
 pub use friction::{Branch, FrictionModel};
 pub use params::{ParamError, Params, TwoInertia, DEFAULT_MAX_SUBSTEP, EXPERIMENT_MAX_SUBSTEP};

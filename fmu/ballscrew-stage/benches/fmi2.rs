@@ -1,7 +1,8 @@
 //! Cost of the exported FMI functions, called directly through the rlib (the same code as the
 //! C ABI of the .so): a 1 ms fmi2DoStep with the default parameters (Dahl friction), logging
 //! off and, for comparison, on with every category; the same step as fmi3DoStep; the plant's
-//! `advance` for the same step as the anchor; and one fmi2SetReal + one fmi2GetReal.
+//! `advance` for the same step as the anchor; the step on a reversal-heavy sine, through fmi2
+//! and on the plant alone; and one fmi2SetReal + one fmi2GetReal.
 
 use ballscrew_stage::*;
 use criterion::{criterion_group, criterion_main, Criterion};
@@ -153,13 +154,12 @@ fn bench(crit: &mut Criterion) {
         b.iter(|| plant.advance(5.0, 0.0, black_box(h)))
     });
 
-    // A trial-like input: 2 Hz sine of 8 A (reversals, Dahl transients), set before each step.
+    // A reversal-heavy input: the 1 Hz 6 A sine of `step_inputs` (the stage slides, reverses and
+    // sticks in pre-sliding, the Dahl law in its transient), set before each step.
     let c = instance();
-    let currents: Vec<f64> = (0..3000)
-        .map(|k| 8.0 * (2.0 * std::f64::consts::PI * 2.0 * k as f64 * h).sin())
-        .collect();
+    let currents = ballscrew_model::step_inputs::sine(3000);
     let mut k = 0u64;
-    crit.bench_function("fmi2SetReal + fmi2DoStep 1 ms, 2 Hz sine", |b| {
+    crit.bench_function("fmi2SetReal + fmi2DoStep 1 ms, 1 Hz 6 A sine", |b| {
         b.iter(|| {
             let i = currents[(k % 3000) as usize];
             unsafe { fmi2SetReal(c, &VR_I, 1, &i) };
@@ -173,7 +173,7 @@ fn bench(crit: &mut Criterion) {
     // The plant alone, for the glue's share of the above.
     let mut plant = ballscrew_model::Plant::new(ballscrew_model::Params::default()).unwrap();
     let mut k = 0usize;
-    crit.bench_function("Plant::advance 1 ms, 2 Hz sine (no FMI)", |b| {
+    crit.bench_function("Plant::advance 1 ms, 1 Hz 6 A sine (no FMI)", |b| {
         b.iter(|| {
             let r = plant.advance(currents[k % 3000], 0.0, black_box(h));
             k += 1;
