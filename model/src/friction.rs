@@ -124,6 +124,12 @@ impl BranchLaw {
         }
     }
 
+    /// Whether this is a Dahl branch with a direction (motion has started).
+    #[inline(always)]
+    pub fn is_dahl_branch(&self) -> bool {
+        self.model == FrictionModel::Dahl && self.b.dir != 0.0
+    }
+
     /// approx: whether `th` is at or beyond the saturation point of the branch.
     #[inline(always)]
     pub fn saturated(&self, th: f64) -> bool {

@@ -23,6 +23,7 @@ mod generic;
 mod noise;
 mod params;
 mod plant;
+mod rk4;
 pub mod step_inputs;
 
 pub use friction::{Branch, FrictionModel};

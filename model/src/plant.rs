@@ -4,6 +4,7 @@ use crate::friction::{Branch, BranchLaw, FrictionModel};
 use crate::generic;
 use crate::noise::CurrentNoise;
 use crate::params::{ParamError, Params};
+use crate::rk4::{DahlTrack, Rhs};
 
 /// Rejected [`Plant::advance`] call.
 #[derive(Debug, Clone, PartialEq)]
@@ -123,58 +124,6 @@ impl State {
             w_m: a[7],
             noise_pos: pos,
         })
-    }
-}
-
-/// Right-hand side for one constant input: `J w' = u - D w - T_f(th)`, `th' = w`.
-struct Rhs {
-    u: f64,
-    inv_j: f64,
-    /// u / J and D / J.
-    u_j: f64,
-    d_j: f64,
-    law: BranchLaw,
-}
-
-impl Rhs {
-    fn new(u: f64, d: f64, inv_j: f64, law: BranchLaw) -> Self {
-        Rhs {
-            u,
-            inv_j,
-            u_j: u * inv_j,
-            d_j: d * inv_j,
-            law,
-        }
-    }
-
-    /// `w' = (u - T_f(th)) / J - (D / J) w`, grouped so that the speed, on which each RK4 stage
-    /// waits for the last, meets one multiplication and one subtraction (the friction term is
-    /// computed beside it): the step takes 100 ns instead of 138 ns of dependent arithmetic.
-    #[inline(always)]
-    fn acc_with(&self, tf: f64, w: f64) -> f64 {
-        (self.u_j - tf * self.inv_j) - self.d_j * w
-    }
-
-    #[inline(always)]
-    fn acc(&self, th: f64, w: f64) -> f64 {
-        self.acc_with(self.law.torque(th), w)
-    }
-
-    /// One classical RK4 step of size `h` from `(th, w)`, with `a0 = acc(th, w)` given.
-    #[inline(always)]
-    fn rk4(&self, th: f64, w: f64, a0: f64, h: f64) -> (f64, f64) {
-        let hh = 0.5 * h;
-        let w2 = w + hh * a0;
-        let a2 = self.acc(th + hh * w, w2);
-        let w3 = w + hh * a2;
-        let a3 = self.acc(th + hh * w2, w3);
-        let w4 = w + h * a3;
-        let a4 = self.acc(th + h * w3, w4);
-        let h6 = h / 6.0;
-        (
-            th + h6 * (w + 2.0 * (w2 + w3) + w4),
-            w + h6 * (a0 + 2.0 * (a2 + a3) + a4),
-        )
     }
 }
 
@@ -372,8 +321,10 @@ impl Plant {
         let p = &self.params;
         let mut rhs = Rhs::new(p.k_t * i - t_ext, p.d, self.inv_j, self.law);
         let (mut th, mut w) = (self.state.th, self.state.w);
+        // Computed afresh in every step, so that a step depends on the state alone.
+        let mut track = None;
         for _ in 0..n as u64 {
-            (th, w) = self.substep(&mut rhs, th, w, hs);
+            (th, w) = self.substep(&mut rhs, th, w, hs, &mut track);
         }
         let t = self.state.t + h;
         if !(th.is_finite() && w.is_finite() && t.is_finite()) {
@@ -395,43 +346,71 @@ impl Plant {
     }
 
     /// Integrates one sub-step of size `hs`, locating reversals (and the approx saturation kink).
-    fn substep(&self, rhs: &mut Rhs, mut th: f64, mut w: f64, hs: f64) -> (f64, f64) {
+    /// `track` is the Dahl exponential at `(th, w)` when the last sub-step carried it
+    /// ([`Rhs::rk4_dahl`]), and is left as the next sub-step's.
+    fn substep(
+        &self,
+        rhs: &mut Rhs,
+        mut th: f64,
+        mut w: f64,
+        hs: f64,
+        track: &mut Option<DahlTrack>,
+    ) -> (f64, f64) {
         let model = self.params.effective_friction();
         let mut rem = hs;
         let mut events = 0;
         loop {
             let a0;
+            let mut carried = None;
             if model == FrictionModel::None {
                 a0 = rhs.acc(th, w);
             } else {
                 let b = rhs.law.b;
-                let tf = rhs.law.torque(th);
-                if w == 0.0 {
-                    // At rest: the net torque decides whether and where motion starts.
-                    let s = sign(rhs.u - tf);
-                    if s == 0.0 {
-                        return (th, w); // equilibrium: nothing moves for the rest of the sub-step
-                    }
-                    if s != b.dir {
+                if w * b.dir <= 0.0 {
+                    let tf = rhs.law.torque(th);
+                    if w == 0.0 {
+                        // At rest: the net torque decides whether and where motion starts.
+                        let s = sign(rhs.u - tf);
+                        if s == 0.0 {
+                            return (th, w); // equilibrium: nothing moves for the rest of the sub-step
+                        }
+                        if s != b.dir {
+                            rhs.law = self.params.law(Branch {
+                                th_rev: th,
+                                t_f_rev: tf,
+                                dir: s,
+                            });
+                        }
+                    } else {
+                        // Moving without a matching branch (restored state or event cap hit).
                         rhs.law = self.params.law(Branch {
                             th_rev: th,
                             t_f_rev: tf,
-                            dir: s,
+                            dir: sign(w),
                         });
                     }
-                } else if w * b.dir <= 0.0 {
-                    // Moving without a matching branch (restored state or event cap hit).
-                    rhs.law = self.params.law(Branch {
-                        th_rev: th,
-                        t_f_rev: tf,
-                        dir: sign(w),
-                    });
+                    *track = None;
+                    // T_f is continuous across a branch start, so `tf` holds on the new branch too.
+                    a0 = rhs.acc_with(tf, w);
+                } else if rem == hs && rhs.dahl_unsaturated(th) {
+                    // A whole sub-step on a Dahl branch before saturation: carry the exponential.
+                    let t = track.unwrap_or_else(|| rhs.dahl_track(th, w, hs));
+                    a0 = rhs.acc_dahl(&t, t.z, w);
+                    carried = Some(t);
+                } else {
+                    *track = None;
+                    a0 = rhs.acc_with(rhs.law.torque(th), w);
                 }
-                // T_f is continuous across a branch start, so `tf` holds on the new branch too.
-                a0 = rhs.acc_with(tf, w);
             }
             let (th0, w0) = (th, w);
-            let (mut th1, mut w1) = rhs.rk4(th0, w0, a0, rem);
+            let (mut th1, mut w1) = match carried {
+                Some(t) => {
+                    let (th1, w1, next) = rhs.rk4_dahl(th0, w0, a0, &t);
+                    *track = Some(next);
+                    (th1, w1)
+                }
+                None => rhs.rk4(th0, w0, a0, rem),
+            };
             if model == FrictionModel::None || events >= MAX_EVENTS_PER_SUBSTEP {
                 return (th1, w1);
             }
@@ -445,6 +424,8 @@ impl Plant {
                 // No event in the rest of the sub-step (the common case, kept free of selects).
                 return (th1, w1);
             }
+            // The rest of the sub-step starts at the event, with the direct steps.
+            *track = None;
             let mut tau = rem;
             let mut reversal = false;
             if reverses {
