@@ -366,7 +366,14 @@ impl Plant {
                 a0 = rhs.acc(th, w);
             } else {
                 let b = rhs.law.b;
-                if w * b.dir <= 0.0 {
+                if w * b.dir > 0.0 && rhs.dahl_unsaturated(th) && rem == hs {
+                    // A whole sub-step along a Dahl branch before saturation: carry the
+                    // exponential.
+                    let t = track.unwrap_or_else(|| rhs.dahl_track(th, w, hs));
+                    a0 = rhs.acc_dahl(&t, t.z, w);
+                    carried = Some(t);
+                } else {
+                    *track = None;
                     let tf = rhs.law.torque(th);
                     if w == 0.0 {
                         // At rest: the net torque decides whether and where motion starts.
@@ -381,7 +388,7 @@ impl Plant {
                                 dir: s,
                             });
                         }
-                    } else {
+                    } else if w * b.dir <= 0.0 {
                         // Moving without a matching branch (restored state or event cap hit).
                         rhs.law = self.params.law(Branch {
                             th_rev: th,
@@ -389,17 +396,8 @@ impl Plant {
                             dir: sign(w),
                         });
                     }
-                    *track = None;
                     // T_f is continuous across a branch start, so `tf` holds on the new branch too.
                     a0 = rhs.acc_with(tf, w);
-                } else if rem == hs && rhs.dahl_unsaturated(th) {
-                    // A whole sub-step on a Dahl branch before saturation: carry the exponential.
-                    let t = track.unwrap_or_else(|| rhs.dahl_track(th, w, hs));
-                    a0 = rhs.acc_dahl(&t, t.z, w);
-                    carried = Some(t);
-                } else {
-                    *track = None;
-                    a0 = rhs.acc_with(rhs.law.torque(th), w);
                 }
             }
             let (th0, w0) = (th, w);

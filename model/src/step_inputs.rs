@@ -106,9 +106,10 @@ mod tests {
     use super::*;
     use crate::Plant;
 
-    /// Replaying each sequence from rest reverses the stage (the sine and the micro-motion
-    /// often, sliding once at most: from rest it only starts), the micro-motion stays within
-    /// a few um of its 40 um reference peak, and replaying it reproduces the loop's motion.
+    /// Replaying each sequence from rest reverses the stage as described: sliding never (from
+    /// rest it only starts), the sine and the micro-motion again and again (93 and 12 times in
+    /// 3 s); the micro-motion's peak is within 5 um of its reference's 40 um (the loop tracks
+    /// it), and its currents stay below the 10 A current limit.
     #[test]
     fn sequences_reverse_as_described() {
         let reversals = |currents: &[f64]| {
