@@ -23,6 +23,8 @@ mod generic;
 mod noise;
 mod params;
 mod plant;
+mod rk4;
+pub mod step_inputs;
 
 pub use friction::{Branch, FrictionModel};
 pub use params::{ParamError, Params, TwoInertia, DEFAULT_MAX_SUBSTEP, EXPERIMENT_MAX_SUBSTEP};
