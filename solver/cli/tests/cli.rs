@@ -3,7 +3,7 @@
 use std::path::{Path, PathBuf};
 use std::process::{Command, Output};
 
-#[path = "../../pilc/tests/common/mod.rs"]
+#[path = "../../pilc/tests/it/common.rs"]
 mod common;
 
 fn pilc(args: &[&str], dir: &Path) -> Output {

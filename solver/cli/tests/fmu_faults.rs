@@ -7,7 +7,7 @@ use std::process::Command;
 
 use pilc::config::Method;
 
-#[path = "../../pilc/tests/common/mod.rs"]
+#[path = "../../pilc/tests/it/common.rs"]
 mod common;
 
 fn fixture() -> std::path::PathBuf {

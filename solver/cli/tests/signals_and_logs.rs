@@ -7,7 +7,7 @@ use std::process::{Command, Output};
 use pilc::config::Method;
 use pilc::run_folder::{trial_signal_path, RunFolder, SignalFormat};
 
-#[path = "../../pilc/tests/common/mod.rs"]
+#[path = "../../pilc/tests/it/common.rs"]
 mod common;
 
 fn pilc(args: &[&str], dir: &Path) -> Output {

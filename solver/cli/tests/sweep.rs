@@ -2,7 +2,7 @@
 //! process's table bitwise; a real SIGINT stops a sweep after the runs under way, and
 //! `--resume` finishes it without redoing a finished run.
 
-#[path = "../../pilc/tests/common/mod.rs"]
+#[path = "../../pilc/tests/it/common.rs"]
 mod common;
 
 use std::os::unix::fs::MetadataExt;

@@ -1,4 +1,5 @@
-//! Shared by the tests that need a packaged FMU or another build artefact.
+//! Shared by the tests that need a packaged FMU or another build artefact (the CLI's tests
+//! include this file too).
 
 use std::path::PathBuf;
 
@@ -21,6 +22,7 @@ pub fn artefact(var: &str, rel: &str, how: &str) -> PathBuf {
 }
 
 /// The packaged BallScrewStage.fmu.
+#[allow(dead_code)] // the CLI's tests include this file too, and not all of them use it
 pub fn packaged_fmu() -> PathBuf {
     artefact(
         "BALLSCREW_FMU",
