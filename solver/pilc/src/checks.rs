@@ -67,9 +67,9 @@ pub enum MeasuredFrfError {
     SampleTime {
         /// The `measured_frf` file.
         path: PathBuf,
-        /// Its sample time [s].
+        /// Its sample time \[s\].
         measured: f64,
-        /// The run's [s].
+        /// The run's \[s\].
         run: f64,
     },
     /// The response has no lines.
@@ -117,7 +117,7 @@ pub fn measured_frf(
     Ok(Some((m, warning)))
 }
 
-/// The largest rigid-body current the nominal model needs to follow `sig` [A]:
+/// The largest rigid-body current the nominal model needs to follow `sig` \[A\]:
 /// max |J/(R K_T) r_ddot + D/(R K_T) r_dot| (friction comes on top).
 pub fn planned_current(nominal: &NominalPlant, sig: &RefSignal) -> f64 {
     let [m, c] = nominal.theta();

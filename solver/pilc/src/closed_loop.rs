@@ -13,23 +13,23 @@ pub enum TrialError {
     /// |e| passed the divergence bound.
     #[error("the tracking error {error:.3e} m exceeds the divergence bound {bound:.3e} m at t = {time:.3} s")]
     Diverged {
-        /// |e| there [m].
+        /// |e| there \[m\].
         error: f64,
-        /// `divergence_bound` [m].
+        /// `divergence_bound` \[m\].
         bound: f64,
-        /// The time [s].
+        /// The time \[s\].
         time: f64,
     },
     /// The plant gave a NaN or infinite position.
     #[error("the plant returned a non-finite position at t = {time:.3} s")]
     NonFinite {
-        /// The time [s].
+        /// The time \[s\].
         time: f64,
     },
 }
 
-/// Runs one trial from the plant's initial state: per sample k, read x[k], e[k] = r[k] - x[k],
-/// i[k] = C(e)[k] + f[k], hold i[k] over [k Ts, (k+1) Ts). Returns every signal but the
+/// Runs one trial from the plant's initial state: per sample k, read x\[k\], e\[k\] = r\[k\] - x\[k\],
+/// i\[k\] = C(e)\[k\] + f\[k\], hold i\[k\] over [k Ts, (k+1) Ts). Returns every signal but the
 /// compensation (the learner's to fill).
 pub fn run_closed_loop(
     plant: &mut dyn Plant,

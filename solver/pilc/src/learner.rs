@@ -102,9 +102,9 @@ pub enum LearnError {
     CurrentLimit {
         /// The reference.
         reference: String,
-        /// Its largest rigid-body current from the nominal model [A].
+        /// Its largest rigid-body current from the nominal model \[A\].
         planned: f64,
-        /// `current_limit` [A].
+        /// `current_limit` \[A\].
         limit: f64,
     },
     /// A basis function cannot give its column on a reference.

@@ -15,16 +15,16 @@ use std::str::FromStr;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-/// Tolerance [s] for comparing times (interval ends, knots, table range).
+/// Tolerance \[s\] for comparing times (interval ends, knots, table range).
 pub const TIME_TOL: f64 = 1e-9;
 
 /// One term a * (1 - cos(2 pi f t)) of a [`Reference::Cosines`] reference.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(deny_unknown_fields)]
 pub struct CosTerm {
-    /// Amplitude a [m]; the term peaks at 2a.
+    /// Amplitude a \[m\]; the term peaks at 2a.
     pub amplitude_m: f64,
-    /// Frequency f [Hz].
+    /// Frequency f \[Hz\].
     pub freq_hz: f64,
 }
 
@@ -38,13 +38,13 @@ pub enum Reference {
     Cosines {
         /// The cosine terms.
         terms: Vec<CosTerm>,
-        /// End of the motion [s].
+        /// End of the motion \[s\].
         t_end: f64,
     },
-    /// Quintic minimum-jerk moves between knots (t [s], r [m]), at rest at every knot; r holds
+    /// Quintic minimum-jerk moves between knots (t \[s\], r \[m\]), at rest at every knot; r holds
     /// the first knot's value before it and the last knot's value after it.
     MinJerk {
-        /// The knots (t [s], r [m]), t strictly increasing.
+        /// The knots (t \[s\], r \[m\]), t strictly increasing.
         knots: Vec<(f64, f64)>,
     },
     /// CSV file with header `t,r` (s, m) and optionally more named columns (`t,r,load`),
@@ -56,11 +56,11 @@ pub enum Reference {
     },
 }
 
-/// A sampled reference: n+1 samples of r [m], r_dot [m/s], r_ddot [m/s^2], jerk [m/s^3],
+/// A sampled reference: n+1 samples of r \[m\], r_dot [m/s], r_ddot [m/s^2], jerk [m/s^3],
 /// snap [m/s^4], and a CSV reference's user columns by name.
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct RefSignal {
-    /// Position r [m].
+    /// Position r \[m\].
     pub r: Vec<f64>,
     /// Velocity [m/s].
     pub r_dot: Vec<f64>,
@@ -132,11 +132,11 @@ pub enum RefError {
     OutOfRange {
         /// The CSV file.
         path: PathBuf,
-        /// First time of the table [s].
+        /// First time of the table \[s\].
         t_first: f64,
-        /// Last time of the table [s].
+        /// Last time of the table \[s\].
         t_last: f64,
-        /// End of the trial [s].
+        /// End of the trial \[s\].
         t_end: f64,
     },
     /// A built-in name that does not exist.
@@ -189,7 +189,7 @@ impl Reference {
         }
     }
 
-    /// The time [s] of a table (CSV) reference's last row, the end of the motion it describes;
+    /// The time \[s\] of a table (CSV) reference's last row, the end of the motion it describes;
     /// None for the analytic kinds, which are defined for every t.
     pub fn table_end(&self) -> Result<Option<f64>, RefError> {
         let Reference::Csv { path } = self else {

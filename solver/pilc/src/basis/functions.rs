@@ -20,35 +20,35 @@ pub enum BasisFn {
     RDdot,
     /// r_dot [m/s]; theta: D/(R K_T) [A s/m].
     RDot,
-    /// b_rf (eq. 18) with its slope width [m] (None: the config's global `x_mu`); theta: T_c/K_T [A].
+    /// b_rf (eq. 18) with its slope width \[m\] (None: the config's global `x_mu`); theta: T_c/K_T \[A\].
     BRf {
-        /// Its slope width [m] (None: the global `x_mu`).
+        /// Its slope width \[m\] (None: the global `x_mu`).
         x_mu: Option<f64>,
     },
-    /// The Dahl-shaped friction function with the width of region 1 [m] (None: twice the
-    /// global `x_mu`, the paper's ratio); theta: T_c/K_T [A].
+    /// The Dahl-shaped friction function with the width of region 1 \[m\] (None: twice the
+    /// global `x_mu`, the paper's ratio); theta: T_c/K_T \[A\].
     BDahl {
-        /// The width of region 1 [m] (None: twice the global `x_mu`).
+        /// The width of region 1 \[m\] (None: twice the global `x_mu`).
         x_region: Option<f64>,
     },
     /// Jerk r_dddot [m/s^3]; theta [A s^3/m].
     RDddot,
     /// Snap r_ddddot [m/s^4]; theta [A s^4/m].
     RDdddot,
-    /// sign(r_dot), 0 at rest (`motion_sign`); theta [A].
+    /// sign(r_dot), 0 at rest (`motion_sign`); theta \[A\].
     SignRDot,
-    /// b_rf sin(2 pi r / lambda), lambda [m] > 0; theta [A].
+    /// b_rf sin(2 pi r / lambda), lambda \[m\] > 0; theta \[A\].
     BRfSin {
-        /// Period of the ripple in r [m].
+        /// Period of the ripple in r \[m\].
         lambda: f64,
-        /// Slope width of its b_rf [m] (None: the global `x_mu`).
+        /// Slope width of its b_rf \[m\] (None: the global `x_mu`).
         x_mu: Option<f64>,
     },
-    /// b_rf cos(2 pi r / lambda), lambda [m] > 0; theta [A].
+    /// b_rf cos(2 pi r / lambda), lambda \[m\] > 0; theta \[A\].
     BRfCos {
-        /// Period of the ripple in r [m].
+        /// Period of the ripple in r \[m\].
         lambda: f64,
-        /// Slope width of its b_rf [m] (None: the global `x_mu`).
+        /// Slope width of its b_rf \[m\] (None: the global `x_mu`).
         x_mu: Option<f64>,
     },
     /// A user column `name` of a CSV reference, sampled as r; theta [A per column unit].

@@ -23,7 +23,7 @@ pub fn motion_sign(r_dot: &[f64]) -> Vec<f64> {
 ///
 /// x_r is the travel since the last reversal: a reversal is at sample k when the nonzero sign
 /// of r_dot differs from the last nonzero sign (rests in between do not count, nor does a start
-/// from rest); from there x_r = |r - r[k-1]|. Before the first reversal x_r = x_mu/2 + |r - r[0]|,
+/// from rest); from there x_r = |r - r[k-1]|. Before the first reversal x_r = x_mu/2 + |r - r\[0\]|,
 /// so b_rf starts from 0.
 pub fn b_rf(r: &[f64], r_dot: &[f64], x_mu: f64) -> Vec<f64> {
     assert!(x_mu > 0.0, "x_mu must be > 0");

@@ -57,9 +57,9 @@ pub enum ConfigError {
         "trial_length = {trial_length} s must span at least two samples of design.ts = {ts} s"
     )]
     TooFewSamples {
-        /// `trial_length` [s].
+        /// `trial_length` \[s\].
         trial_length: f64,
-        /// `design.ts` [s].
+        /// `design.ts` \[s\].
         ts: f64,
     },
     /// `[estimator]` does not fit a bases list.

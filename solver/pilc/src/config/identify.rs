@@ -27,14 +27,14 @@ pub struct IdentifySettings {
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct FrfSettings {
-    /// Closed-loop pole frequency of the identification controller [Hz].
+    /// Closed-loop pole frequency of the identification controller \[Hz\].
     pub bandwidth_hz: f64,
     /// Speed of the ramp the axis follows [m/s], so that it never reverses and its friction
     /// stays at the Coulomb level.
     pub bias_velocity: f64,
-    /// Period of the multisine [s]; its lowest line is 1/period.
+    /// Period of the multisine \[s\]; its lowest line is 1/period.
     pub period: f64,
-    /// Highest line [Hz] (below the Nyquist frequency 1/(2 Ts)).
+    /// Highest line \[Hz\] (below the Nyquist frequency 1/(2 Ts)).
     pub f_max_hz: f64,
     /// Number of lines, spaced logarithmically from 1/period to f_max_hz.
     pub lines: usize,
@@ -44,7 +44,7 @@ pub struct FrfSettings {
     pub periods: usize,
     /// The excitation's speed, predicted with `[nominal]`, as a share of `bias_velocity`.
     pub velocity_share: f64,
-    /// Fit the rigid model to the lines up to this frequency [Hz] (default: all of them).
+    /// Fit the rigid model to the lines up to this frequency \[Hz\] (default: all of them).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub fit_max_hz: Option<f64>,
 }
@@ -55,14 +55,14 @@ pub struct FrfSettings {
 pub struct FrictionSettings {
     /// Constant speed of each stroke [m/s].
     pub speed: f64,
-    /// Travel between reversals [m]; the Coulomb level is taken over the second half of each
+    /// Travel between reversals \[m\]; the Coulomb level is taken over the second half of each
     /// stroke, so region 1 must end within the first half.
     pub stroke: f64,
     /// Number of strokes (the first starts from rest; each later one follows a reversal).
     pub strokes: usize,
-    /// Duration of each turnaround [s] (a cosine of the velocity from +speed to -speed).
+    /// Duration of each turnaround \[s\] (a cosine of the velocity from +speed to -speed).
     pub turn_time: f64,
-    /// Closed-loop pole frequency [Hz] of its controller, designed on the identified model.
+    /// Closed-loop pole frequency \[Hz\] of its controller, designed on the identified model.
     pub bandwidth_hz: f64,
 }
 
@@ -110,9 +110,9 @@ pub enum IdentifySettingsError {
         "identify.frf.period = {period} s must be a whole number (at least 8) of samples of {ts} s"
     )]
     PeriodNotWholeSamples {
-        /// `frf.period` [s].
+        /// `frf.period` \[s\].
         period: f64,
-        /// The sample time [s].
+        /// The sample time \[s\].
         ts: f64,
     },
     /// `frf.f_max_hz` is at or above the Nyquist frequency.
@@ -120,9 +120,9 @@ pub enum IdentifySettingsError {
         "identify.frf.f_max_hz = {f_max_hz} Hz must be below the Nyquist frequency {nyquist} Hz"
     )]
     AboveNyquist {
-        /// `frf.f_max_hz` [Hz].
+        /// `frf.f_max_hz` \[Hz\].
         f_max_hz: f64,
-        /// 1/(2 Ts) [Hz].
+        /// 1/(2 Ts) \[Hz\].
         nyquist: f64,
     },
     /// `frf.lines` is outside 2 ..= the harmonics of 1/period up to f_max_hz.
@@ -148,15 +148,15 @@ pub enum IdentifySettingsError {
          ({half_stroke} s)"
     )]
     TurnTooLong {
-        /// `friction.turn_time` [s].
+        /// `friction.turn_time` \[s\].
         turn_time: f64,
-        /// Half a stroke's duration [s].
+        /// Half a stroke's duration \[s\].
         half_stroke: f64,
     },
 }
 
 impl IdentifySettings {
-    /// Checks every value against the sample time `ts` [s]; the error names the key.
+    /// Checks every value against the sample time `ts` \[s\]; the error names the key.
     pub fn validate(&self, ts: f64) -> Result<(), IdentifySettingsError> {
         let positive = |key: &'static str, value: f64| {
             if value.is_finite() && value > 0.0 {

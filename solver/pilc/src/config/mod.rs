@@ -40,16 +40,16 @@ pub struct Phase {
 pub struct Config {
     /// A name for the run, shown in reports.
     pub name: String,
-    /// Length of a trial [s]; N = trial_length / ts samples after the first.
+    /// Length of a trial \[s\]; N = trial_length / ts samples after the first.
     pub trial_length: f64,
-    /// Slope width x_mu of the proposed friction basis function [m].
+    /// Slope width x_mu of the proposed friction basis function \[m\].
     pub x_mu: f64,
-    /// A trial stops as diverged when |e| exceeds this [m].
+    /// A trial stops as diverged when |e| exceeds this \[m\].
     pub divergence_bound: f64,
     /// Learn even when eq. (12) gives a figure >= 1, or a reference needs more than
     /// `current_limit`.
     pub force: bool,
-    /// Largest current [A] a reference may need from the nominal model (rigid body, without
+    /// Largest current \[A\] a reference may need from the nominal model (rigid body, without
     /// friction) before the learner refuses to run it.
     pub current_limit: f64,
     /// The methods compared, in the order of the tables.

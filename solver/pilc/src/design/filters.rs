@@ -12,7 +12,7 @@ use super::tf::DiscreteTf;
 
 /// A proper discrete TF run sample by sample in direct form II transposed (zero initial state).
 /// Used as the feedback controller C(z) in the closed loop (`u = step(e)`; C is biproper, so
-/// u[k] depends on e[k], e[k-1], ...), and for S_n P_n.
+/// u\[k\] depends on e\[k\], e[k-1], ...), and for S_n P_n.
 #[derive(Debug, Clone, PartialEq)]
 pub struct ControllerState {
     /// Numerator in powers of z^-1, divided by the leading denominator coefficient.
@@ -48,7 +48,7 @@ impl ControllerState {
         self.s.iter_mut().for_each(|x| *x = 0.0);
     }
 
-    /// One sample: input e[k], returns output u[k].
+    /// One sample: input e\[k\], returns output u\[k\].
     #[inline]
     pub fn step(&mut self, x: f64) -> f64 {
         let q = self.a.len() - 1;
@@ -228,7 +228,7 @@ fn lanes_fixed<const Q: usize>(
 }
 
 /// Symmetric FIR `h[0] + sum_{i>=1} h[i] (z^i + z^-i)` (`half` = h[0..=m]) applied with zero
-/// values outside the trial: out[k] = sum_{|i|<=m, 0<=k-i<=N} h[|i|] u[k-i].
+/// values outside the trial: out\[k\] = sum_{|i|<=m, 0<=k-i<=N} h[|i|] u[k-i].
 pub fn symmetric_fir_into(half: &[f64], u: &[f64], out: &mut [f64]) {
     assert_eq!(u.len(), out.len());
     symmetric_fir_range(half, u.len(), u, 0, 0, out);
@@ -368,7 +368,7 @@ pub fn q_of_f_plus_l_e(
 /// `z^advance * (sum_i fir[i] z^-i) / prod_s (1 + s[0] z^-1 + s[1] z^-2)` applied on a finite
 /// trial, as the convolution of its two-sided impulse response with the zero-extended input,
 /// restricted to 0..N. The causal pieces commute, so the FIR runs first over the zero-padded
-/// input up to sample N + advance (w[j] = sum_i fir[i] u[j-i]), the IIR cascade then runs over
+/// input up to sample N + advance (w\[j\] = sum_i fir\[i\] u[j-i]), the IIR cascade then runs over
 /// w[0..=N+advance], and the advance keeps w's filtered samples advance..=N+advance.
 /// No allocation beyond `advance` values; `out` doubles as the work buffer.
 pub fn advanced_iir_fir_into(

@@ -17,11 +17,11 @@ use super::Design;
 pub struct MeasuredConvergence {
     /// max over the lines of |Q (1 - S P L)|.
     pub max_gain: f64,
-    /// The line where it is attained [Hz].
+    /// The line where it is attained \[Hz\].
     pub max_gain_freq_hz: f64,
     /// Lines evaluated.
     pub lines: usize,
-    /// The highest of them [Hz].
+    /// The highest of them \[Hz\].
     pub highest_line_hz: f64,
 }
 

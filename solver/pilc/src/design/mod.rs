@@ -25,7 +25,7 @@ pub use tf::{ContinuousTf, DiscreteTf};
 /// A zero of S_n P_n within this distance of z = 1 is the integrator's zero (cancelled).
 pub const UNIT_ZERO_TOL: f64 = 1e-9;
 
-/// Nominal plant `P_n(s) = R K_T / (J s^2 + D s)` from current [A] to position [m].
+/// Nominal plant `P_n(s) = R K_T / (J s^2 + D s)` from current \[A\] to position \[m\].
 #[derive(Debug, Clone, Copy, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct NominalPlant {
@@ -57,7 +57,7 @@ impl Default for NominalPlant {
 }
 
 impl NominalPlant {
-    /// P_n(s) = R K_T / (J s^2 + D s), from the current [A] to the position [m].
+    /// P_n(s) = R K_T / (J s^2 + D s), from the current \[A\] to the position \[m\].
     pub fn continuous_tf(&self) -> ContinuousTf {
         ContinuousTf::new(
             Poly::constant(self.r * self.k_t),
@@ -84,9 +84,9 @@ impl NominalPlant {
 #[derive(Debug, Clone, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct DesignSettings {
-    /// Sample time Ts [s].
+    /// Sample time Ts \[s\].
     pub ts: f64,
-    /// Closed-loop bandwidth [Hz]: all four continuous closed-loop poles at -2 pi bandwidth_hz.
+    /// Closed-loop bandwidth \[Hz\]: all four continuous closed-loop poles at -2 pi bandwidth_hz.
     pub bandwidth_hz: f64,
     /// Order N_Q of Q(z) = ((z + 2 + z^-1)/4)^N_Q (2 N_Q + 1 taps).
     pub n_q: usize,
@@ -133,7 +133,7 @@ pub enum DesignError {
 pub struct Controller {
     /// Closed-loop pole frequency w = 2 pi bandwidth [rad/s].
     pub w: f64,
-    /// Derivative filter time constant [s].
+    /// Derivative filter time constant \[s\].
     pub tau: f64,
     /// Coefficient of s^2 of the numerator.
     pub b2: f64,
@@ -211,7 +211,7 @@ pub struct Design {
     pub q_taps: Vec<f64>,
     /// max over the grid of |Q (1 - S_n P_n L)| (eq. 12).
     pub max_gain: f64,
-    /// Frequency [Hz] where it is attained.
+    /// Frequency \[Hz\] where it is attained.
     pub max_gain_freq_hz: f64,
 }
 

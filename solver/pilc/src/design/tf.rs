@@ -54,7 +54,7 @@ pub struct DiscreteTf {
     pub num: Poly,
     /// Denominator in z.
     pub den: Poly,
-    /// Sample time [s].
+    /// Sample time \[s\].
     pub ts: f64,
 }
 

@@ -55,7 +55,7 @@ pub fn multisine(harmonics: &[usize], m: usize, n: usize) -> Vec<f64> {
 }
 
 /// The ramp the FRF experiment follows: speed `v` reached by a raised-cosine over the first
-/// `ramp` seconds, then constant. Returns r [m] at t = k ts, k < n.
+/// `ramp` seconds, then constant. Returns r \[m\] at t = k ts, k < n.
 pub fn ramp(v: f64, ramp: f64, ts: f64, n: usize) -> Vec<f64> {
     (0..n)
         .map(|k| {
@@ -82,11 +82,11 @@ pub fn stroke_sign(j: usize) -> f64 {
 /// The back-and-forth reference of the friction test, sampled at `ts`.
 #[derive(Clone, Debug, PartialEq)]
 pub struct BackAndForth {
-    /// r [m].
+    /// r \[m\].
     pub r: Vec<f64>,
-    /// Time [s] of each turnaround's middle (where the reference reverses).
+    /// Time \[s\] of each turnaround's middle (where the reference reverses).
     pub reversals: Vec<f64>,
-    /// Length of one stroke [s] between reversal middles.
+    /// Length of one stroke \[s\] between reversal middles.
     pub stroke_time: f64,
 }
 

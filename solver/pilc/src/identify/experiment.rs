@@ -1,4 +1,4 @@
-//! One identification experiment: the loop of `closed_loop::run_closed_loop` (read x[k],
+//! One identification experiment: the loop of `closed_loop::run_closed_loop` (read x\[k\],
 //! e = r - x, i = C(e) + f, hold i over a sample), written again here because an experiment
 //! that fails must keep every sample measured before it did, and may be stopped between
 //! samples.
@@ -25,13 +25,13 @@ pub enum StopCause {
     /// The closed loop failed.
     #[error(transparent)]
     Trial(#[from] TrialError),
-    /// An interrupt, at this time [s].
+    /// An interrupt, at this time \[s\].
     #[error("interrupted at t = {0:.3} s (SIGINT or SIGTERM)")]
     Interrupted(f64),
 }
 
 /// Runs reference `r` with feedforward `f` from the plant's initial state through the feedback
-/// controller of `design`. `bound` is the divergence bound on |e| [m].
+/// controller of `design`. `bound` is the divergence bound on |e| \[m\].
 pub fn run(
     plant: &mut dyn Plant,
     design: &Design,

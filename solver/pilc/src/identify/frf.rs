@@ -11,7 +11,7 @@ use serde::{Deserialize, Serialize};
 /// The measured frequency response at the excited lines.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct Frf {
-    /// Frequency of each line [Hz].
+    /// Frequency of each line \[Hz\].
     pub freq_hz: Vec<f64>,
     /// Real part of X/I at each line [m/A].
     pub re: Vec<f64>,
@@ -60,7 +60,7 @@ fn dft_line(y: &[f64], h: usize, table: &[Complex<f64>]) -> Complex<f64> {
 }
 
 /// X/I at `harmonics` of the period of `m` samples, from the `periods` whole periods that start
-/// at sample `start` of `x` (the position's periodic part [m]) and `i` (current [A]). The
+/// at sample `start` of `x` (the position's periodic part \[m\]) and `i` (current \[A\]). The
 /// estimate is the ratio of the spectra summed over periods; its standard error is that of the
 /// per-period ratios.
 pub fn estimate(

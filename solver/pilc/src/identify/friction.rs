@@ -1,5 +1,5 @@
 //! Rolling friction from the ultra-low-speed back-and-forth test (Fig. 5): the current needed
-//! with the fitted rigid model removed, `T_f/K_T ~ i - m x_ddot - c x_dot` [A], against
+//! with the fitted rigid model removed, `T_f/K_T ~ i - m x_ddot - c x_dot` \[A\], against
 //! position; the Coulomb level `T_c/K_T` from the second half of each stroke, and the width of
 //! region 1 as the travel from a reversal to 95 % of the Coulomb level.
 
@@ -18,13 +18,13 @@ pub const REGION_END: f64 = 0.95;
 pub struct Reversal {
     /// Sample of the position's extremum.
     pub sample: usize,
-    /// Its time [s].
+    /// Its time \[s\].
     pub t_s: f64,
-    /// Position there [m].
+    /// Position there \[m\].
     pub x_m: f64,
     /// Direction of the motion after it: +1 or -1.
     pub direction: f64,
-    /// Travel from the reversal to 95 % of the Coulomb level [m].
+    /// Travel from the reversal to 95 % of the Coulomb level \[m\].
     pub width_m: f64,
 }
 
@@ -33,7 +33,7 @@ pub struct Reversal {
 pub struct StrokeLevel {
     /// +1 forward, -1 back.
     pub direction: f64,
-    /// Mean of the friction estimate over the second half of the stroke [A].
+    /// Mean of the friction estimate over the second half of the stroke \[A\].
     pub level_a: f64,
     /// Samples averaged.
     pub samples: usize,
@@ -42,21 +42,21 @@ pub struct StrokeLevel {
 /// What the test gives.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct FrictionAnalysis {
-    /// T_c/K_T [A]: half the difference of the forward and backward levels.
+    /// T_c/K_T \[A\]: half the difference of the forward and backward levels.
     pub coulomb_a: f64,
-    /// Its standard error over the strokes [A].
+    /// Its standard error over the strokes \[A\].
     pub coulomb_std_a: f64,
-    /// Mean of the two levels [A] (a load or an offset of the current; 0 for a level axis).
+    /// Mean of the two levels \[A\] (a load or an offset of the current; 0 for a level axis).
     pub offset_a: f64,
-    /// Width of region 1 [m]: the mean over the reversals.
+    /// Width of region 1 \[m\]: the mean over the reversals.
     pub x_region_m: f64,
-    /// Its standard error over the reversals [m].
+    /// Its standard error over the reversals \[m\].
     pub x_region_std_m: f64,
     /// Each reversal, in time order.
     pub reversals: Vec<Reversal>,
     /// Each stroke's level, in time order.
     pub strokes: Vec<StrokeLevel>,
-    /// The friction estimate per sample [A] (NaN at the first and last sample).
+    /// The friction estimate per sample \[A\] (NaN at the first and last sample).
     #[serde(skip)]
     pub friction_a: Vec<f64>,
     /// What the user should know about the analysis.
@@ -69,9 +69,9 @@ pub enum FrictionError {
     /// The record ends before the test's last reversal.
     #[error("the record ends at t = {end:.3} s, before the test's last reversal at {t:.3} s")]
     Short {
-        /// End of the record [s].
+        /// End of the record \[s\].
         end: f64,
-        /// The last reversal [s].
+        /// The last reversal \[s\].
         t: f64,
     },
     /// A stroke without a sample at constant speed in its second half.
@@ -86,9 +86,9 @@ pub enum FrictionError {
          differ: no Coulomb friction to identify"
     )]
     NoCoulomb {
-        /// Forward level [A].
+        /// Forward level \[A\].
         forward: f64,
-        /// Backward level [A].
+        /// Backward level \[A\].
         backward: f64,
     },
     /// Region 1 does not end within the first half of a stroke.
@@ -97,7 +97,7 @@ pub enum FrictionError {
          level within the first half of the stroke: raise identify.friction.stroke"
     )]
     RegionTooWide {
-        /// The reversal [s].
+        /// The reversal \[s\].
         t: f64,
     },
 }

@@ -66,7 +66,7 @@ pub enum IdentifyError {
 /// The excitation of the FRF experiment as it ran.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct FrfExperiment {
-    /// Current amplitude of each line [A].
+    /// Current amplitude of each line \[A\].
     pub amplitude_a: f64,
     /// Runs needed (each after the one before reversed the motion, at half its amplitude).
     pub attempts: usize,
@@ -87,9 +87,9 @@ pub struct Identification {
     pub pilc_version: String,
     /// The plant identified.
     pub plant: PlantInfo,
-    /// When it started (RFC 3339, UTC) and how long it took [s].
+    /// When it started (RFC 3339, UTC) and how long it took \[s\].
     pub started: String,
-    /// How long it took [s].
+    /// How long it took \[s\].
     pub duration_s: f64,
     /// J/(R K_T) [A s^2/m] and its standard error.
     #[serde(rename = "m_A_s2_per_m")]
@@ -103,16 +103,16 @@ pub struct Identification {
     /// Standard error of `c` [A s/m].
     #[serde(rename = "c_std_A_s_per_m")]
     pub c_std: Option<f64>,
-    /// Coulomb level T_c/K_T [A] and its standard error over the strokes.
+    /// Coulomb level T_c/K_T \[A\] and its standard error over the strokes.
     #[serde(rename = "coulomb_A")]
     pub coulomb: Option<f64>,
-    /// Standard error of the Coulomb level over the strokes [A].
+    /// Standard error of the Coulomb level over the strokes \[A\].
     #[serde(rename = "coulomb_std_A")]
     pub coulomb_std: Option<f64>,
-    /// Width of region 1 [m] (travel from a reversal to 95 % of the Coulomb level) and its
+    /// Width of region 1 \[m\] (travel from a reversal to 95 % of the Coulomb level) and its
     /// standard error over the reversals.
     pub x_region_m: Option<f64>,
-    /// Standard error of the width of region 1 over the reversals [m].
+    /// Standard error of the width of region 1 over the reversals \[m\].
     pub x_region_std_m: Option<f64>,
     /// The slope width of the proposed basis written to `nominal.toml`: x_region / 2, the
     /// paper's ratio (region 1 of 10 um, x_mu = 5 um).
@@ -143,7 +143,7 @@ pub struct Identification {
     pub error: Option<String>,
     /// What the user should know about the results.
     pub warnings: Vec<String>,
-    /// Sample time of the experiments [s].
+    /// Sample time of the experiments \[s\].
     pub ts: f64,
     /// The prior model the FRF controller was designed on (`[nominal]`).
     pub prior: NominalPlant,
@@ -172,13 +172,13 @@ pub struct IdentifyRun {
     pub frf_record: Option<TrialSeries>,
     /// The friction test's samples, as far as it got.
     pub friction_record: Option<TrialSeries>,
-    /// Per-sample friction estimate of the friction test [A].
+    /// Per-sample friction estimate of the friction test \[A\].
     pub friction_estimate: Option<Vec<f64>>,
     /// The configuration it ran with (for `nominal.toml`).
     pub config: Config,
 }
 
-/// Length [s] of the longest experiment (the stop time an FMU must accept).
+/// Length \[s\] of the longest experiment (the stop time an FMU must accept).
 pub fn longest_experiment(s: &IdentifySettings, ts: f64) -> f64 {
     let frf = (s.frf.settle_periods + s.frf.periods) as f64 * s.frf.period;
     let friction = excitation::back_and_forth(&s.friction, ts).r.len() as f64 * ts;

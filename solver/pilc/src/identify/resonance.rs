@@ -28,7 +28,7 @@ const SHARES: [f64; 5] = [0.85, 0.92, 1.0, 1.08, 1.17];
 /// The fitted mode and the rigid part fitted with it.
 #[derive(Clone, Debug, PartialEq, Serialize, Deserialize, JsonSchema)]
 pub struct ResonanceFit {
-    /// Resonance frequency w_r / (2 pi) [Hz].
+    /// Resonance frequency w_r / (2 pi) \[Hz\].
     pub frequency_hz: f64,
     /// Damping ratio of the mode.
     pub damping_ratio: f64,
@@ -95,7 +95,7 @@ fn admissible(p: &[f64; 4], f_max: f64) -> bool {
 }
 
 /// Fits a mode to `frf`, starting from `rigid`; `None` when no mode in the measured band fits
-/// the lines [`BETTER_BY`] times better than the rigid model.
+/// the lines `BETTER_BY` times better than the rigid model.
 pub fn fit_resonance(frf: &Frf, ts: f64, rigid: &RigidFit) -> Option<ResonanceFit> {
     if frf.len() < 4 {
         return None;

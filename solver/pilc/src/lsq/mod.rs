@@ -71,7 +71,7 @@ pub struct Estimate {
     pub residual_norm: f64,
     /// Number of rows used.
     pub rows_used: usize,
-    /// "qr", or "clarabel: <status>" (", polished" when the active set was re-solved exactly).
+    /// `qr`, or `clarabel: <status>` (`, polished` when the active set was re-solved exactly).
     pub solver: String,
 }
 

@@ -74,7 +74,7 @@ impl std::fmt::Display for PlantInfo {
 /// What a trial reads from the plant at each sample.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Outputs {
-    /// Position [m].
+    /// Position \[m\].
     pub x: f64,
     /// Friction torque [N m] (NaN when the plant does not provide it).
     pub t_f: f64,
@@ -94,7 +94,7 @@ pub trait Plant {
     }
     /// Outputs at the current time.
     fn outputs(&mut self) -> Result<Outputs, PlantError>;
-    /// Holds current `i` [A] over [t, t + h) and advances to t + h.
+    /// Holds current `i` \[A\] over [t, t + h) and advances to t + h.
     fn step(&mut self, t: f64, h: f64, i: f64) -> Result<(), PlantError>;
     /// The plant's parameters as it uses them (read back from an FMU); empty when it has none.
     fn parameters(&mut self) -> Result<Parameters, PlantError>;
@@ -133,7 +133,7 @@ impl PlantSource for EmbeddedSource {
 pub struct FmuSource {
     /// The unpacked FMU with its `[plant]` settings.
     pub file: FmuFile,
-    /// The stop time each instance is set up for [s] (a trial's length).
+    /// The stop time each instance is set up for \[s\] (a trial's length).
     pub stop_time: f64,
     /// Which of its log messages reach the log.
     pub log: FmuLog,
@@ -236,7 +236,7 @@ pub enum PlantError {
     Call {
         /// The FMI function, e.g. `fmi2SetReal`.
         call: &'static str,
-        /// The simulation time [s].
+        /// The simulation time \[s\].
         time: f64,
         /// What was set or read, with a leading ": ", or empty.
         detail: String,
@@ -247,7 +247,7 @@ pub enum PlantError {
     /// fmi2DoStep from `time` did not complete: `status` is what it returned.
     #[error("fmi2DoStep from t = {time:.6} s returned {status}{detail}")]
     Step {
-        /// Where the step started [s].
+        /// Where the step started \[s\].
         time: f64,
         /// The status, e.g. `fmi2Discard`.
         status: &'static str,
@@ -257,7 +257,7 @@ pub enum PlantError {
     /// The embedded model failed to advance.
     #[error("the model failed at t = {time:.6} s: {detail}")]
     Model {
-        /// Where the step started [s].
+        /// Where the step started \[s\].
         time: f64,
         /// The model's message.
         detail: String,
@@ -269,7 +269,7 @@ pub enum PlantError {
         name: String,
         /// Its value.
         value: f64,
-        /// The simulation time [s].
+        /// The simulation time \[s\].
         time: f64,
     },
 }

@@ -54,10 +54,10 @@ pub struct PlantOverrides {
     /// Coulomb friction [N m].
     #[serde(rename = "T_c", skip_serializing_if = "Option::is_none")]
     pub t_c: Option<f64>,
-    /// Width of the rolling-friction region 1 [m] (the Dahl model's).
+    /// Width of the rolling-friction region 1 \[m\] (the Dahl model's).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub x_region: Option<f64>,
-    /// Slope width of the approximate friction model [m].
+    /// Slope width of the approximate friction model \[m\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub x_mu: Option<f64>,
     /// `none`, `dahl` or `approx`.
@@ -66,16 +66,16 @@ pub struct PlantOverrides {
     /// Motor-side inertia of the two-inertia drive train [kg m^2] (used when f_res > 0).
     #[serde(rename = "J_m", skip_serializing_if = "Option::is_none")]
     pub j_m: Option<f64>,
-    /// Drive-train resonance [Hz]; 0 = rigid.
+    /// Drive-train resonance \[Hz\]; 0 = rigid.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub f_res: Option<f64>,
     /// Damping ratio of the drive-train resonance.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub zeta_res: Option<f64>,
-    /// Encoder quantum of x [m]; 0 = none.
+    /// Encoder quantum of x \[m\]; 0 = none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub q_enc: Option<f64>,
-    /// Standard deviation of the white current noise [A]; 0 = none.
+    /// Standard deviation of the white current noise \[A\]; 0 = none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub noise_std: Option<f64>,
     /// Seed of the current noise (a whole number in [0, 2^31 - 1]).
@@ -84,14 +84,14 @@ pub struct PlantOverrides {
     /// Relative amplitude of the Coulomb ripple; 0 = none.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ripple_amplitude: Option<f64>,
-    /// Wavelength of the Coulomb ripple [m].
+    /// Wavelength of the Coulomb ripple \[m\].
     #[serde(skip_serializing_if = "Option::is_none")]
     pub ripple_wavelength: Option<f64>,
     /// A named set of parameters written before every other `[plant]` key (which win):
     /// `experiment`, the experiment-like stage of docs/protocol.md.
     #[serde(skip_serializing_if = "Option::is_none")]
     pub preset: Option<PlantPreset>,
-    /// Which variables are the current [A], the position [m] and the friction torque [N m]
+    /// Which variables are the current \[A\], the position \[m\] and the friction torque [N m]
     /// (BallScrewStage's `i`, `x`, `T_f` by default), with their unit conversion.
     #[serde(skip_serializing_if = "is_default")]
     pub variables: VariableMap,

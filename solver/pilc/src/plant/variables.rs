@@ -53,10 +53,10 @@ impl VariableSpec {
 #[derive(Clone, Debug, Default, PartialEq, Serialize, Deserialize, JsonSchema)]
 #[serde(default, deny_unknown_fields)]
 pub struct VariableMap {
-    /// Real input the learner drives [A] (default `i`).
+    /// Real input the learner drives \[A\] (default `i`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub current: Option<VariableSpec>,
-    /// Real output it tracks [m] (default `x`).
+    /// Real output it tracks \[m\] (default `x`).
     #[serde(skip_serializing_if = "Option::is_none")]
     pub position: Option<VariableSpec>,
     /// Real output of the friction torque [N m], for Fig. 12(j)-(k) (default `T_f`, and
@@ -73,9 +73,9 @@ pub struct VariableMap {
 /// What each of the three is.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Quantity {
-    /// The current the learner drives [A].
+    /// The current the learner drives \[A\].
     Current,
-    /// The position it tracks [m].
+    /// The position it tracks \[m\].
     Position,
     /// The friction torque [N m].
     Friction,
@@ -150,9 +150,9 @@ impl Channel {
 /// The variables of a plant as a trial uses them.
 #[derive(Clone, Debug, PartialEq)]
 pub struct Mapping {
-    /// The current input [A].
+    /// The current input \[A\].
     pub current: Channel,
-    /// The position output [m].
+    /// The position output \[m\].
     pub position: Channel,
     /// The friction-torque output [N m], when the plant has one.
     pub friction: Option<Channel>,

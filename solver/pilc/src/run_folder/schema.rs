@@ -18,9 +18,9 @@ use crate::plant::PlantInfo;
 /// changes meaning or goes; a reader refuses other versions.
 pub const SCHEMA_VERSION: u32 = 1;
 
-/// Columns of a trial CSV, in order, each named with its unit: time [s], reference [m],
-/// position [m], error r - x [m], feedforward [A], current [A], plant friction [N m],
-/// friction compensation theta_3 b_rf [A] (empty where the method has none).
+/// Columns of a trial CSV, in order, each named with its unit: time \[s\], reference \[m\],
+/// position \[m\], error r - x \[m\], feedforward \[A\], current \[A\], plant friction [N m],
+/// friction compensation theta_3 b_rf \[A\] (empty where the method has none).
 pub const TRIAL_CSV_HEADER: [&str; 8] =
     ["t_s", "r_m", "x_m", "e_m", "f_A", "i_A", "T_f_Nm", "comp_A"];
 
@@ -93,9 +93,9 @@ pub struct TrialRecord {
     pub method: Method,
     /// The reference's name.
     pub reference: String,
-    /// RMS of e over all N+1 samples [m].
+    /// RMS of e over all N+1 samples \[m\].
     pub rms_m: f64,
-    /// max |e| [m].
+    /// max |e| \[m\].
     pub max_m: f64,
     /// theta applied in this trial (P-ILC only).
     pub theta_applied: Option<Vec<f64>>,
@@ -115,21 +115,21 @@ pub struct TrialRecord {
 /// The signals of one trial, N+1 samples each: a trial CSV.
 #[derive(Clone, Debug, Default, PartialEq)]
 pub struct TrialSeries {
-    /// Time [s].
+    /// Time \[s\].
     pub t: Vec<f64>,
-    /// Reference [m].
+    /// Reference \[m\].
     pub r: Vec<f64>,
-    /// Position [m].
+    /// Position \[m\].
     pub x: Vec<f64>,
-    /// Tracking error r - x [m].
+    /// Tracking error r - x \[m\].
     pub e: Vec<f64>,
-    /// Applied feedforward [A].
+    /// Applied feedforward \[A\].
     pub f: Vec<f64>,
-    /// Applied current i = C(e) + f [A].
+    /// Applied current i = C(e) + f \[A\].
     pub i: Vec<f64>,
     /// Plant friction torque [N m] (NaN where the plant does not report it).
     pub t_f: Vec<f64>,
-    /// Friction compensation theta_3 * b_rf [A] (proposed P-ILC only).
+    /// Friction compensation theta_3 * b_rf \[A\] (proposed P-ILC only).
     pub compensation: Option<Vec<f64>>,
 }
 
@@ -174,7 +174,7 @@ pub struct Summary {
     pub plant: PlantInfo,
     /// When the run started (RFC 3339, UTC).
     pub started: String,
-    /// How long it took [s].
+    /// How long it took \[s\].
     pub duration_s: f64,
     /// Eq. (12) of the run's design.
     pub convergence: Convergence,

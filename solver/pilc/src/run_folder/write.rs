@@ -139,7 +139,7 @@ const CSV_CHUNK: usize = 1 << 18;
 /// round-trip form (`zmij`: exact, as short as can be, and about twice as fast as `ryu`), an
 /// empty compensation field where the method has none. The header goes through the `csv` crate
 /// (it quotes what needs quoting); a number never needs quoting, so the rows are formatted
-/// directly into chunks of [`CSV_CHUNK`] bytes, which is most of the speed.
+/// directly into chunks of `CSV_CHUNK` bytes, which is most of the speed.
 pub fn write_trial_csv<W: Write>(series: &TrialSeries, out: W) -> std::io::Result<W> {
     let mut header = csv::Writer::from_writer(Vec::new());
     header.write_record(TRIAL_CSV_HEADER)?;

@@ -163,11 +163,11 @@ pub enum SessionError {
         trial: usize,
         /// Its method.
         method: Method,
-        /// |e| at the first sample beyond the bound [m].
+        /// |e| at the first sample beyond the bound \[m\].
         error: f64,
-        /// That sample's time [s].
+        /// That sample's time \[s\].
         time: f64,
-        /// `divergence_bound` [m].
+        /// `divergence_bound` \[m\].
         bound: f64,
     },
     /// The reference of the next trials is neither built in nor of the session's config.

@@ -26,7 +26,7 @@ pub struct CExport<'a> {
     pub bases: &'a BasisSet,
     /// The learned theta, one per basis function.
     pub theta: &'a [f64],
-    /// The global slope width of b_rf [m] (a b_rf entry without its own x_mu uses it).
+    /// The global slope width of b_rf \[m\] (a b_rf entry without its own x_mu uses it).
     pub x_mu: f64,
     /// One line saying where the numbers come from (session, trial), for the comment.
     pub provenance: String,

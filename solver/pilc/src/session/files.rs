@@ -10,7 +10,7 @@ use serde::{Deserialize, Serialize};
 use crate::design::Design;
 use crate::method::Method;
 
-/// Columns of a feedforward file: time [s], reference [m], feedforward to apply [A].
+/// Columns of a feedforward file: time \[s\], reference \[m\], feedforward to apply \[A\].
 pub const FEEDFORWARD_HEADER: [&str; 3] = ["t_s", "r_m", "f_A"];
 
 /// The controller file of a session.
@@ -102,7 +102,7 @@ pub(super) fn parse_feedforward_csv(bytes: &[u8]) -> Result<Vec<f64>, Feedforwar
 pub struct ControllerFile {
     /// How to run it.
     pub description: String,
-    /// Sample time Ts [s]: the feedforward files' time step.
+    /// Sample time Ts \[s\]: the feedforward files' time step.
     pub ts_s: f64,
     /// Numerator of C(z) [A/m], descending powers of z (as long as `den`).
     pub num: Vec<f64>,
@@ -118,7 +118,7 @@ pub struct ControllerFile {
 pub struct ContinuousPid {
     /// All four closed-loop poles at -2 pi bandwidth_hz.
     pub bandwidth_hz: f64,
-    /// Derivative filter time constant [s].
+    /// Derivative filter time constant \[s\].
     pub tau_s: f64,
     /// [A s^2/m].
     pub b2: f64,

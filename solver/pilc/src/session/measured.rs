@@ -27,11 +27,11 @@ pub struct Expected<'a> {
     pub trial: usize,
     /// Its method.
     pub method: Method,
-    /// The sample time [s].
+    /// The sample time \[s\].
     pub ts: f64,
     /// The trial's reference and feedforward (N+1 samples each).
     pub r: &'a [f64],
-    /// The feedforward the trial applied [A].
+    /// The feedforward the trial applied \[A\].
     pub f: &'a [f64],
 }
 
@@ -42,9 +42,9 @@ pub struct Measured {
     pub path: PathBuf,
     /// SHA-256 (hex) of its bytes.
     pub sha256: String,
-    /// Position `x_m` [m], one per sample.
+    /// Position `x_m` \[m\], one per sample.
     pub x: Vec<f64>,
-    /// Current `i_A` [A], when the file has it.
+    /// Current `i_A` \[A\], when the file has it.
     pub i: Option<Vec<f64>>,
     /// Friction torque `T_f_Nm` [N m], when the file has it.
     pub t_f: Option<Vec<f64>>,
@@ -102,9 +102,9 @@ pub enum MeasuredError {
         expected: usize,
         /// The trial (1-based).
         trial: usize,
-        /// The trial's last time [s].
+        /// The trial's last time \[s\].
         t_end: f64,
-        /// The sample time [s].
+        /// The sample time \[s\].
         ts: f64,
     },
     /// A time off the trial's grid.
@@ -117,9 +117,9 @@ pub enum MeasuredError {
         line: usize,
         /// The sample the line should be.
         k: usize,
-        /// The time read [s].
+        /// The time read \[s\].
         t: f64,
-        /// The time of sample `k` [s].
+        /// The time of sample `k` \[s\].
         expected: f64,
     },
     /// An echoed `r_m` or `f_A` that is not the trial's: another trial's or method's file.

@@ -18,7 +18,7 @@ pub struct Row {
     pub method: Method,
     /// `ok`, `stopped` (the run ended early: some columns empty) or `error` (it never ran).
     pub status: &'static str,
-    /// (RMS, max) [m] at each reported trial.
+    /// (RMS, max) \[m\] at each reported trial.
     pub errors: Vec<Option<(f64, f64)>>,
     /// theta estimated after the last reported trial.
     pub theta: Vec<Option<f64>>,
