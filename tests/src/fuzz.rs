@@ -1,4 +1,4 @@
-//! A stateful fuzzer of the FMI 2.0 C ABI of the packaged FMU (run by `tests/tests/fuzz.rs`).
+//! A stateful fuzzer of the FMI 2.0 C ABI of the packaged FMU (run by `tests/tests/it/fuzz.rs`).
 //!
 //! A sequence of [`ops::Op`] is run against the real exported functions by a
 //! [`harness::Harness`], which keeps a shadow of every instance ([`oracle`]) and checks after

@@ -30,7 +30,7 @@ pub const MASTERS: [(&str, &str, &str, &str); 6] = [
         "the fmi crate 0.8 (rust-fmi)",
         "2.0",
         "every output bit for bit the plant's; parameters, reset, FMU states",
-        "tests/tests/fmi_importer.rs",
+        "tests/tests/it/fmi_importer.rs",
     ),
     (
         "libcosim (libcosimpy 0.0.6)",
@@ -42,7 +42,7 @@ pub const MASTERS: [(&str, &str, &str, &str); 6] = [
         "its own C ABI (libloading), fuzzed",
         "2.0",
         "state machine, NULL, NaN, wrong GUID, threads; 3000 random call sequences",
-        "tests/tests/c_abi.rs",
+        "tests/tests/it/c_abi.rs",
     ),
 ];
 
@@ -106,7 +106,7 @@ fmi2Error. <code>T_c</code> may be 0: the axis is then frictionless whatever the
 <tr><th>master</th><th>FMI</th><th>what the test shows</th><th>test</th></tr>
 {masters}</table>
 <p>The library is built for glibc 2.17 (x86_64 Linux from RHEL/CentOS 7 on):
-<code>tests/tests/glibc.rs</code> reads the newest GLIBC_ version it needs.</p>"#
+<code>tests/tests/it/glibc.rs</code> reads the newest GLIBC_ version it needs.</p>"#
     );
     fmu_export::doc::index_html::<crate::Stage>(&model, true)
 }
