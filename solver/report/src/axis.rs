@@ -79,7 +79,9 @@ pub fn linear_label(v: f64, step: f64) -> String {
 /// A linear axis with [`linear_step`] ticks.
 #[derive(Clone)]
 pub struct Linear {
+    /// The values the axis spans.
     pub range: Range<f64>,
+    /// Ticks at whole numbers only.
     pub integer: bool,
 }
 

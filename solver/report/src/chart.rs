@@ -1,7 +1,7 @@
-//! Drawing a [`Figure`] with plotters on any backend, every length times a scale (the SVG is
-//! drawn at [`crate::svg::SVG_PRECISION`], a PNG at its pixel scale). Each panel: its title, a
-//! legend row above the chart (so no curve is hidden and the axes need no headroom), the chart
-//! with fitted axes, grid, frame, curves, rules and markers.
+//! Drawing a [`Figure`] with plotters on any backend, every length times a scale: drawing units
+//! per pixel of the figure ([`SUBPIXEL`] for the SVG, that times the pixel scale for a PNG).
+//! Each panel: its title, a legend row above the chart (so no curve is hidden and the axes need
+//! no headroom), the chart with fitted axes, grid, frame, curves, rules and markers.
 
 use std::ops::Range;
 
@@ -16,6 +16,10 @@ use crate::curve;
 use crate::heat;
 use crate::plot::{Colour, Figure, Marker, Panel, Series, Stroke, TITLE_HEIGHT};
 use crate::text::{self, FAMILY};
+
+/// Drawing units per device pixel of both canvases (SVG and PNG): plotters works in whole
+/// numbers, and a quarter pixel keeps curves smooth.
+pub const SUBPIXEL: u32 = 4;
 
 const INK: Colour = Colour(20, 20, 20);
 const GRID: Colour = Colour(222, 222, 222);
@@ -54,6 +58,8 @@ impl Scale {
     }
 }
 
+/// Draws `fig` on `root` (white first), `s` drawing units per pixel of the figure: the title
+/// band, then each panel in its cell of the grid.
 pub fn draw_figure<DB: DrawingBackend>(root: &DrawingArea<DB, Shift>, fig: &Figure, s: f64) -> Res
 where
     DB::ErrorType: 'static,
@@ -308,7 +314,7 @@ fn visible(
         }
     };
     let (w, h) = (f64::from(pw), f64::from(ph));
-    let third_of_a_pixel = f64::from(crate::plot::SUBPIXEL) / 3.0;
+    let third_of_a_pixel = f64::from(SUBPIXEL) / 3.0;
     curve::simplify(&pts, third_of_a_pixel, |(a, b)| {
         (frac(a, xs, p.x.log) * w, frac(b, ys, p.y.log) * h)
     })

@@ -1,7 +1,7 @@
-//! Heat maps: a value on a grid of two settings, drawn as coloured cells (edges midway between
-//! the grid's values, so the axes stay true to scale) with a colour bar in the panel's legend
-//! rows. The colours are `colorous`'s: viridis for a magnitude, ColorBrewer's RdBu about a
-//! centre for a ratio.
+//! Heat maps ([`HeatMap`]: a value on a grid of two settings) drawn as coloured cells (edges
+//! midway between the grid's values, so the axes stay true to scale) with a colour bar in the
+//! panel's legend rows. The colours are `colorous`'s: viridis for a magnitude, ColorBrewer's
+//! RdBu about a centre for a ratio.
 
 use std::ops::Range;
 
@@ -10,32 +10,8 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::axis::{self, Log};
-use crate::plot::{Colour, Panel};
+use crate::plot::{Colour, HeatMap, Palette, Panel};
 use crate::text::{self, FAMILY};
-
-/// How values map to colours.
-#[derive(Clone, Copy, Debug, PartialEq)]
-pub enum Palette {
-    /// viridis: dark blue at the smallest value, yellow at the largest.
-    Sequential,
-    /// Blue below `centre`, white at it, red above, symmetric about it (on the log scale too).
-    Diverging { centre: f64 },
-}
-
-/// Values on a grid: `values[row][col]` is at `(xs[col], ys[row])`.
-#[derive(Clone, Debug)]
-pub struct HeatMap {
-    /// The grid's values along x and along y, increasing.
-    pub xs: Vec<f64>,
-    pub ys: Vec<f64>,
-    /// None: no value there (a run that failed), drawn grey.
-    pub values: Vec<Vec<Option<f64>>>,
-    pub palette: Palette,
-    /// Colours by the logarithm of the value (errors over decades, ratios).
-    pub log: bool,
-    /// Each cell's value printed in it, where it fits.
-    pub annotate: bool,
-}
 
 /// The colour of a cell without a value.
 pub const NO_VALUE: Colour = Colour(215, 215, 215);

@@ -13,9 +13,8 @@ use pilc::identify::{nominal_toml, IdentifyRun};
 use pilc::run_folder::write_atomic;
 
 use crate::page::esc;
-use crate::plot::{
-    render_png, render_svg, Axis, Colour, Figure, Marker, Panel, Rule, Series, PNG_SCALE,
-};
+use crate::plot::{Axis, Colour, Figure, Marker, Panel, Rule, Series};
+use crate::render::{render_png, render_svg, PNG_SCALE};
 use crate::{ReportError, ReportFiles};
 
 const PANEL: (u32, u32) = (900, 400);
@@ -54,7 +53,7 @@ fn unwrap_deg(phases: impl IntoIterator<Item = f64>) -> Vec<f64> {
 
 /// Fig. 4: magnitude and phase of X/I, the lines measured and the fitted ZOH model (with the
 /// continuous model (1) of the same m and c for comparison). None without an FRF.
-pub fn fig4(run: &IdentifyRun) -> Option<Figure> {
+pub fn frequency_response_figure(run: &IdentifyRun) -> Option<Figure> {
     let frf = run.summary.frf.as_ref()?;
     let h = &frf.response;
     let ts = run.summary.ts;
@@ -189,7 +188,7 @@ pub fn fig4(run: &IdentifyRun) -> Option<Figure> {
 /// Fig. 5: the friction estimate against position, and against the travel from each reversal
 /// (normalised by the Coulomb level) with the 95 % line and the region-1 width. None without
 /// a friction analysis.
-pub fn fig5(run: &IdentifyRun) -> Option<Figure> {
+pub fn friction_figure(run: &IdentifyRun) -> Option<Figure> {
     let analysis = run.summary.friction.as_ref()?;
     let rec = run.friction_record.as_ref()?;
     let d = run.friction_estimate.as_ref()?;
@@ -394,7 +393,10 @@ fn page(run: &IdentifyRun, figs: &[Figure]) -> String {
 /// writes `dir/report.html`.
 pub fn write_identify_report(dir: &Path, run: &IdentifyRun) -> Result<ReportFiles, ReportError> {
     let start = Instant::now();
-    let figs: Vec<Figure> = [fig4(run), fig5(run)].into_iter().flatten().collect();
+    let figs: Vec<Figure> = [frequency_response_figure(run), friction_figure(run)]
+        .into_iter()
+        .flatten()
+        .collect();
     let write = |path: PathBuf, bytes: &[u8]| {
         write_atomic(&path, bytes)
             .map_err(|source| ReportError::Write {
@@ -405,17 +407,17 @@ pub fn write_identify_report(dir: &Path, run: &IdentifyRun) -> Result<ReportFile
     };
     let mut images = Vec::new();
     for fig in &figs {
-        let plot_err = |source| ReportError::Plot {
+        let render_err = |source| ReportError::Render {
             figure: fig.id.clone(),
             source,
         };
         images.push(write(
             dir.join(format!("{}.svg", fig.id)),
-            render_svg(fig).map_err(plot_err)?.as_bytes(),
+            render_svg(fig).map_err(render_err)?.as_bytes(),
         )?);
         images.push(write(
             dir.join(format!("{}.png", fig.id)),
-            &render_png(fig, PNG_SCALE).map_err(plot_err)?,
+            &render_png(fig, PNG_SCALE).map_err(render_err)?,
         )?);
     }
     let html = write(dir.join("report.html"), page(run, &figs).as_bytes())?;

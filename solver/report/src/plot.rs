@@ -1,18 +1,8 @@
-//! Figures as data ([`Figure`], [`Panel`], [`Series`]) and their rendering to SVG and PNG. Both
-//! files come from one drawing ([`crate::chart`]) on two canvases: plotters' SVG backend and the
-//! anti-aliased RGB canvas of [`crate::raster`], with the text of [`crate::text`].
+//! What a figure shows, as plain data: a [`Figure`] of [`Panel`]s with their [`Axis`]es,
+//! [`Series`] (curves, or a [`HeatMap`]) and [`Rule`]s. Drawing them is [`crate::chart`]'s, and
+//! writing them as SVG and PNG [`crate::render`]'s.
 
 use std::ops::Range;
-use std::sync::OnceLock;
-
-use image::ImageEncoder;
-use plotters::prelude::*;
-use plotters::style::FontStyle;
-
-pub use crate::heat::{HeatMap, Palette};
-use crate::raster::Raster;
-use crate::svg::{self, Svg, SVG_PRECISION};
-use crate::text;
 
 /// Colour of a method or a signal, the same in every figure.
 pub use plotters::style::RGBColor as Colour;
@@ -20,7 +10,9 @@ pub use plotters::style::RGBColor as Colour;
 /// How a curve is stroked (the legend shows the same).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Stroke {
+    /// A solid line.
     Solid,
+    /// A dashed line.
     Dashed,
     /// No line: the markers alone (a scatter).
     None,
@@ -29,24 +21,33 @@ pub enum Stroke {
 /// A marker drawn at every point of a curve (per-trial curves).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Marker {
+    /// A filled circle.
     Circle,
+    /// A filled square.
     Square,
+    /// A filled triangle, pointing up.
     Triangle,
 }
 
 /// One curve of a panel.
 #[derive(Clone, Debug)]
 pub struct Series {
+    /// The legend's label (none if empty); a heat map's colour bar title.
     pub label: String,
+    /// The line's and the markers' colour.
     pub colour: Colour,
+    /// How the line is stroked.
     pub stroke: Stroke,
+    /// The marker drawn at every point, if any.
     pub marker: Option<Marker>,
+    /// The points (x, y), in drawing order; points an axis cannot show are left out.
     pub points: Vec<(f64, f64)>,
     /// Some: the series is this heat map (cells and a colour bar titled `label`), not a curve.
     pub heat: Option<HeatMap>,
 }
 
 impl Series {
+    /// A solid line through `points`, without markers.
     pub fn line(label: impl Into<String>, colour: Colour, points: Vec<(f64, f64)>) -> Self {
         Self {
             label: label.into(),
@@ -66,11 +67,13 @@ impl Series {
         }
     }
 
+    /// The same series, dashed.
     pub fn dashed(mut self) -> Self {
         self.stroke = Stroke::Dashed;
         self
     }
 
+    /// The same series with marker `m` at every point.
     pub fn with_marker(mut self, m: Marker) -> Self {
         self.marker = Some(m);
         self
@@ -87,15 +90,20 @@ impl Series {
 /// A dashed line across the panel at a fixed value, with a legend label.
 #[derive(Clone, Debug)]
 pub struct Rule {
+    /// Where the line is, on the axis it crosses.
     pub value: f64,
+    /// The legend's label (none if empty).
     pub label: String,
+    /// The line's colour.
     pub colour: Colour,
 }
 
 /// One axis of a panel.
 #[derive(Clone, Debug, Default)]
 pub struct Axis {
+    /// The axis title, with its unit.
     pub label: String,
+    /// A logarithmic axis (only positive values are shown).
     pub log: bool,
     /// Ticks at whole numbers only (trials).
     pub integer: bool,
@@ -104,6 +112,7 @@ pub struct Axis {
 }
 
 impl Axis {
+    /// A linear axis titled `label`, fitted to the data.
     pub fn new(label: impl Into<String>) -> Self {
         Self {
             label: label.into(),
@@ -111,6 +120,7 @@ impl Axis {
         }
     }
 
+    /// The same axis, logarithmic.
     pub fn log(mut self) -> Self {
         self.log = true;
         self
@@ -126,6 +136,7 @@ impl Axis {
         }
     }
 
+    /// The same axis over `r` instead of fitted.
     pub fn range(mut self, r: Range<f64>) -> Self {
         self.range = Some(r);
         self
@@ -135,9 +146,13 @@ impl Axis {
 /// One chart: axes, curves and rules.
 #[derive(Clone, Debug, Default)]
 pub struct Panel {
+    /// The title above the panel's legend.
     pub title: String,
+    /// The horizontal axis.
     pub x: Axis,
+    /// The vertical axis.
     pub y: Axis,
+    /// The curves (and heat maps), drawn in order, each over the last.
     pub series: Vec<Series>,
     /// Vertical lines (e.g. the trial where the reference changes).
     pub v_rules: Vec<Rule>,
@@ -154,7 +169,9 @@ pub struct Figure {
     pub title: String,
     /// Caption under the figure in the report.
     pub caption: String,
+    /// The panels, row by row.
     pub panels: Vec<Panel>,
+    /// Panels per row of the grid (at most the number of panels, at least 1).
     pub columns: usize,
     /// Size of one panel [px].
     pub panel_size: (u32, u32),
@@ -162,13 +179,6 @@ pub struct Figure {
 
 /// Height of the figure title band [px at 1x].
 pub const TITLE_HEIGHT: u32 = 36;
-
-/// PNG pixels per figure pixel by default (the SVG has the figure's own size).
-pub const PNG_SCALE: u32 = 2;
-
-/// Drawing units per device pixel of both canvases (SVG and PNG): plotters works in whole
-/// numbers, and a quarter pixel keeps curves smooth.
-pub const SUBPIXEL: u32 = 4;
 
 impl Figure {
     /// Size of the whole image [px] (the SVG's size; a PNG is this times its scale).
@@ -187,84 +197,31 @@ impl Figure {
     }
 }
 
-/// plotters looks fonts up by family even where the report's canvases set the text themselves.
-fn register_fonts() -> Result<(), PlotError> {
-    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
-    REGISTERED
-        .get_or_init(|| {
-            let bad = |_| "embedded DejaVu Sans is not a valid font".to_string();
-            let (regular, bold) = (dejavu::sans::regular(), dejavu::sans::bold());
-            plotters::style::register_font(text::FAMILY, FontStyle::Normal, regular)
-                .map_err(bad)?;
-            plotters::style::register_font(text::FAMILY, FontStyle::Bold, bold).map_err(bad)
-        })
-        .clone()
-        .map_err(PlotError)
+/// How values map to colours.
+#[derive(Clone, Copy, Debug, PartialEq)]
+pub enum Palette {
+    /// viridis: dark blue at the smallest value, yellow at the largest.
+    Sequential,
+    /// Blue below `centre`, white at it, red above, symmetric about it (on the log scale too).
+    Diverging {
+        /// The value drawn white.
+        centre: f64,
+    },
 }
 
-/// A figure that could not be drawn, and why.
-#[derive(Debug, Clone, thiserror::Error)]
-#[error("{0}")]
-pub struct PlotError(pub String);
-
-/// The figure as an SVG document of [`Figure::size`].
-pub fn render_svg(fig: &Figure) -> Result<String, PlotError> {
-    register_fonts()?;
-    let (w, h) = fig.size();
-    let mut out = String::new();
-    {
-        let size = (w * SVG_PRECISION, h * SVG_PRECISION);
-        let root = Svg(SVGBackend::with_string(&mut out, size)).into_drawing_area();
-        crate::chart::draw_figure(&root, fig, f64::from(SVG_PRECISION))
-            .map_err(|e| PlotError(format!("{}: {e}", fig.id)))?;
-        root.present()
-            .map_err(|e| PlotError(format!("{}: {e}", fig.id)))?;
-    }
-    Ok(svg::finish(out, (w, h)))
-}
-
-/// RGB buffers of PNGs drawn before, for the next ones: mapping the pages of a fresh buffer of
-/// tens of MB costs as much as filling it. At most one per thread drawing at a time.
-static PIXELS: std::sync::Mutex<Vec<Vec<u8>>> = std::sync::Mutex::new(Vec::new());
-
-fn pixels() -> Vec<u8> {
-    let mut pool = PIXELS.lock().unwrap_or_else(|p| p.into_inner());
-    pool.pop().unwrap_or_default()
-}
-
-fn give_back(buffer: Vec<u8>) {
-    let mut pool = PIXELS.lock().unwrap_or_else(|p| p.into_inner());
-    pool.push(buffer);
-    // The largest ones, as many as there are cores.
-    pool.sort_by_key(|b| std::cmp::Reverse(b.capacity()));
-    pool.truncate(std::thread::available_parallelism().map_or(2, |n| n.get()));
-}
-
-/// The figure as a PNG file's bytes, `scale` pixels per figure pixel ([`PNG_SCALE`] by default).
-pub fn render_png(fig: &Figure, scale: u32) -> Result<Vec<u8>, PlotError> {
-    register_fonts()?;
-    let scale = scale.max(1);
-    let (w, h) = fig.size();
-    let (w, h) = (w * scale, h * scale);
-    let mut rgb = pixels();
-    rgb.clear();
-    rgb.resize(w as usize * h as usize * 3, 255);
-    let root = Raster::white(&mut rgb, (w, h), SUBPIXEL).into_drawing_area();
-    let drawn = crate::chart::draw_figure(&root, fig, f64::from(scale * SUBPIXEL))
-        .map_err(|e| PlotError(format!("{}: {e}", fig.id)));
-    drop(root);
-    // Fast deflate with the Up filter: about 6x faster than the default level with adaptive
-    // filters, for files about 3.7x larger (Case 1: 3.2 MB of PNG against 0.85 MB).
-    let mut png = Vec::with_capacity(rgb.len() / 16);
-    let encoded = drawn.and_then(|()| {
-        image::codecs::png::PngEncoder::new_with_quality(
-            &mut png,
-            image::codecs::png::CompressionType::Fast,
-            image::codecs::png::FilterType::Up,
-        )
-        .write_image(&rgb, w, h, image::ColorType::Rgb8)
-        .map_err(|e| PlotError(format!("{}: PNG encoding: {e}", fig.id)))
-    });
-    give_back(rgb);
-    encoded.map(|()| png)
+/// Values on a grid: `values[row][col]` is at `(xs[col], ys[row])`.
+#[derive(Clone, Debug)]
+pub struct HeatMap {
+    /// The grid's values along x, increasing.
+    pub xs: Vec<f64>,
+    /// The grid's values along y, increasing.
+    pub ys: Vec<f64>,
+    /// None: no value there (a run that failed), drawn grey.
+    pub values: Vec<Vec<Option<f64>>>,
+    /// How the values map to colours.
+    pub palette: Palette,
+    /// Colours by the logarithm of the value (errors over decades, ratios).
+    pub log: bool,
+    /// Each cell's value printed in it, where it fits.
+    pub annotate: bool,
 }

@@ -10,7 +10,7 @@ use plotters_backend::{
 use crate::text;
 
 /// Coordinates of the SVG are drawn at this many units per pixel of the figure.
-pub const SVG_PRECISION: u32 = crate::plot::SUBPIXEL;
+pub const SVG_PRECISION: u32 = crate::chart::SUBPIXEL;
 
 /// plotters' SVG backend with the report's text metrics.
 pub struct Svg<'a>(pub SVGBackend<'a>);

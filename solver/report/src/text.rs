@@ -41,9 +41,11 @@ pub fn has_glyph(c: char) -> bool {
 
 /// A line of text set at a size: glyphs on the baseline y = 0 from pen x = 0.
 pub struct Line {
+    /// The glyphs, positioned (kerning applied).
     pub glyphs: Vec<Glyph>,
     /// Advance width [px] (what SVG's `text-anchor` centres or right-aligns).
     pub width: f32,
+    /// The em [px] the text is set at ([`em_of_size`]).
     pub em: f32,
     /// Height of a lower-case x [px] (SVG's `ex`).
     pub x_height: f32,
@@ -113,9 +115,13 @@ pub fn origin(line: &Line, h: HPos, v: VPos) -> (f32, f32) {
 /// A glyph rasterized at a sub-pixel offset: coverage in 0..=255 of `w` columns of cells from
 /// (x0, y0), row by row.
 pub struct Bitmap {
+    /// Column of the first cell, relative to the whole pixel the glyph is placed at.
     pub x0: i32,
+    /// Row of the first cell, relative to the whole pixel the glyph is placed at.
     pub y0: i32,
+    /// Columns per row.
     pub w: usize,
+    /// Coverage of each cell, row by row.
     pub coverage: Vec<u8>,
 }
 

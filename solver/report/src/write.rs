@@ -8,13 +8,11 @@ use std::time::Instant;
 
 use crate::figures::figures_each;
 use crate::page::page;
-use crate::plot::{render_png, render_svg, Figure, PNG_SCALE};
-use crate::ReportError;
+use crate::plot::Figure;
+use crate::render::{render_png, render_svg, PNG_SCALE};
+use crate::{ReportError, FIGURES_DIR};
 use pilc::design::Design;
 use pilc::run_folder::{write_atomic, RunFolder, WRITE_GATE};
-
-/// Folder of the figures, relative to the run folder.
-pub const FIGURES_DIR: &str = "figures";
 
 /// How the report is drawn.
 #[derive(Clone, Copy, Debug)]
@@ -37,9 +35,11 @@ impl Default for ReportOptions {
 /// What [`write_report`] wrote.
 #[derive(Debug)]
 pub struct ReportFiles {
+    /// The page, `report.html`.
     pub html: PathBuf,
     /// Every SVG and PNG file, in the order of the page (each figure's SVG, then its PNG).
     pub images: Vec<PathBuf>,
+    /// Wall time of the figures and the page [s].
     pub seconds: f64,
 }
 
@@ -147,14 +147,14 @@ impl Queue {
 }
 
 fn render_and_write(fig: &Figure, png: bool, path: &Path, scale: u32) -> Result<(), ReportError> {
-    let plot_err = |source| ReportError::Plot {
+    let render_err = |source| ReportError::Render {
         figure: fig.id.clone(),
         source,
     };
     let bytes = if png {
-        render_png(fig, scale).map_err(plot_err)?
+        render_png(fig, scale).map_err(render_err)?
     } else {
-        render_svg(fig).map_err(plot_err)?.into_bytes()
+        render_svg(fig).map_err(render_err)?.into_bytes()
     };
     // A plain write: the folder is published whole by a rename once every file is in it. Under
     // the write gate, so that a stop at once removes the folder with no writer inside it.

@@ -24,13 +24,19 @@ pub enum Numbering {
 /// The figures of the report, in the paper's order.
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Kind {
+    /// The learning filters' gains against frequency (the paper's Fig. 9).
     Gain,
+    /// The references of the schedule.
     References,
+    /// The basis functions on each reference.
     Basis,
+    /// RMS error against trial.
     Rms,
+    /// Maximum error against trial.
     MaxError,
     /// Tracking error and feedforward around the `k`-th (from 1) reference change.
     Signals(usize),
+    /// The estimated theta against trial.
     Theta,
     /// Friction and its compensation around the `k`-th reference change.
     Friction(usize),

@@ -12,23 +12,35 @@ use std::time::Instant;
 
 use pilc::run_folder::write_atomic;
 
-use crate::plot::{render_png, render_svg, Figure, PNG_SCALE};
+use crate::plot::Figure;
+use crate::render::{render_png, render_svg, PNG_SCALE};
 use crate::write::{fresh_dir, replace_dir, write_err};
 use crate::{scratch_paths, ReportError, FIGURES_DIR};
 
 pub use figures::sweep_figures;
 pub use table::{SweepRow, SweepTable};
 
+/// Why a sweep's page could not be written.
 #[derive(Debug, thiserror::Error)]
 pub enum SweepPageError {
+    /// A file of the sweep folder could not be read.
     #[error("cannot read {}", path.display())]
     Read {
+        /// The file.
         path: PathBuf,
+        /// The system's error.
         #[source]
         source: std::io::Error,
     },
+    /// A file of the sweep folder is not as the sweep writes it.
     #[error("{}: {message}", path.display())]
-    Format { path: PathBuf, message: String },
+    Format {
+        /// The file.
+        path: PathBuf,
+        /// What is wrong with it.
+        message: String,
+    },
+    /// The figures or the page could not be drawn or written.
     #[error(transparent)]
     Report(#[from] ReportError),
 }
@@ -36,9 +48,11 @@ pub enum SweepPageError {
 /// What [`write_sweep_page`] wrote.
 #[derive(Debug)]
 pub struct SweepPage {
+    /// The page, `index.html`.
     pub html: PathBuf,
     /// Each figure's SVG, then its PNG, in the order of the page.
     pub images: Vec<PathBuf>,
+    /// Wall time of the figures and the page [s].
     pub seconds: f64,
 }
 
@@ -83,12 +97,12 @@ pub fn write_sweep_page(dir: &Path) -> Result<SweepPage, SweepPageError> {
 }
 
 fn render_pair(fig: &Figure, into: &Path) -> Result<(), ReportError> {
-    let plot_err = |source| ReportError::Plot {
+    let render_err = |source| ReportError::Render {
         figure: fig.id.clone(),
         source,
     };
-    let svg = render_svg(fig).map_err(plot_err)?;
-    let png = render_png(fig, PNG_SCALE).map_err(plot_err)?;
+    let svg = render_svg(fig).map_err(render_err)?;
+    let png = render_png(fig, PNG_SCALE).map_err(render_err)?;
     for (ext, bytes) in [("svg", svg.as_bytes()), ("png", &png[..])] {
         let path = into.join(format!("{}.{ext}", fig.id));
         write_atomic(&path, bytes).map_err(write_err(&path))?;

@@ -11,23 +11,32 @@ use super::SweepPageError;
 /// One row of `results.csv`: a run and a method.
 #[derive(Clone, Debug, PartialEq)]
 pub struct SweepRow {
+    /// The run's index in the sweep.
     pub run: usize,
     /// The varied values, in the order of `sweep.json`'s `varied`.
     pub values: Vec<f64>,
+    /// The method of the row.
     pub method: Method,
+    /// `ok`, `stopped` (the run ended early: some columns empty) or `error` (it never ran).
     pub status: String,
-    /// RMS and max error [m] after each reported trial (None: not reached).
+    /// RMS error [m] after each reported trial (None: not reached).
     pub rms: Vec<Option<f64>>,
+    /// Maximum error [m] after each reported trial (None: not reached).
     pub max: Vec<Option<f64>>,
+    /// Whether the run bears out each of the paper's three claims (None: not decidable).
     pub claims: [Option<bool>; 3],
+    /// The number of the run's warnings.
     pub warnings: usize,
+    /// The run's error (empty if none).
     pub error: String,
 }
 
 /// A sweep folder's record and table.
 #[derive(Clone, Debug)]
 pub struct SweepTable {
+    /// `sweep.json`: what was varied, how many runs, whether the sweep finished.
     pub record: SweepRecord,
+    /// `results.csv`, row by row.
     pub rows: Vec<SweepRow>,
 }
 
