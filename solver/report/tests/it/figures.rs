@@ -12,8 +12,10 @@ use pilc::schedule::run_schedule;
 use pilc_report::axis;
 use pilc_report::chart::ranges;
 use pilc_report::figures::figures;
-use pilc_report::plot::{render_png, Axis, Colour, Figure, Panel, Series, PNG_SCALE};
+use pilc_report::plot::{Axis, Colour, Figure, Panel, Series};
 use pilc_report::text::has_glyph;
+
+use crate::{find, ids, png_image};
 
 fn schedule(case: u32, phases: &[(&str, usize)]) -> Config {
     let mut c = Config::case(case).unwrap();
@@ -34,16 +36,6 @@ fn run(dir: &Path, config: &Config) -> Vec<Figure> {
         .write(dir)
         .unwrap();
     figures(&RunFolder::open(dir).unwrap()).unwrap()
-}
-
-fn ids(figs: &[Figure]) -> Vec<&str> {
-    figs.iter().map(|f| f.id.as_str()).collect()
-}
-
-fn find<'a>(figs: &'a [Figure], id: &str) -> &'a Figure {
-    figs.iter()
-        .find(|f| f.id == id)
-        .unwrap_or_else(|| panic!("no {id} in {:?}", ids(figs)))
 }
 
 #[test]
@@ -273,9 +265,7 @@ fn legend_swatches_show_the_line_style() {
         columns: 1,
         panel_size: (700, 360),
     };
-    let img = image::load_from_memory(&render_png(&fig, PNG_SCALE).unwrap())
-        .unwrap()
-        .to_rgb8();
+    let img = png_image(&fig);
     // The legend rows: rows where the colour spans a short stretch (the curves cross the plot).
     let swatch = |c: Colour| {
         (0..img.height())

@@ -10,7 +10,7 @@ use pilc::plant::EmbeddedPlant;
 use pilc::run_folder::RunFolder;
 use pilc::schedule::{run_schedule, RunOutput};
 use pilc_report::figures::{figures, method_colour};
-use pilc_report::plot::PNG_SCALE;
+use pilc_report::render::PNG_SCALE;
 use pilc_report::{write_report, write_report_with, ReportOptions, FIGURES_DIR};
 
 /// The paper's figures in the paper's order.

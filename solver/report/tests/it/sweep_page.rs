@@ -12,9 +12,11 @@ use pilc::plant::EmbeddedPlant;
 use pilc::run_folder::Summary;
 use pilc::schedule::run_schedule;
 use pilc::sweep::{Runner, Sweep, SweepSpec};
-use pilc_report::heat::{HeatMap, Palette, NO_VALUE};
-use pilc_report::plot::{render_png, Axis, Figure, Panel, Series, Stroke, PNG_SCALE};
+use pilc_report::heat::NO_VALUE;
+use pilc_report::plot::{Axis, Figure, HeatMap, Palette, Panel, Series, Stroke};
 use pilc_report::sweep::{sweep_figures, write_sweep_page, SweepPageError, SweepTable};
+
+use crate::{find, png_image};
 
 /// A runner from a function of the config (no state kept between runs).
 struct FnRunner<F>(F);
@@ -58,13 +60,6 @@ fn sweep(dir: &Path, vary: &str, fail_at: Option<f64>, stop_after: Option<usize>
 
 fn heat(f: &Figure, panel: usize) -> &HeatMap {
     f.panels[panel].series[0].heat.as_ref().expect("a heat map")
-}
-
-fn find<'a>(figs: &'a [Figure], id: &str) -> &'a Figure {
-    let ids: Vec<&str> = figs.iter().map(|f| f.id.as_str()).collect();
-    figs.iter()
-        .find(|f| f.id == id)
-        .unwrap_or_else(|| panic!("no figure {id} in {ids:?}"))
 }
 
 const GRID: &str = "[vary]\nT_c = [2.0, 3.2, 4.8]\nx_region = [6e-6, 14e-6]\n";
@@ -292,9 +287,7 @@ fn a_heat_map_paints_each_cell_its_colour_with_y_upwards() {
         columns: 1,
         panel_size: (600, 500),
     };
-    let img = image::load_from_memory(&render_png(&fig, PNG_SCALE).unwrap())
-        .unwrap()
-        .to_rgb8();
+    let img = png_image(&fig);
     // Each cell's colour: its pixels' count and centre.
     let centre = |c: pilc_report::plot::Colour| {
         let (mut n, mut sx, mut sy) = (0u64, 0u64, 0u64);

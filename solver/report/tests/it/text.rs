@@ -12,8 +12,9 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 use plotters::style::FontStyle;
 
-use pilc_report::plot::{render_png, Axis, Figure, Panel, PNG_SCALE, TITLE_HEIGHT};
+use pilc_report::plot::{Axis, Figure, Panel, TITLE_HEIGHT};
 use pilc_report::raster::Raster;
+use pilc_report::render::{render_png, PNG_SCALE};
 use pilc_report::text::FAMILY;
 
 /// A box [px]: left, top, right, bottom.
