@@ -11,7 +11,6 @@ use pilc::identify::{identify, longest_experiment, write_identification};
 use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
 use pilc::run_folder::{Staging, StopReason};
 
-use crate::out::Out;
 use crate::run::{packaged_fmu, Interrupted, PlantKind};
 use crate::{interrupt, Failure};
 
@@ -76,10 +75,9 @@ fn open_plant(
 }
 
 pub fn cmd_identify(args: &IdentifyArgs) -> Result<(), Failure> {
-    let out = Out;
     let say = |line: &str| {
         if !args.quiet {
-            out.line(line)
+            crate::out::say(line)
         }
     };
     let config = match &args.config {

@@ -1,14 +1,17 @@
 //! `pilc`: S-ILC and P-ILC trial by trial against an FMI 2.0 plant. A thin binary over the
-//! `pilc` library (learning) and `pilc-report` (figures and page): arguments, progress bar,
-//! terminal table and the benchmark live here.
+//! `pilc` library (learning), `pilc-report` (figures and page) and `pilc-bench` (the speed
+//! figures): the arguments of each command (one module each), progress bar, terminal table and
+//! printing live here.
 
 mod bench;
+mod design;
 mod export;
 mod feedforward;
 mod identify;
 mod init;
 mod interrupt;
 mod out;
+mod report;
 mod run;
 mod step;
 mod sweep;
@@ -18,9 +21,6 @@ use std::path::PathBuf;
 use std::process::ExitCode;
 
 use clap::{Parser, Subcommand};
-
-use pilc::config::Config;
-use pilc::design::Design;
 
 /// Iterative learning control of a ball-screw stage through FMI 2.0: standard ILC (S-ILC),
 /// conventional P-ILC and the proposed P-ILC with a rolling-friction basis function.
@@ -48,14 +48,7 @@ enum Command {
     /// Measure every speed figure beside its anchor (numpy for the learning update, the
     /// embedded model for the FMU, serial for parallel) and print them as a Markdown table.
     /// Build with --release; the numpy anchor needs the project's .venv (scripts/venv.sh).
-    Bench {
-        /// Plant FMU for the Case 1 timing (default: the packaged one, if it exists).
-        #[arg(long)]
-        fmu: Option<PathBuf>,
-        /// Measure only these parts, comma-separated (default: all).
-        #[arg(long, value_enum, value_delimiter = ',')]
-        only: Vec<bench::Part>,
-    },
+    Bench(bench::BenchArgs),
     /// Identify the axis (the paper's Section 2): frequency response and rigid model (Fig. 4),
     /// rolling friction (Fig. 5); writes identified.json and nominal.toml into --out.
     Identify(identify::IdentifyArgs),
@@ -81,30 +74,6 @@ enum Command {
 /// What a command failed with: the error and its causes, for one `error:` line.
 type Failure = Box<dyn std::error::Error>;
 
-fn write_report(dir: &std::path::Path) -> Result<(), Failure> {
-    interrupt::stop_at_once();
-    // A stop at once leaves the old figures or the new ones, never the scratch folders.
-    interrupt::guard(pilc_report::scratch_paths(dir));
-    let files = pilc_report::write_report(dir)?;
-    crate::out::say(&format!(
-        "wrote {} and {} figure files in {:.2} s",
-        files.html.display(),
-        files.images.len(),
-        files.seconds
-    ));
-    Ok(())
-}
-
-fn cmd_design(config: Option<&std::path::Path>) -> Result<(), Failure> {
-    let config = match config {
-        Some(p) => Config::from_file(p)?,
-        None => Config::default(),
-    };
-    let design = Design::new(&config.nominal, &config.design)?;
-    crate::out::say(&design.describe());
-    Ok(())
-}
-
 fn main() -> ExitCode {
     // First, so that no signal finds the process without it.
     interrupt::install();
@@ -120,9 +89,9 @@ fn main() -> ExitCode {
         Command::Run(args) => run::cmd_run(args),
         Command::Sweep(args) => sweep::cmd_sweep(args),
         Command::Identify(args) => identify::cmd_identify(args),
-        Command::Report { dir } => write_report(dir),
-        Command::Design { config } => cmd_design(config.as_deref()),
-        Command::Bench { fmu, only } => bench::cmd_bench(fmu.as_deref(), only),
+        Command::Report { dir } => report::cmd_report(dir),
+        Command::Design { config } => design::cmd_design(config.as_deref()),
+        Command::Bench(args) => bench::cmd_bench(args),
         Command::Init(args) => init::cmd_init(args),
         Command::Step(args) => step::cmd_step(args),
         Command::Feedforward(args) => feedforward::cmd_feedforward(args),

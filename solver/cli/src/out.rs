@@ -3,17 +3,6 @@
 
 use std::io::Write;
 
-/// A handle on [`say`] for the commands that pass their output around.
-#[derive(Default)]
-pub struct Out;
-
-impl Out {
-    /// Prints `line` and a newline, unless the reader has gone.
-    pub fn line(&self, line: &str) {
-        say(line);
-    }
-}
-
 /// Set once a write to standard output failed (the reader has gone).
 static CLOSED: std::sync::atomic::AtomicBool = std::sync::atomic::AtomicBool::new(false);
 

@@ -15,7 +15,7 @@ use pilc::plant::{EmbeddedSource, FmuFile, FmuLog, FmuSource, PlantSource};
 use pilc::run_folder::{SignalFormat, Staging, StopReason, Trial};
 use pilc::schedule::run_parallel;
 
-use crate::out::Out;
+use crate::out::say;
 use crate::{interrupt, table, Failure};
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
@@ -241,18 +241,18 @@ impl LearnOverrides<'_> {
 }
 
 /// Prints a finished trial's rows (and diagnostics, warnings).
-fn print_trial(out: &Out, trials: &[Trial], bar: Option<&ProgressBar>, verbose: bool) {
-    let say = |line: String| match bar {
-        Some(b) => b.suspend(|| out.line(&line)),
-        None => out.line(&line),
+fn print_trial(trials: &[Trial], bar: Option<&ProgressBar>, verbose: bool) {
+    let print = |line: String| match bar {
+        Some(b) => b.suspend(|| say(&line)),
+        None => say(&line),
     };
     for t in trials {
-        say(table::row(&t.record));
+        print(table::row(&t.record));
     }
     for t in trials {
         let r = &t.record;
         if let (true, Some(est)) = (verbose, &r.estimate) {
-            say(table::diagnostics(r.trial, r.method, est));
+            print(table::diagnostics(r.trial, r.method, est));
         }
         for w in &r.warnings {
             let line = format!("warning: trial {} {}: {w}", r.trial, r.method.name());
@@ -268,7 +268,6 @@ fn print_trial(out: &Out, trials: &[Trial], bar: Option<&ProgressBar>, verbose: 
 }
 
 pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
-    let out = Out;
     let cases = args.case.clone().unwrap_or_else(|| vec![1]);
     let cases: Vec<u32> = if args.config.is_some() {
         vec![0]
@@ -290,8 +289,8 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
         let staging = Staging::begin(&dest, args.overwrite)?;
         interrupt::guard(staging.cleanup_paths());
         let plant = open_plant(args, config)?;
-        out.line(&format!("== {}: plant {}", config.name, plant.describe()));
-        out.line(&table::header());
+        say(&format!("== {}: plant {}", config.name, plant.describe()));
+        say(&table::header());
         let bar = (!args.quiet && std::io::stderr().is_terminal()).then(|| {
             let b = ProgressBar::new(config.total_trials() as u64);
             b.set_style(
@@ -313,7 +312,7 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
             config,
             plant.as_ref(),
             jobs,
-            |trials| print_trial(&out, trials, bar.as_ref(), args.verbose),
+            |trials| print_trial(trials, bar.as_ref(), args.verbose),
             &interrupt::STOP,
         )?;
         run.summary.signals = args.signals.into();
@@ -321,7 +320,7 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
             b.finish_and_clear();
         }
         let gain = run.summary.convergence.max_gain;
-        out.line(&format!(
+        say(&format!(
             "convergence figure max|Q(1 - S_n P_n L)| = {}",
             checks::format_gain(gain)
         ));
@@ -342,7 +341,7 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
         }
         let dir = staging.commit()?;
         interrupt::release();
-        out.line(&format!("wrote {}", dir.display()));
+        say(&format!("wrote {}", dir.display()));
         match (&run.summary.stopped, &run.summary.error) {
             (Some(StopReason::Interrupted), Some(e)) => {
                 return Err(Interrupted(format!(

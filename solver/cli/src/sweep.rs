@@ -10,7 +10,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use pilc::plant::FmuLog;
 use pilc::sweep::{self, Shard, Sweep, SweepPlant, SweepSpec};
 
-use crate::out::Out;
+use crate::out::say;
 use crate::run::{packaged_fmu, PlantKind};
 use crate::{interrupt, Failure};
 
@@ -75,12 +75,12 @@ fn fmu_of(args: &SweepArgs) -> Result<Option<PathBuf>, Failure> {
 }
 
 /// The summary page `DIR/index.html` and its figures, from results.csv and sweep.json.
-fn write_page(out: &Out, dir: &Path) -> Result<(), Failure> {
+fn write_page(dir: &Path) -> Result<(), Failure> {
     // A stop at once leaves the old figures or the new ones, never the scratch folders.
     interrupt::guard(pilc_report::scratch_paths(dir));
     let page = pilc_report::sweep::write_sweep_page(dir)?;
     interrupt::release();
-    out.line(&format!(
+    say(&format!(
         "wrote {} and {} figure files",
         page.html.display(),
         page.images.len()
@@ -89,16 +89,15 @@ fn write_page(out: &Out, dir: &Path) -> Result<(), Failure> {
 }
 
 pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
-    let out = Out;
     if let Some(SweepCommand::Merge { out: dir, shards }) = &args.command {
         let rec = sweep::merge(dir, shards)?;
-        out.line(&format!(
+        say(&format!(
             "merged {} shards: {} runs into {}",
             shards.len(),
             rec.runs,
             dir.join("results.csv").display()
         ));
-        return write_page(&out, dir);
+        return write_page(dir);
     }
     let (Some(spec_path), Some(dir)) = (&args.spec, &args.out) else {
         unreachable!("clap requires SPEC and --out without a subcommand")
@@ -110,7 +109,7 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
         None => SweepPlant::Embedded,
     };
     let runs = sweep.shard_runs(args.shard).len();
-    out.line(&format!(
+    say(&format!(
         "sweep {}: {} runs{} of {} ({} per run: {}), plant {}",
         spec_path.display(),
         runs,
@@ -127,7 +126,7 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
         0
     };
     if args.resume {
-        out.line(&format!(
+        say(&format!(
             "resuming {}: {already} of {runs} runs already done",
             dir.display()
         ));
@@ -164,13 +163,13 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
     if let Some(b) = bar {
         b.finish_and_clear();
     }
-    out.line(&format!(
+    say(&format!(
         "wrote {} ({} of {} runs)",
         dir.join("results.csv").display(),
         record.finished,
         runs
     ));
-    write_page(&out, dir)?;
+    write_page(dir)?;
     if !record.complete {
         return Err(crate::run::Interrupted(format!(
             "sweep interrupted after {} of {runs} runs; `pilc sweep {} --out {} --resume` goes on",

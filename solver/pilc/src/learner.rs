@@ -528,16 +528,32 @@ fn trust_warnings(set: &BasisSet, est: &Estimate) -> Vec<String> {
     w
 }
 
+/// P-ILC's learning update on one trial's signals alone: f~ = Q(f + L e) (8), then
+/// theta = argmin || S_n P_n f~ - S_n P_n Psi theta || (23b) over the columns `psi` of Psi, as a
+/// [`Learner`] computes it with the estimator's default settings (Psi unfiltered, every row, no
+/// bounds; the parameters unnamed). O(N) in time and memory. For checking or timing the update
+/// against another implementation of it; a run learns through [`Learner::run_trial`] or
+/// [`Learner::learn_from`].
+pub fn pilc_update(
+    design: &Design,
+    f: &[f64],
+    e: &[f64],
+    psi: &[&[f64]],
+) -> Result<Estimate, EstimateError> {
+    let f_tilde = learning_step(design, f, e);
+    sp_least_squares(design, psi, &f_tilde, &LsOptions::default())
+}
+
 /// The learning filter step, eq. (8): f~ = Q(f + L e) (S-ILC's next feedforward, and what P-ILC
 /// projects).
-pub fn learning_step(design: &Design, f: &[f64], e: &[f64]) -> Vec<f64> {
+pub(crate) fn learning_step(design: &Design, f: &[f64], e: &[f64]) -> Vec<f64> {
     design.apply_q_of_f_plus_l(f, e)
 }
 
 /// eq. (23b): theta = argmin || S_n P_n f~ - S_n P_n X theta || over the columns X (Psi, or
 /// Q Psi with the filtered estimator). S_n P_n runs over the columns and f~ side by side, a
 /// block at a time, straight into the blocked QR: no filtered signal is ever stored whole.
-pub fn sp_least_squares(
+pub(crate) fn sp_least_squares(
     design: &Design,
     cols: &[&[f64]],
     f_tilde: &[f64],
