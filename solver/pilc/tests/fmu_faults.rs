@@ -5,13 +5,15 @@
 //! Needs `cargo xtask fixtures` first; BALLSCREW_FAULTY_FMU overrides the path.
 
 use std::collections::BTreeMap;
-use std::path::{Path, PathBuf};
+use std::path::PathBuf;
 
 use pilc::config::{Config, Method};
 use pilc::plant::{EmbeddedPlant, FmuPlant};
 use pilc::schedule::{run_schedule, RunOutput};
 
 mod common;
+
+use common::check_written;
 
 /// The fixture, which must exist (a missing fixture fails the test, it is not skipped).
 fn fixture() -> PathBuf {
@@ -97,21 +99,6 @@ fn check_cut_short(c: &Config, o: &RunOutput) -> String {
     o.write(dir.path()).unwrap();
     check_written(dir.path(), &e);
     e
-}
-
-fn check_written(dir: &Path, error: &str) {
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    assert_eq!(v["completed"], serde_json::Value::Bool(false));
-    let e = v["error"].as_str().expect("an error in summary.json");
-    assert!(e.contains(error), "summary error {e:?} lacks {error:?}");
-    for m in Method::ALL {
-        for j in [1, 2] {
-            let p = pilc::run_folder::trial_csv_path(dir, m, j, 4);
-            assert!(p.is_file(), "{} is missing", p.display());
-        }
-        assert!(!pilc::run_folder::trial_csv_path(dir, m, 3, 4).exists());
-    }
 }
 
 #[test]

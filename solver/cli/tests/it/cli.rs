@@ -1,31 +1,8 @@
 //! `pilc` on bad input: one clear error line, a non-zero exit, and no half-written file.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output};
 
-#[path = "../../pilc/tests/common/mod.rs"]
-mod common;
-
-fn pilc(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pilc"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("pilc runs")
-}
-
-/// The run failed with exactly one `error:` line that contains `needle`.
-fn assert_fails_with(out: &Output, needle: &str) {
-    let stderr = String::from_utf8_lossy(&out.stderr);
-    assert!(!out.status.success(), "expected failure, stderr: {stderr}");
-    let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();
-    assert_eq!(errors.len(), 1, "one error line expected: {stderr}");
-    assert!(
-        errors[0].contains(needle),
-        "`{needle}` not in: {}",
-        errors[0]
-    );
-}
+use crate::{assert_error, common, pilc};
 
 /// No temporary file is left behind anywhere under `dir`.
 fn assert_no_temporaries(dir: &Path) {
@@ -53,8 +30,8 @@ fn write(dir: &Path, name: &str, text: &str) -> PathBuf {
 #[test]
 fn missing_fmu_file() {
     let d = tempfile::tempdir().unwrap();
-    let out = pilc(&["run", "--fmu", "nope.fmu", "--out", "o"], d.path());
-    assert_fails_with(&out, "does not exist");
+    let out = pilc(d.path(), &["run", "--fmu", "nope.fmu", "--out", "o"]);
+    assert_error(&out, "does not exist");
     assert!(!d.path().join("o").exists(), "nothing written");
 }
 
@@ -62,8 +39,8 @@ fn missing_fmu_file() {
 fn file_that_is_not_an_fmu() {
     let d = tempfile::tempdir().unwrap();
     write(d.path(), "fake.fmu", "not a zip");
-    let out = pilc(&["run", "--fmu", "fake.fmu", "--out", "o"], d.path());
-    assert_fails_with(&out, "is not a loadable FMU");
+    let out = pilc(d.path(), &["run", "--fmu", "fake.fmu", "--out", "o"]);
+    assert_error(&out, "is not a loadable FMU");
 }
 
 #[test]
@@ -71,16 +48,16 @@ fn malformed_config() {
     let d = tempfile::tempdir().unwrap();
     write(d.path(), "bad.toml", "trial_length = \"long\"\n");
     let out = pilc(
-        &["run", "--config", "bad.toml", "--plant", "embedded"],
         d.path(),
+        &["run", "--config", "bad.toml", "--plant", "embedded"],
     );
-    assert_fails_with(&out, "bad.toml");
+    assert_error(&out, "bad.toml");
     write(d.path(), "neg.toml", "trial_length = -1.0\n");
     let out = pilc(
-        &["run", "--config", "neg.toml", "--plant", "embedded"],
         d.path(),
+        &["run", "--config", "neg.toml", "--plant", "embedded"],
     );
-    assert_fails_with(&out, "trial_length");
+    assert_error(&out, "trial_length");
 }
 
 #[test]
@@ -93,10 +70,10 @@ fn malformed_reference_csv() {
         "[references.mine]\nkind = \"csv\"\npath = \"r.csv\"\n[[schedule]]\nreference = \"mine\"\ntrials = 2\n",
     );
     let out = pilc(
-        &["run", "--config", "c.toml", "--plant", "embedded"],
         d.path(),
+        &["run", "--config", "c.toml", "--plant", "embedded"],
     );
-    assert_fails_with(&out, "r.csv:3");
+    assert_error(&out, "r.csv:3");
 }
 
 #[test]
@@ -108,12 +85,12 @@ fn rank_deficient_reference_keeps_a_complete_summary() {
         "methods = [\"prop-pilc\"]\n[references.zero]\nkind = \"cosines\"\nt_end = 2.0\nterms = []\n[[schedule]]\nreference = \"zero\"\ntrials = 3\n",
     );
     let out = pilc(
+        d.path(),
         &[
             "run", "--config", "z.toml", "--plant", "embedded", "--out", "o",
         ],
-        d.path(),
     );
-    assert_fails_with(&out, "rank-deficient");
+    assert_error(&out, "rank-deficient");
     let text = std::fs::read_to_string(d.path().join("o/summary.json")).unwrap();
     let v: serde_json::Value = serde_json::from_str(&text).unwrap();
     assert_eq!(v["completed"], false);
@@ -130,12 +107,12 @@ fn diverging_run_stops_with_the_trial_and_time() {
         "divergence_bound = 1e-7\nmethods = [\"s-ilc\"]\n",
     );
     let out = pilc(
+        d.path(),
         &[
             "run", "--config", "t.toml", "--plant", "embedded", "--out", "o",
         ],
-        d.path(),
     );
-    assert_fails_with(&out, "divergence bound");
+    assert_error(&out, "divergence bound");
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(
         stderr.contains("trial 1") && stderr.contains("t = "),
@@ -148,18 +125,18 @@ fn diverging_run_stops_with_the_trial_and_time() {
 fn unknown_method_and_case() {
     let d = tempfile::tempdir().unwrap();
     let out = pilc(
-        &["run", "--methods", "x-ilc", "--plant", "embedded"],
         d.path(),
+        &["run", "--methods", "x-ilc", "--plant", "embedded"],
     );
-    assert_fails_with(&out, "x-ilc");
-    let out = pilc(&["run", "--case", "7", "--plant", "embedded"], d.path());
-    assert_fails_with(&out, "case 7");
+    assert_error(&out, "x-ilc");
+    let out = pilc(d.path(), &["run", "--case", "7", "--plant", "embedded"]);
+    assert_error(&out, "case 7");
 }
 
 #[test]
 fn design_prints_the_convergence_figure() {
     let d = tempfile::tempdir().unwrap();
-    let out = pilc(&["design"], d.path());
+    let out = pilc(d.path(), &["design"]);
     assert!(out.status.success());
     let text = String::from_utf8_lossy(&out.stdout);
     let line = text
@@ -183,10 +160,10 @@ fn design_prints_the_convergence_figure() {
 fn short_run_writes_summary_and_csv() {
     let d = tempfile::tempdir().unwrap();
     let out = pilc(
+        d.path(),
         &[
             "run", "--case", "2", "--trials", "2", "--plant", "embedded", "--out", "o", "-q",
         ],
-        d.path(),
     );
     assert!(
         out.status.success(),
@@ -238,8 +215,8 @@ fn fmu_without_the_needed_variables() {
         out.write_all(&bytes).unwrap();
     }
     out.finish().unwrap();
-    let out = pilc(&["run", "--fmu", "renamed.fmu", "--out", "o"], d.path());
-    assert_fails_with(&out, "no variable `x`");
+    let out = pilc(d.path(), &["run", "--fmu", "renamed.fmu", "--out", "o"]);
+    assert_error(&out, "no variable `x`");
 }
 
 #[test]
@@ -250,8 +227,8 @@ fn toml_errors_name_the_line_and_column() {
         "bad.toml",
         "name = \"x\"\ntrial_length = \"long\"\n",
     );
-    let out = pilc(&["run", "--config", "bad.toml"], d.path());
-    assert_fails_with(&out, "bad.toml:2:16:");
+    let out = pilc(d.path(), &["run", "--config", "bad.toml"]);
+    assert_error(&out, "bad.toml:2:16:");
 }
 
 #[test]
@@ -263,10 +240,10 @@ fn a_reference_in_mm_for_m_is_refused_unless_forced() {
         "[references.big]\nkind = \"cosines\"\nt_end = 2.0\nterms = [{ amplitude_m = 5.0, freq_hz = 1.0 }]\n[[schedule]]\nreference = \"big\"\ntrials = 1\n",
     );
     let out = pilc(
-        &["run", "--config", "mm.toml", "--plant", "embedded"],
         d.path(),
+        &["run", "--config", "mm.toml", "--plant", "embedded"],
     );
-    assert_fails_with(&out, "reference `big` needs");
+    assert_error(&out, "reference `big` needs");
     assert!(String::from_utf8_lossy(&out.stderr).contains("current_limit = 10 A"));
     assert!(
         !d.path().join("out").exists(),
@@ -283,10 +260,10 @@ fn a_convergence_figure_near_1_warns_with_its_digits() {
         "methods = [\"s-ilc\"]\n[design]\nn_q = 0\n",
     );
     let out = pilc(
+        d.path(),
         &[
             "run", "--config", "q0.toml", "--plant", "embedded", "--trials", "1", "-q",
         ],
-        d.path(),
     );
     assert!(
         out.status.success(),
@@ -308,7 +285,7 @@ fn a_convergence_figure_near_1_warns_with_its_digits() {
 #[test]
 fn help_lines_are_wrapped() {
     let d = tempfile::tempdir().unwrap();
-    let top = pilc(&["--help"], d.path());
+    let top = pilc(d.path(), &["--help"]);
     assert!(top.status.success());
     let text = String::from_utf8_lossy(&top.stdout).to_string();
     // The commands as the top-level help lists them.
@@ -329,7 +306,7 @@ fn help_lines_are_wrapped() {
             .into_iter()
             .chain(["--help"])
             .collect();
-        let out = pilc(&args, d.path());
+        let out = pilc(d.path(), &args);
         assert!(out.status.success(), "{args:?}");
         for line in String::from_utf8_lossy(&out.stdout).lines() {
             assert!(line.chars().count() <= 100, "{args:?}: {line}");

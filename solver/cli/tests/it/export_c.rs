@@ -14,18 +14,7 @@ use pilc::plant::EmbeddedPlant;
 use pilc::reference::Reference;
 use pilc::session::{feedforward_rel, Session};
 
-fn pilc(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pilc"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("pilc runs")
-}
-
-fn ok(o: Output) -> Output {
-    assert!(o.status.success(), "{}", String::from_utf8_lossy(&o.stderr));
-    o
-}
+use crate::{ok, pilc};
 
 /// A Case 1 session of `methods` with `trials` trials learned from the embedded model.
 fn learned_session(root: &Path, methods: &str, trials: usize) -> PathBuf {

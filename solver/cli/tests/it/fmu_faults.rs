@@ -2,13 +2,8 @@
 //! non-zero exit, and the finished trials written with `completed: false`.
 //! Needs `cargo xtask fixtures` first; BALLSCREW_FAULTY_FMU overrides the path.
 
-use std::path::Path;
-use std::process::Command;
-
-use pilc::config::Method;
-
-#[path = "../../pilc/tests/common/mod.rs"]
-mod common;
+use crate::common::{self, check_written};
+use crate::pilc_in;
 
 fn fixture() -> std::path::PathBuf {
     common::artefact(
@@ -16,21 +11,6 @@ fn fixture() -> std::path::PathBuf {
         "fmu/fixtures/FaultyStage.fmu",
         "run `cargo xtask fixtures` first",
     )
-}
-
-fn check_written(dir: &Path, error: &str) {
-    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
-    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
-    assert_eq!(v["completed"], serde_json::Value::Bool(false));
-    let e = v["error"].as_str().expect("an error in summary.json");
-    assert!(e.contains(error), "summary error {e:?} lacks {error:?}");
-    for m in Method::ALL {
-        for j in [1, 2] {
-            let p = pilc::run_folder::trial_csv_path(dir, m, j, 4);
-            assert!(p.is_file(), "{} is missing", p.display());
-        }
-        assert!(!pilc::run_folder::trial_csv_path(dir, m, 3, 4).exists());
-    }
 }
 
 #[test]
@@ -44,7 +24,7 @@ fn cli_run_stops_with_one_error_line() {
          fault_run = 7\n",
     )
     .unwrap();
-    let out = Command::new(env!("CARGO_BIN_EXE_pilc"))
+    let out = pilc_in(d.path())
         .args(["run", "--fmu"])
         .arg(&fmu)
         .args([
@@ -60,7 +40,6 @@ fn cli_run_stops_with_one_error_line() {
             "--jobs",
             "1",
         ])
-        .current_dir(d.path())
         .output()
         .expect("pilc runs");
     let stderr = String::from_utf8_lossy(&out.stderr);

@@ -2,18 +2,8 @@
 //! nominal model it wrote, and what a failure leaves. Needs `cargo xtask fmu` first.
 
 use std::path::Path;
-use std::process::{Command, Output};
 
-#[path = "../../pilc/tests/common/mod.rs"]
-mod common;
-
-fn pilc(args: &[&str], dir: &Path) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pilc"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("pilc runs")
-}
+use crate::{common, pilc};
 
 fn json(path: &Path) -> serde_json::Value {
     serde_json::from_str(&std::fs::read_to_string(path).unwrap()).unwrap()
@@ -33,7 +23,7 @@ fn identify_then_run_with_the_written_nominal_model() {
     let d = tempfile::tempdir().unwrap();
     let fmu = common::packaged_fmu();
     let fmu = fmu.to_str().unwrap();
-    let out = pilc(&["identify", "--fmu", fmu, "--out", "id"], d.path());
+    let out = pilc(d.path(), &["identify", "--fmu", fmu, "--out", "id"]);
     assert!(
         out.status.success(),
         "{}",
@@ -81,6 +71,7 @@ fn identify_then_run_with_the_written_nominal_model() {
     assert!(page.contains("fig04.svg") && page.contains("fig05.svg"));
     // The second command of "Your own axis": a run on the identified model.
     let run = pilc(
+        d.path(),
         &[
             "run",
             "--fmu",
@@ -93,7 +84,6 @@ fn identify_then_run_with_the_written_nominal_model() {
             "--out",
             "run",
         ],
-        d.path(),
     );
     assert!(
         run.status.success(),
@@ -121,7 +111,7 @@ fn identify_then_run_with_the_written_nominal_model() {
     );
     // The output folder holds one identification: a second one is refused, --overwrite
     // replaces it whole.
-    let again = pilc(&["identify", "--fmu", fmu, "--out", "id"], d.path());
+    let again = pilc(d.path(), &["identify", "--fmu", fmu, "--out", "id"]);
     assert!(!again.status.success());
     assert!(String::from_utf8_lossy(&again.stderr).contains("already exists"));
 }
@@ -138,6 +128,7 @@ fn a_diverging_identification_keeps_what_was_measured() {
     .unwrap();
     let fmu = common::packaged_fmu();
     let out = pilc(
+        d.path(),
         &[
             "identify",
             "--fmu",
@@ -147,7 +138,6 @@ fn a_diverging_identification_keeps_what_was_measured() {
             "--out",
             "id",
         ],
-        d.path(),
     );
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
@@ -190,6 +180,7 @@ fn own_axis_from_identify_to_the_claims() {
     )
     .unwrap();
     let out = pilc(
+        d.path(),
         &[
             "identify",
             "--fmu",
@@ -199,7 +190,6 @@ fn own_axis_from_identify_to_the_claims() {
             "--out",
             "id",
         ],
-        d.path(),
     );
     assert!(
         out.status.success(),
@@ -218,6 +208,7 @@ fn own_axis_from_identify_to_the_claims() {
         assert!(e.abs() <= goal && e.abs() <= tight, "{key}: {e:+.3e}");
     }
     let run = pilc(
+        d.path(),
         &[
             "run",
             "--fmu",
@@ -228,7 +219,6 @@ fn own_axis_from_identify_to_the_claims() {
             "run",
             "--quiet",
         ],
-        d.path(),
     );
     assert!(
         run.status.success(),
@@ -288,6 +278,7 @@ fn a_bad_measured_frf_is_one_error() {
         ("other.toml", "not an identified.json"),
     ] {
         let out = pilc(
+            d.path(),
             &[
                 "run",
                 "--config",
@@ -298,7 +289,6 @@ fn a_bad_measured_frf_is_one_error() {
                 "--out",
                 "run",
             ],
-            d.path(),
         );
         assert!(!out.status.success());
         let err = String::from_utf8_lossy(&out.stderr);

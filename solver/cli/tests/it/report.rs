@@ -1,9 +1,9 @@
 //! `pilc report DIR` rebuilds a run folder's page and figures without running a trial;
 //! `pilc run --no-report` skips them.
 
-use std::process::Command;
-
 use pilc_report::FIGURES_DIR;
+
+use crate::pilc;
 
 /// The paper's figures in the paper's order.
 const FIGURE_IDS: [&str; 8] = [
@@ -13,26 +13,22 @@ const FIGURE_IDS: [&str; 8] = [
 #[test]
 fn pilc_report_rebuilds_the_report_and_no_report_skips_it() {
     let d = tempfile::tempdir().unwrap();
-    let pilc = |args: &[&str]| {
-        Command::new(env!("CARGO_BIN_EXE_pilc"))
-            .args(args)
-            .current_dir(d.path())
-            .output()
-            .unwrap()
-    };
-    let out = pilc(&[
-        "run",
-        "--plant",
-        "embedded",
-        "--trials",
-        "2",
-        "--methods",
-        "prop-pilc",
-        "--out",
-        "plain",
-        "--no-report",
-        "-q",
-    ]);
+    let out = pilc(
+        d.path(),
+        &[
+            "run",
+            "--plant",
+            "embedded",
+            "--trials",
+            "2",
+            "--methods",
+            "prop-pilc",
+            "--out",
+            "plain",
+            "--no-report",
+            "-q",
+        ],
+    );
     assert!(
         out.status.success(),
         "{}",
@@ -48,7 +44,7 @@ fn pilc_report_rebuilds_the_report_and_no_report_skips_it() {
 
     let summary = std::fs::read(dir.join("summary.json")).unwrap();
     let csv = std::fs::read(dir.join("prop-pilc").join("trial02.csv")).unwrap();
-    let out = pilc(&["report", "plain"]);
+    let out = pilc(d.path(), &["report", "plain"]);
     assert!(
         out.status.success(),
         "{}",
@@ -74,7 +70,7 @@ fn pilc_report_rebuilds_the_report_and_no_report_skips_it() {
 
     // A folder that is not a run: one error line, exit code non-zero, nothing written.
     std::fs::create_dir(d.path().join("empty")).unwrap();
-    let out = pilc(&["report", "empty"]);
+    let out = pilc(d.path(), &["report", "empty"]);
     let stderr = String::from_utf8_lossy(&out.stderr);
     assert!(!out.status.success());
     let errors: Vec<&str> = stderr.lines().filter(|l| l.starts_with("error:")).collect();

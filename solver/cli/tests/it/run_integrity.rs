@@ -2,33 +2,12 @@
 //! short, `pilc run` never leaves a folder mixing runs, a half-written file or a temporary one.
 
 use std::path::{Path, PathBuf};
-use std::process::{Child, Command, Output, Stdio};
+use std::process::{Child, Output, Stdio};
 use std::time::{Duration, Instant};
 
 use pilc::run_folder::{RunFolder, StopReason};
 
-fn pilc(dir: &Path) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_pilc"));
-    c.current_dir(dir);
-    c
-}
-
-fn run(dir: &Path, args: &[&str]) -> Output {
-    pilc(dir).args(args).output().expect("pilc runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-/// Fails unless the command failed with exactly one `error:` line containing `needle`.
-fn assert_error(o: &Output, needle: &str) {
-    let err = stderr(o);
-    assert!(!o.status.success(), "expected failure: {err}");
-    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
-    assert_eq!(lines.len(), 1, "one error line: {err}");
-    assert!(lines[0].contains(needle), "`{needle}` not in {}", lines[0]);
-}
+use crate::{assert_error, pilc, pilc_in, signal, stderr};
 
 /// Every entry of `dir` (recursively) that a run may leave only while it runs.
 fn leftovers(dir: &Path) -> Vec<PathBuf> {
@@ -60,18 +39,18 @@ const QUICK: [&str; 6] = ["run", "--plant", "embedded", "--methods", "s-ilc", "-
 #[test]
 fn a_reused_out_is_refused_and_overwrite_replaces_it_whole() {
     let d = tempfile::tempdir().unwrap();
-    let o = run(
+    let o = pilc(
         d.path(),
         &[&QUICK[..], &["--trials", "12", "--out", "c1"]].concat(),
     );
     assert!(o.status.success(), "{}", stderr(&o));
-    let again = run(
+    let again = pilc(
         d.path(),
         &[&QUICK[..], &["--trials", "3", "--out", "c1"]].concat(),
     );
     assert_error(&again, "c1 already exists");
     assert_eq!(trial_files(&d.path().join("c1")).len(), 12, "untouched");
-    let o = run(
+    let o = pilc(
         d.path(),
         &[
             &QUICK[..],
@@ -98,14 +77,14 @@ fn a_locked_out_is_refused() {
     let d = tempfile::tempdir().unwrap();
     let lock = std::fs::File::create(d.path().join(".o.lock")).unwrap();
     lock.try_lock().unwrap();
-    let o = run(
+    let o = pilc(
         d.path(),
         &[&QUICK[..], &["--trials", "1", "--out", "o"]].concat(),
     );
     assert_error(&o, "another pilc run is writing");
     assert!(!d.path().join("o").exists());
     drop(lock);
-    let o = run(
+    let o = pilc(
         d.path(),
         &[&QUICK[..], &["--trials", "1", "--out", "o"]].concat(),
     );
@@ -118,7 +97,7 @@ fn an_unwritable_out_is_found_before_the_first_trial() {
     let d = tempfile::tempdir().unwrap();
     std::fs::write(d.path().join("file"), "").unwrap();
     let start = Instant::now();
-    let o = run(d.path(), &["run", "--plant", "embedded", "--out", "file/o"]);
+    let o = pilc(d.path(), &["run", "--plant", "embedded", "--out", "file/o"]);
     assert_error(&o, "file");
     assert!(
         !String::from_utf8_lossy(&o.stdout).contains("s-ilc"),
@@ -131,7 +110,7 @@ fn an_unwritable_out_is_found_before_the_first_trial() {
 #[test]
 fn pilc_report_refuses_a_folder_that_does_not_match_its_summary() {
     let d = tempfile::tempdir().unwrap();
-    let o = run(
+    let o = pilc(
         d.path(),
         &[&QUICK[..], &["--trials", "2", "--out", "o", "--no-report"]].concat(),
     );
@@ -140,33 +119,33 @@ fn pilc_report_refuses_a_folder_that_does_not_match_its_summary() {
     let kept = std::fs::read(&csv).unwrap();
     std::fs::remove_file(&csv).unwrap();
     assert_error(
-        &run(d.path(), &["report", "o"]),
+        &pilc(d.path(), &["report", "o"]),
         "missing: s-ilc/trial02.csv",
     );
     std::fs::write(&csv, &kept).unwrap();
     std::fs::write(d.path().join("o/s-ilc/trial03.csv"), &kept).unwrap();
     assert_error(
-        &run(d.path(), &["report", "o"]),
+        &pilc(d.path(), &["report", "o"]),
         "not in summary.json: s-ilc/trial03.csv",
     );
     assert!(!d.path().join("o/report.html").exists());
     std::fs::remove_file(d.path().join("o/s-ilc/trial03.csv")).unwrap();
-    let o = run(d.path(), &["report", "o"]);
+    let o = pilc(d.path(), &["report", "o"]);
     assert!(o.status.success(), "{}", stderr(&o));
 }
 
 #[test]
 fn contradicting_arguments_are_errors() {
     let d = tempfile::tempdir().unwrap();
-    let o = run(
+    let o = pilc(
         d.path(),
         &["run", "--plant", "embedded", "--methods", "s-ilc,s-ilc"],
     );
     assert_error(&o, "methods lists s-ilc twice");
-    let o = run(d.path(), &["run", "--plant", "embedded", "--fmu", "x.fmu"]);
+    let o = pilc(d.path(), &["run", "--plant", "embedded", "--fmu", "x.fmu"]);
     assert_error(&o, "--plant embedded and --fmu contradict");
     std::fs::write(d.path().join("c.toml"), "name = \"mine\"\n").unwrap();
-    let o = run(d.path(), &["run", "--config", "c.toml", "--case", "2"]);
+    let o = pilc(d.path(), &["run", "--config", "c.toml", "--case", "2"]);
     assert_error(&o, "--case");
     assert!(!d.path().join("out").exists());
 }
@@ -174,7 +153,7 @@ fn contradicting_arguments_are_errors() {
 #[test]
 fn a_closed_pipe_stops_the_printing_not_the_run() {
     let d = tempfile::tempdir().unwrap();
-    let mut child = pilc(d.path())
+    let mut child = pilc_in(d.path())
         .args([&QUICK[..], &["--trials", "3", "--out", "o"]].concat())
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -196,7 +175,7 @@ fn a_closed_pipe_stops_the_printing_not_the_run() {
 fn a_closed_pipe_is_quiet_for_every_command() {
     let d = tempfile::tempdir().unwrap();
     for args in [&["design"][..], &["init", "--out", "s"][..]] {
-        let mut child = pilc(d.path())
+        let mut child = pilc_in(d.path())
             .args(args)
             .stdout(Stdio::piped())
             .stderr(Stdio::piped())
@@ -221,7 +200,7 @@ fn the_packaged_fmu_is_found_from_the_binary_not_the_working_directory() {
         .join("fmu/BallScrewStage.fmu");
     assert!(packaged.is_file(), "run `cargo xtask fmu` first");
     let d = tempfile::tempdir().unwrap();
-    let o = run(
+    let o = pilc(
         d.path(),
         &[
             "run",
@@ -240,7 +219,7 @@ fn the_packaged_fmu_is_found_from_the_binary_not_the_working_directory() {
     assert_eq!(fmu.path, packaged.canonicalize().unwrap());
     assert!(!stderr(&o).contains("note:"), "{}", stderr(&o));
     // Asked for an FMU by name that is not there: one error, no note first.
-    let o = run(d.path(), &["run", "--fmu", "none.fmu", "--out", "p"]);
+    let o = pilc(d.path(), &["run", "--fmu", "none.fmu", "--out", "p"]);
     assert_error(&o, "none.fmu does not exist");
     assert!(!stderr(&o).contains("note:"));
 }
@@ -252,7 +231,7 @@ fn slow_run(dir: &Path, out: &str) -> Child {
         "trial_length = 20.0\n[[schedule]]\nreference = \"ref1\"\ntrials = 400\n",
     )
     .unwrap();
-    pilc(dir)
+    pilc_in(dir)
         .args([
             "run",
             "--config",
@@ -269,17 +248,11 @@ fn slow_run(dir: &Path, out: &str) -> Child {
         .unwrap()
 }
 
-fn signal(child: &Child, sig: libc::c_int) {
-    // SAFETY: kill(2) with the pid of our own live child and a valid signal number.
-    let rc = unsafe { libc::kill(child.id() as libc::pid_t, sig) };
-    assert_eq!(rc, 0, "kill");
-}
-
 /// Interrupts twice: the second signal only once pilc has said it took the first (two signals
 /// sent back to back could merge into one pending signal).
 fn interrupt_twice(child: &mut Child) -> String {
     use std::io::BufRead;
-    signal(child, libc::SIGINT);
+    signal(child.id(), libc::SIGINT);
     let mut err = std::io::BufReader::new(child.stderr.take().unwrap());
     let mut seen = String::new();
     loop {
@@ -292,7 +265,7 @@ fn interrupt_twice(child: &mut Child) -> String {
             break;
         }
     }
-    signal(child, libc::SIGINT);
+    signal(child.id(), libc::SIGINT);
     let mut rest = String::new();
     std::io::Read::read_to_string(&mut err, &mut rest).unwrap();
     seen + &rest
@@ -307,7 +280,7 @@ fn interrupt_once(after: Duration, sig: libc::c_int) {
     let d = tempfile::tempdir().unwrap();
     let child = slow_run(d.path(), "o");
     std::thread::sleep(after);
-    signal(&child, sig);
+    signal(child.id(), sig);
     let o = finish(child);
     assert_eq!(o.status.code(), Some(130), "{}", stderr(&o));
     assert_eq!(
@@ -369,7 +342,7 @@ fn a_second_interrupt_stops_at_once_and_writes_nothing() {
 #[test]
 fn an_interrupt_leaves_an_existing_run_as_it_was() {
     let d = tempfile::tempdir().unwrap();
-    let o = run(
+    let o = pilc(
         d.path(),
         &[&QUICK[..], &["--trials", "2", "--out", "o"]].concat(),
     );
@@ -380,7 +353,7 @@ fn an_interrupt_leaves_an_existing_run_as_it_was() {
         "trial_length = 20.0\n[[schedule]]\nreference = \"ref1\"\ntrials = 400\n",
     )
     .unwrap();
-    let mut child = pilc(d.path())
+    let mut child = pilc_in(d.path())
         .args([
             "run",
             "--config",
@@ -409,7 +382,7 @@ fn an_interrupt_leaves_an_existing_run_as_it_was() {
 #[test]
 fn an_interrupted_report_rebuild_leaves_whole_figures() {
     let d = tempfile::tempdir().unwrap();
-    let o = run(
+    let o = pilc(
         d.path(),
         &["run", "--plant", "embedded", "-q", "--out", "r"],
     );
@@ -426,14 +399,14 @@ fn an_interrupted_report_rebuild_leaves_whole_figures() {
     let figures = names(&dir.join("figures"));
     let mut stopped = 0;
     for ms in [5, 20, 40, 60, 80, 120] {
-        let child = pilc(d.path())
+        let child = pilc_in(d.path())
             .args(["report", "r"])
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()
             .unwrap();
         std::thread::sleep(Duration::from_millis(ms));
-        signal(&child, libc::SIGINT);
+        signal(child.id(), libc::SIGINT);
         let o = finish(child);
         if o.status.code() == Some(130) {
             stopped += 1;

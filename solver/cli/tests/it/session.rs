@@ -2,7 +2,7 @@
 //! input one `error:` line, a non-zero exit and the session exactly as it was.
 
 use std::path::{Path, PathBuf};
-use std::process::{Command, Output, Stdio};
+use std::process::{Output, Stdio};
 use std::time::Instant;
 
 use pilc::closed_loop::run_closed_loop;
@@ -10,30 +10,7 @@ use pilc::config::Method;
 use pilc::plant::EmbeddedPlant;
 use pilc::session::{feedforward_rel, Session};
 
-fn pilc(dir: &Path, args: &[&str]) -> Output {
-    Command::new(env!("CARGO_BIN_EXE_pilc"))
-        .args(args)
-        .current_dir(dir)
-        .output()
-        .expect("pilc runs")
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn assert_ok(o: &Output) {
-    assert!(o.status.success(), "{}", stderr(o));
-}
-
-/// Fails unless the command failed with exactly one `error:` line containing `needle`.
-fn assert_error(o: &Output, needle: &str) {
-    let err = stderr(o);
-    assert!(!o.status.success(), "expected failure: {err}");
-    let lines: Vec<&str> = err.lines().filter(|l| l.starts_with("error:")).collect();
-    assert_eq!(lines.len(), 1, "one error line: {err}");
-    assert!(lines[0].contains(needle), "`{needle}` not in {}", lines[0]);
-}
+use crate::{assert_error, assert_ok, pilc, pilc_in};
 
 /// Every file under `dir` with its bytes, and every folder, sorted.
 fn snapshot(dir: &Path) -> Vec<(PathBuf, Option<Vec<u8>>)> {
@@ -513,9 +490,8 @@ fn a_signal_during_a_step_leaves_the_old_or_the_new_session() {
         .enumerate()
     {
         let delay = whole.mul_f64(k as f64 / 10.0);
-        let mut child = Command::new(env!("CARGO_BIN_EXE_pilc"))
+        let mut child = pilc_in(root)
             .args(args("s"))
-            .current_dir(root)
             .stdout(Stdio::null())
             .stderr(Stdio::piped())
             .spawn()

@@ -2,22 +2,21 @@
 //! Needs `cargo xtask fmu` first; BALLSCREW_FMU overrides the path.
 
 use std::path::Path;
-use std::process::{Command, Output};
+use std::process::Output;
 
 use pilc::config::Method;
 use pilc::run_folder::{trial_signal_path, RunFolder, SignalFormat};
 
-#[path = "../../pilc/tests/common/mod.rs"]
-mod common;
+use crate::{common, pilc, pilc_in};
 
-fn pilc(args: &[&str], dir: &Path) -> Output {
-    let out = Command::new(env!("CARGO_BIN_EXE_pilc"))
+/// `pilc run` through the packaged FMU with `args`, two trials, quiet, in `dir`; it must succeed.
+fn run_fmu(args: &[&str], dir: &Path) -> Output {
+    let out = pilc_in(dir)
         .arg("run")
         .arg("--fmu")
         .arg(common::packaged_fmu())
         .args(["--trials", "2", "--quiet"])
         .args(args)
-        .current_dir(dir)
         .output()
         .expect("pilc runs");
     assert!(
@@ -46,7 +45,7 @@ fn signals_are_written_in_the_format_asked_for() {
         ("none", SignalFormat::None),
     ] {
         let out = d.path().join(flag);
-        pilc(&["--signals", flag, "--out", flag, "--no-report"], d.path());
+        run_fmu(&["--signals", flag, "--out", flag, "--no-report"], d.path());
         let run = RunFolder::open(&out).unwrap();
         assert!(run.summary.completed);
         let csv = present(&out, SignalFormat::Csv);
@@ -81,10 +80,10 @@ fn signals_are_written_in_the_format_asked_for() {
 #[test]
 fn fmu_log_switches_every_category_on() {
     let d = tempfile::tempdir().unwrap();
-    let quiet = pilc(&["--no-report", "--out", "a"], d.path());
+    let quiet = run_fmu(&["--no-report", "--out", "a"], d.path());
     let stderr = String::from_utf8_lossy(&quiet.stderr);
     assert!(!stderr.contains("fmi2DoStep"), "{stderr}");
-    let loud = pilc(
+    let loud = run_fmu(
         &[
             "--no-report",
             "--out",
@@ -105,8 +104,8 @@ fn fmu_log_switches_every_category_on() {
 #[test]
 fn jobs_do_not_change_the_results() {
     let d = tempfile::tempdir().unwrap();
-    pilc(&["--no-report", "--out", "one", "--jobs", "1"], d.path());
-    pilc(&["--no-report", "--out", "three", "--jobs", "3"], d.path());
+    run_fmu(&["--no-report", "--out", "one", "--jobs", "1"], d.path());
+    run_fmu(&["--no-report", "--out", "three", "--jobs", "3"], d.path());
     let read = |n: &str| {
         let text = std::fs::read_to_string(d.path().join(n).join("summary.json")).unwrap();
         let clock = |l: &&str| l.contains("\"started\"") || l.contains("\"duration_s\"");
@@ -119,11 +118,10 @@ fn jobs_do_not_change_the_results() {
         kept.join("\n")
     };
     assert_eq!(read("one"), read("three"));
-    let zero = Command::new(env!("CARGO_BIN_EXE_pilc"))
-        .args(["run", "--plant", "embedded", "--jobs", "0", "--out", "z"])
-        .current_dir(d.path())
-        .output()
-        .unwrap();
+    let zero = pilc(
+        d.path(),
+        &["run", "--plant", "embedded", "--jobs", "0", "--out", "z"],
+    );
     let stderr = String::from_utf8_lossy(&zero.stderr);
     assert!(!zero.status.success());
     assert!(

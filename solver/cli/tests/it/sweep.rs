@@ -2,28 +2,12 @@
 //! process's table bitwise; a real SIGINT stops a sweep after the runs under way, and
 //! `--resume` finishes it without redoing a finished run.
 
-#[path = "../../pilc/tests/common/mod.rs"]
-mod common;
-
 use std::os::unix::fs::MetadataExt;
 use std::path::Path;
-use std::process::{Command, Output, Stdio};
+use std::process::Stdio;
 use std::time::{Duration, Instant};
 
-fn pilc(dir: &Path) -> Command {
-    let mut c = Command::new(env!("CARGO_BIN_EXE_pilc"));
-    c.current_dir(dir);
-    c
-}
-
-fn stderr(o: &Output) -> String {
-    String::from_utf8_lossy(&o.stderr).into_owned()
-}
-
-fn ok(o: Output) -> Output {
-    assert!(o.status.success(), "pilc failed: {}", stderr(&o));
-    o
-}
+use crate::{common, ok, pilc_in, signal, stderr};
 
 /// A spec on Case 1 cut to 6 trials with `vary` as its [vary] table, in `dir`.
 fn write_spec(dir: &Path, vary: &str) {
@@ -51,14 +35,14 @@ fn shards_in_separate_processes_merge_into_the_single_process_table() {
     let d = tempfile::tempdir().unwrap();
     write_spec(d.path(), "T_c = [1.6, 3.2, 6.4]\nx_region = [5e-6, 2e-5]\n");
     let fmu = common::packaged_fmu().to_string_lossy().to_string();
-    ok(pilc(d.path())
+    ok(pilc_in(d.path())
         .args(sweep_args(&fmu, "single", &[]))
         .output()
         .unwrap());
     let children: Vec<_> = (0..3)
         .map(|k| {
             let (out, shard) = (format!("shard{k}"), format!("{k}/3"));
-            pilc(d.path())
+            pilc_in(d.path())
                 .args(sweep_args(
                     &fmu,
                     &out,
@@ -81,14 +65,14 @@ fn shards_in_separate_processes_merge_into_the_single_process_table() {
         assert_eq!(runs.len(), 2, "shard {k}/3 ran its own two runs: {runs:?}");
     }
     // Missing a shard: refused, nothing merged.
-    let o = pilc(d.path())
+    let o = pilc_in(d.path())
         .args(["sweep", "merge", "--out", "partial", "shard0", "shard2"])
         .output()
         .unwrap();
     assert!(!o.status.success());
     assert!(stderr(&o).contains("shards missing: 1/3"), "{}", stderr(&o));
     // In any order of the folders.
-    ok(pilc(d.path())
+    ok(pilc_in(d.path())
         .args([
             "sweep", "merge", "--out", "merged", "shard2", "shard0", "shard1",
         ])
@@ -105,12 +89,6 @@ fn shards_in_separate_processes_merge_into_the_single_process_table() {
         single,
         "merged shards = one process, bitwise"
     );
-}
-
-fn signal(pid: u32, sig: libc::c_int) {
-    // SAFETY: kill(2) with the pid of our own live child and a valid signal number.
-    let rc = unsafe { libc::kill(pid as libc::pid_t, sig) };
-    assert_eq!(rc, 0, "kill");
 }
 
 /// (inode, modification time) of each finished run's file.
@@ -140,7 +118,7 @@ fn a_sigint_stops_the_sweep_and_resume_finishes_it_without_redoing_runs() {
         .collect();
     write_spec(d.path(), &format!("T_c = [{}]\n", values.join(", ")));
     let fmu = common::packaged_fmu().to_string_lossy().to_string();
-    let child = pilc(d.path())
+    let child = pilc_in(d.path())
         .args(sweep_args(&fmu, "cut", &["--threads", "2"]))
         .stdout(Stdio::piped())
         .stderr(Stdio::piped())
@@ -181,7 +159,7 @@ fn a_sigint_stops_the_sweep_and_resume_finishes_it_without_redoing_runs() {
         .collect();
     assert!(leftovers.is_empty(), "no temporary file: {leftovers:?}");
 
-    let o = ok(pilc(d.path())
+    let o = ok(pilc_in(d.path())
         .args(sweep_args(&fmu, "cut", &["--resume"]))
         .output()
         .unwrap());
@@ -195,7 +173,7 @@ fn a_sigint_stops_the_sweep_and_resume_finishes_it_without_redoing_runs() {
     for f in &before {
         assert!(after.contains(f), "{} was written again", f.0);
     }
-    ok(pilc(d.path())
+    ok(pilc_in(d.path())
         .args(sweep_args(&fmu, "whole", &[]))
         .output()
         .unwrap());
@@ -205,7 +183,7 @@ fn a_sigint_stops_the_sweep_and_resume_finishes_it_without_redoing_runs() {
         "interrupted and resumed = uninterrupted, bitwise"
     );
     // Without --resume the folder is not touched.
-    let o = pilc(d.path())
+    let o = pilc_in(d.path())
         .args(sweep_args(&fmu, "cut", &[]))
         .output()
         .unwrap();

@@ -1,6 +1,8 @@
-//! Shared by the integration tests that need a packaged FMU.
+//! Shared by the integration tests that need a packaged FMU (pilc's and the CLI's).
 
-use std::path::PathBuf;
+use std::path::{Path, PathBuf};
+
+use pilc::config::Method;
 
 /// A build artefact: the path in env var `var` if set, else `<target>/<rel>` (CARGO_TARGET_DIR
 /// or the workspace's target). It must exist: a missing artefact fails the test, it is not
@@ -28,4 +30,23 @@ pub fn packaged_fmu() -> PathBuf {
         "fmu/BallScrewStage.fmu",
         "run `cargo xtask fmu` first",
     )
+}
+
+/// The run folder `dir` of a Case 1 run of four trials cut short in trial 3: `summary.json` says
+/// so with an error containing `error`, and the CSVs of trials 1 and 2 of every method are
+/// there, none of trial 3.
+#[allow(dead_code)] // not every test file uses it
+pub fn check_written(dir: &Path, error: &str) {
+    let text = std::fs::read_to_string(dir.join("summary.json")).unwrap();
+    let v: serde_json::Value = serde_json::from_str(&text).unwrap();
+    assert_eq!(v["completed"], serde_json::Value::Bool(false));
+    let e = v["error"].as_str().expect("an error in summary.json");
+    assert!(e.contains(error), "summary error {e:?} lacks {error:?}");
+    for m in Method::ALL {
+        for j in [1, 2] {
+            let p = pilc::run_folder::trial_csv_path(dir, m, j, 4);
+            assert!(p.is_file(), "{} is missing", p.display());
+        }
+        assert!(!pilc::run_folder::trial_csv_path(dir, m, 3, 4).exists());
+    }
 }
