@@ -19,7 +19,6 @@
 //! and seeded white current noise (`noise.rs`) whose stream position is part of [`State`].
 
 mod friction;
-mod generic;
 mod noise;
 mod params;
 mod plant;

@@ -1,7 +1,8 @@
 //! The stage: parameters, state and the integrator.
 
+mod generic;
+
 use crate::friction::{Branch, BranchLaw, FrictionModel};
-use crate::generic;
 use crate::noise::CurrentNoise;
 use crate::params::{ParamError, Params};
 use crate::rk4::{DahlTrack, Rhs};

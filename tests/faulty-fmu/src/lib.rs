@@ -22,7 +22,6 @@ mod model;
 #[path = "../../../fmu/ballscrew-stage/src/stage.rs"]
 #[allow(dead_code)] // the parts of the binding the fixture does not lift
 mod stage;
-mod table;
 
 pub use model::{FaultError, FaultKind, FaultyStage};
 

@@ -1,5 +1,7 @@
 //! The stage model with the fault injection (see the crate documentation).
 
+mod table;
+
 use crate::error::StageError;
 use crate::stage::{Stage, StageSnapshot};
 use fmu_export::model::vars::{DefaultExperiment, ModelInfo, Variable};
@@ -132,7 +134,7 @@ impl Model for FaultyStage {
         version: env!("CARGO_PKG_VERSION"),
         generation_tool: concat!("faulty-fmu ", env!("CARGO_PKG_VERSION"), " (Rust)"),
         units: &crate::stage::UNITS,
-        enums: &crate::table::ENUMS,
+        enums: &table::ENUMS,
         experiment: DefaultExperiment {
             start_time: Stage::INFO.experiment.start_time,
             stop_time: Stage::INFO.experiment.stop_time,
@@ -156,7 +158,7 @@ impl Model for FaultyStage {
     }
 
     fn variables() -> &'static [Variable<Self>] {
-        &crate::table::VARIABLES
+        &table::VARIABLES
     }
 
     fn exit_initialization(&mut self) -> Result<(), FaultError> {

@@ -8,5 +8,8 @@ fn reports_the_pinned_fmi_sim_version() {
         .output()
         .expect("run fmi-sim");
     let text = String::from_utf8_lossy(&out.stdout);
-    assert!(out.status.success() && text.contains("fmi-sim 0.7.0"), "{out:?}");
+    assert!(
+        out.status.success() && text.contains("fmi-sim 0.7.0"),
+        "{out:?}"
+    );
 }

@@ -14,13 +14,13 @@ use std::path::PathBuf;
 pub use read::{parse_trial_csv, CsvError, RunFolder};
 pub use schema::{
     method_parameters, parameters, theta_parameters, trial_csv_path, Convergence, MethodTrials,
-    Parameter, StopReason, Summary, Trial, TrialRecord, TrialSeries, REPORT_FIGURES_DIR,
-    REPORT_PAGE, SCHEMA_VERSION, TRIAL_CSV_HEADER,
+    Parameter, SignalFormat, StopReason, Summary, Trial, TrialRecord, TrialSeries,
+    REPORT_FIGURES_DIR, REPORT_PAGE, SCHEMA_VERSION, TRIAL_CSV_HEADER,
 };
 pub use staging::{link_tree, Staging, WRITE_GATE};
 pub use write::{
     summary_json, trial_csv, trial_signal_path, write_atomic, write_run, write_run_as,
-    write_trial_csv, SignalFormat,
+    write_trial_csv,
 };
 
 /// Why a run folder cannot be written or read.

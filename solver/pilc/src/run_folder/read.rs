@@ -5,8 +5,9 @@ use std::path::{Path, PathBuf};
 use std::collections::BTreeSet;
 
 use super::parquet::read_trial_parquet;
+use super::schema::SignalFormat;
 use super::schema::{Summary, TrialSeries, SCHEMA_VERSION, TRIAL_CSV_HEADER};
-use super::write::{trial_signal_path, SignalFormat};
+use super::write::trial_signal_path;
 use super::RunFolderError;
 use crate::method::Method;
 

@@ -7,12 +7,24 @@ use std::path::{Path, PathBuf};
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-use super::SignalFormat;
 use crate::config::Config;
 use crate::design::MeasuredConvergence;
 use crate::lsq::Estimate;
 use crate::method::Method;
 use crate::plant::PlantInfo;
+
+/// How a run's signals are written (`pilc run --signals`); `summary.json` says which.
+#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
+#[serde(rename_all = "lowercase")]
+pub enum SignalFormat {
+    /// `<method>/trial<j>.csv` (see [`trial_csv`](super::trial_csv)).
+    #[default]
+    Csv,
+    /// `<method>/trial<j>.parquet`, the same columns (see `run_folder::parquet`).
+    Parquet,
+    /// No signal files: `summary.json` only.
+    None,
+}
 
 /// Version of the run-folder format (`summary.json` and the trial CSVs). Raise it when a field
 /// changes meaning or goes; a reader refuses other versions.

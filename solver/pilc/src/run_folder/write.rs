@@ -14,26 +14,10 @@ use std::path::{Path, PathBuf};
 use std::sync::atomic::{AtomicUsize, Ordering};
 use std::sync::Mutex;
 
-use schemars::JsonSchema;
-use serde::{Deserialize, Serialize};
-
 use super::parquet::write_trial_parquet;
-use super::schema::{trial_csv_path, Summary, TrialSeries, TRIAL_CSV_HEADER};
+use super::schema::{trial_csv_path, SignalFormat, Summary, TrialSeries, TRIAL_CSV_HEADER};
 use super::{RunFolderError, WRITE_GATE};
 use crate::method::Method;
-
-/// How a run's signals are written (`pilc run --signals`); `summary.json` says which.
-#[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
-#[serde(rename_all = "lowercase")]
-pub enum SignalFormat {
-    /// `<method>/trial<j>.csv` (see [`trial_csv`]).
-    #[default]
-    Csv,
-    /// `<method>/trial<j>.parquet`, the same columns (see `run_folder::parquet`).
-    Parquet,
-    /// No signal files: `summary.json` only.
-    None,
-}
 
 /// Where the signals of `method`'s trial `trial` of a run of `total` trials go in `dir` in
 /// `format` (None for [`SignalFormat::None`]); the Parquet file is named as the CSV, with its

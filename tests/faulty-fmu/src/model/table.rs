@@ -7,7 +7,7 @@ use fmu_export::model::vars::Causality::{Output, Parameter};
 use fmu_export::model::vars::Variability::Fixed;
 use fmu_export::model::vars::*;
 
-use crate::model::{FaultError, FaultKind, FaultyStage};
+use super::{FaultError, FaultKind, FaultyStage};
 
 const N: usize = STAGE.len();
 const _: () = assert!(

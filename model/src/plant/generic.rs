@@ -15,9 +15,9 @@
 //! lands on w = 0, a new friction branch starts there), the `approx` kink, and at w = 0 the sign
 //! of the table's net torque picking the direction of the next branch.
 
+use super::{locate, sign, State, StepError, MAX_EVENTS_PER_SUBSTEP};
 use crate::friction::{Branch, BranchLaw, FrictionModel};
 use crate::params::Params;
-use crate::plant::{locate, sign, State, StepError, MAX_EVENTS_PER_SUBSTEP};
 use std::f64::consts::PI;
 
 /// The Coulomb ripple factor `1 + a sin(2 pi x / lambda_r)` as a function of the table angle.
