@@ -3,6 +3,10 @@
 //! figures): the arguments of each command (one module each), progress bar, terminal table and
 //! printing live here.
 
+// The doc comments of the commands and arguments are their `--help` text (clap), written for a
+// terminal: `<method>` and `[plant]` there are not HTML or links.
+#![allow(rustdoc::broken_intra_doc_links, rustdoc::invalid_html_tags)]
+
 mod bench;
 mod design;
 mod export;

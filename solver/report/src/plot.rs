@@ -173,7 +173,7 @@ pub struct Figure {
     pub panels: Vec<Panel>,
     /// Panels per row of the grid (at most the number of panels, at least 1).
     pub columns: usize,
-    /// Size of one panel [px].
+    /// Size of one panel \[px\].
     pub panel_size: (u32, u32),
 }
 
@@ -181,7 +181,7 @@ pub struct Figure {
 pub const TITLE_HEIGHT: u32 = 36;
 
 impl Figure {
-    /// Size of the whole image [px] (the SVG's size; a PNG is this times its scale).
+    /// Size of the whole image \[px\] (the SVG's size; a PNG is this times its scale).
     pub fn size(&self) -> (u32, u32) {
         let (cols, rows) = self.grid();
         (

@@ -43,11 +43,11 @@ pub fn has_glyph(c: char) -> bool {
 pub struct Line {
     /// The glyphs, positioned (kerning applied).
     pub glyphs: Vec<Glyph>,
-    /// Advance width [px] (what SVG's `text-anchor` centres or right-aligns).
+    /// Advance width \[px\] (what SVG's `text-anchor` centres or right-aligns).
     pub width: f32,
-    /// The em [px] the text is set at ([`em_of_size`]).
+    /// The em \[px\] the text is set at ([`em_of_size`]).
     pub em: f32,
-    /// Height of a lower-case x [px] (SVG's `ex`).
+    /// Height of a lower-case x \[px\] (SVG's `ex`).
     pub x_height: f32,
     bold: bool,
 }
@@ -83,7 +83,7 @@ pub fn set(text: &str, size: f64, bold: bool) -> Line {
     }
 }
 
-/// Width and height [px] of `text` as plotters asks for them (advance width, one em).
+/// Width and height \[px\] of `text` as plotters asks for them (advance width, one em).
 pub fn measure(text: &str, size: f64, bold: bool) -> (u32, u32) {
     let (w, h) = measure_f(text, size, bold);
     (w.ceil() as u32, h.ceil() as u32)

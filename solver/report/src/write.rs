@@ -39,7 +39,7 @@ pub struct ReportFiles {
     pub html: PathBuf,
     /// Every SVG and PNG file, in the order of the page (each figure's SVG, then its PNG).
     pub images: Vec<PathBuf>,
-    /// Wall time of the figures and the page [s].
+    /// Wall time of the figures and the page \[s\].
     pub seconds: f64,
 }
 

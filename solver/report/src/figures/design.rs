@@ -33,7 +33,7 @@ fn db(gain: f64) -> f64 {
 const GAIN_FROM_HZ: f64 = 0.1;
 const GAIN_POINTS: usize = 600;
 
-/// Frequencies [Hz] of Fig. 9 and the gains there: (f, |1 - S_n P_n L|, |Q(1 - S_n P_n L)|).
+/// Frequencies \[Hz\] of Fig. 9 and the gains there: (f, |1 - S_n P_n L|, |Q(1 - S_n P_n L)|).
 pub fn gain_curves(design: &Design, ts: f64) -> Vec<(f64, f64, f64)> {
     let nyquist = 0.5 / ts;
     let lo = GAIN_FROM_HZ.min(nyquist / 100.0);

@@ -52,7 +52,7 @@ pub struct SweepPage {
     pub html: PathBuf,
     /// Each figure's SVG, then its PNG, in the order of the page.
     pub images: Vec<PathBuf>,
-    /// Wall time of the figures and the page [s].
+    /// Wall time of the figures and the page \[s\].
     pub seconds: f64,
 }
 

@@ -19,9 +19,9 @@ pub struct SweepRow {
     pub method: Method,
     /// `ok`, `stopped` (the run ended early: some columns empty) or `error` (it never ran).
     pub status: String,
-    /// RMS error [m] after each reported trial (None: not reached).
+    /// RMS error \[m\] after each reported trial (None: not reached).
     pub rms: Vec<Option<f64>>,
-    /// Maximum error [m] after each reported trial (None: not reached).
+    /// Maximum error \[m\] after each reported trial (None: not reached).
     pub max: Vec<Option<f64>>,
     /// Whether the run bears out each of the paper's three claims (None: not decidable).
     pub claims: [Option<bool>; 3],
