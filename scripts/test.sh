@@ -10,7 +10,8 @@
 #      harness of the C ABI with its fixed seed and case budget); its build also makes the
 #      `trajectory` example (the plant on its own, for the fmpy comparison), the pilc binary
 #      and fmi-sim (tests/fmi-sim) that the Python tests run; then the module graph
-#      (cargo xtask modules: no circle between sibling modules of any crate)
+#      (cargo xtask modules: no circle between sibling modules of any crate), and
+#      `cargo clippy --all-targets -D warnings` and `cargo doc --no-deps` without a warning
 #   4. the Python cross-tool tests (fmpy 2.0/3.0, fmi-sim, libcosim) in tests/python/, in .venv
 #      (scripts/venv.sh)
 #   5. valgrind memcheck of VALGRIND_CYCLES FMU life cycles (default 2000; the full check is
@@ -79,9 +80,11 @@ echo "cross-check kit: $BALLSCREW_CROSS_CHECK"
 # Stages 3 to 6 all run even if one fails; the script fails at the end if any did.
 failed=()
 
-banner "3/6 cargo test --workspace, the module graph (cargo xtask modules)"
+banner "3/6 cargo test --workspace; the module graph, clippy and rustdoc without a warning"
 cargo test --workspace --no-fail-fast || failed+=("cargo test --workspace")
 cargo xtask modules || failed+=("cargo xtask modules")
+cargo clippy --quiet --workspace --all-targets -- -D warnings || failed+=("cargo clippy")
+RUSTDOCFLAGS="-D warnings" cargo doc --quiet --no-deps --workspace || failed+=("cargo doc")
 export BALLSCREW_TRAJECTORY="${BALLSCREW_TRAJECTORY:-$TARGET_DIR/debug/examples/trajectory}"
 export BALLSCREW_FMI_SIM="${BALLSCREW_FMI_SIM:-$TARGET_DIR/debug/fmi-sim}"
 echo "trajectory: $BALLSCREW_TRAJECTORY; fmi-sim: $BALLSCREW_FMI_SIM"

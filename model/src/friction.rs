@@ -48,7 +48,7 @@ impl FrictionModel {
 /// The monotone branch of motion the friction is on: where it started and in which direction.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct Branch {
-    /// Screw angle where the branch started [rad].
+    /// Screw angle where the branch started \[rad\].
     pub th_rev: f64,
     /// Friction torque where the branch started [N m].
     pub t_f_rev: f64,

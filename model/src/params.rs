@@ -17,30 +17,30 @@ pub struct Params {
     pub r: f64,
     /// Coulomb friction T_c [N m]; 0 makes the axis frictionless (T_f = 0 for every law).
     pub t_c: f64,
-    /// Width of region 1 of the Dahl model [m].
+    /// Width of region 1 of the Dahl model \[m\].
     pub x_region: f64,
-    /// Slope width of the `approx` model [m].
+    /// Slope width of the `approx` model \[m\].
     pub x_mu: f64,
     /// Friction law.
     pub friction: FrictionModel,
-    /// Largest internal integration step [s].
+    /// Largest internal integration step \[s\].
     pub max_substep: f64,
     /// Motor-side inertia J_m [kg m^2] of the two-inertia drive train (the table side is
     /// J - J_m); used only when `f_res > 0`, where 0 < J_m < J.
     pub j_m: f64,
-    /// Resonance frequency of the drive train [Hz]; 0 = rigid (the default).
+    /// Resonance frequency of the drive train \[Hz\]; 0 = rigid (the default).
     pub f_res: f64,
     /// Damping ratio of the drive-train resonance (>= 0).
     pub zeta_res: f64,
-    /// Encoder quantum of the output `x` [m]; 0 = no quantisation.
+    /// Encoder quantum of the output `x` \[m\]; 0 = no quantisation.
     pub q_enc: f64,
-    /// Standard deviation of the white current noise [A]; 0 = no noise.
+    /// Standard deviation of the white current noise \[A\]; 0 = no noise.
     pub noise_std: f64,
     /// Seed of the current noise.
     pub noise_seed: i32,
     /// Relative amplitude a of the Coulomb ripple `T_f (1 + a sin(2 pi x / lambda_r))`; 0 = none.
     pub ripple_amplitude: f64,
-    /// Wavelength lambda_r of the Coulomb ripple [m].
+    /// Wavelength lambda_r of the Coulomb ripple \[m\].
     pub ripple_wavelength: f64,
 }
 
@@ -48,11 +48,11 @@ pub struct Params {
 #[derive(Debug, Clone, PartialEq)]
 pub struct ParamError(pub String);
 
-/// Default largest internal step [s]: 5 RK4 sub-steps per 1 ms communication step. Halving it
+/// Default largest internal step \[s\]: 5 RK4 sub-steps per 1 ms communication step. Halving it
 /// changes x by < 4e-11 m over the 3 s test trials (criterion: 1e-9 m); 1e-4 would double the cost.
 pub const DEFAULT_MAX_SUBSTEP: f64 = 2e-4;
 
-/// Largest internal step of the experiment preset [s]: resolves the 150 Hz drive-train mode
+/// Largest internal step of the experiment preset \[s\]: resolves the 150 Hz drive-train mode
 /// (docs/protocol.md, "Experiment preset", for the convergence check).
 pub const EXPERIMENT_MAX_SUBSTEP: f64 = 5e-5;
 

@@ -20,15 +20,15 @@ const MAX_NOISE_POS: f64 = 9_007_199_254_740_992.0;
 /// Complete plant state: plain data that can be copied, saved and restored.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct State {
-    /// Time [s].
+    /// Time \[s\].
     pub t: f64,
-    /// Table-side screw angle [rad] (the motor angle too when the drive train is rigid).
+    /// Table-side screw angle \[rad\] (the motor angle too when the drive train is rigid).
     pub th: f64,
     /// Table-side screw speed [rad/s].
     pub w: f64,
     /// Friction branch (of the table angle).
     pub branch: Branch,
-    /// Motor angle [rad] (equal to `th` when rigid).
+    /// Motor angle \[rad\] (equal to `th` when rigid).
     pub th_m: f64,
     /// Motor speed [rad/s] (equal to `w` when rigid).
     pub w_m: f64,
@@ -226,7 +226,7 @@ impl Plant {
     pub fn reset(&mut self) {
         self.set_state(State::initial());
     }
-    /// Advances from `t` to exactly `t + h` with current `i` [A] and external torque `t_ext`
+    /// Advances from `t` to exactly `t + h` with current `i` \[A\] and external torque `t_ext`
     /// [N m] held constant. Errors on non-finite or non-positive `h` or non-finite inputs, and
     /// leaves the state untouched then.
     ///
@@ -457,7 +457,7 @@ impl Plant {
         }
     }
 
-    /// Stage position as the encoder reads it [m]: `x_true` rounded to a multiple of `q_enc`
+    /// Stage position as the encoder reads it \[m\]: `x_true` rounded to a multiple of `q_enc`
     /// (`q round(x/q)`; `x_true` itself when `q_enc = 0`).
     pub fn x(&self) -> f64 {
         let x = self.x_true();
@@ -468,7 +468,7 @@ impl Plant {
             x
         }
     }
-    /// True stage position x = R th [m] (table side), unquantised.
+    /// True stage position x = R th \[m\] (table side), unquantised.
     pub fn x_true(&self) -> f64 {
         self.params.r * self.state.th
     }

@@ -1,5 +1,5 @@
 //! The current sequences the cost of a step is measured on (the model's criterion bench, the
-//! `step_cost` example of `ballscrew-stage`, `pilc bench`): one current [A] per 1 ms
+//! `step_cost` example of `ballscrew-stage`, `pilc bench`): one current \[A\] per 1 ms
 //! communication step, each meant to be applied from [`crate::State::initial`] with the default
 //! [`crate::Params`] and no external torque.
 //!
@@ -10,7 +10,7 @@
 use crate::Params;
 use std::f64::consts::PI;
 
-/// The communication step of every sequence [s].
+/// The communication step of every sequence \[s\].
 pub const STEP: f64 = 1e-3;
 
 /// Steps of [`micro_motion`]: a 3 s trial.

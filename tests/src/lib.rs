@@ -1,7 +1,7 @@
 //! Shared helpers of the cross-tool tests (the tests themselves live in `tests/tests/`).
 //!
 //! * where the packaged FMU is ([`fmu_path`]) and what its modelDescription.xml says ([`Vrs`]);
-//! * the reference trajectory, computed with `ballscrew_model::Plant` directly ([`reference`]);
+//! * the reference trajectory, computed with `ballscrew_model::Plant` directly ([`reference()`]);
 //! * a thin binding of the FMI 2.0 C ABI of the packaged shared library ([`capi`]), used by the
 //!   negative tests that the `fmi` crate cannot express (NULL pointers, bad states, raw bytes).
 //!
@@ -18,7 +18,7 @@ use fmi::fmi2::schema::Fmi2ModelDescription;
 pub mod capi;
 pub mod fuzz;
 
-/// Communication step of every test [s] (docs/protocol.md: Ts = 1 ms).
+/// Communication step of every test \[s\] (docs/protocol.md: Ts = 1 ms).
 pub const H: f64 = 1e-3;
 /// Number of communication steps of a whole trial (3 s).
 pub const N: usize = 3000;
@@ -28,7 +28,7 @@ pub fn t_k(k: usize) -> f64 {
     k as f64 * H
 }
 
-/// Motor current over step k [A]: 6 A * sin(2 pi 1.5 Hz t_k), held over the step. 6 A is above
+/// Motor current over step k \[A\]: 6 A * sin(2 pi 1.5 Hz t_k), held over the step. 6 A is above
 /// T_c/K_T = 4.48 A, so the stage moves, and the sine reverses the motion four times in 3 s.
 pub fn current(k: usize) -> f64 {
     6.0 * (2.0 * std::f64::consts::PI * 1.5 * t_k(k)).sin()

@@ -32,7 +32,7 @@ const STEP: f64 = 1e-3;
 /// Not used by the FMU (fixed-step RK4); the cross-check rules want a value.
 const REL_TOL: f64 = 1e-4;
 
-/// Motor current `i` [A]: rows `(time, i)`, linear in between, times strictly increasing (no
+/// Motor current `i` \[A\]: rows `(time, i)`, linear in between, times strictly increasing (no
 /// steps). A slow ramp starts the stage (presliding up to the breakaway at K_T i = T_c,
 /// i = 4.48 A), a 3 ms ramp reverses it, a slow ramp (through presliding again) reverses it once
 /// more, then two more 3 ms ramps. The steep ramps are centred where steps used to be. `T_ext`

@@ -5,9 +5,9 @@
 /// What b_rf remembers between samples.
 #[derive(Clone, Copy, Debug, PartialEq)]
 pub struct BrfState {
-    /// r[0] before the first reversal; r at the sample before the last reversal after it [m].
+    /// r\[0\] before the first reversal; r at the sample before the last reversal after it \[m\].
     pub origin: f64,
-    /// r of the previous sample [m].
+    /// r of the previous sample \[m\].
     pub r_prev: f64,
     /// Sign of the last nonzero r_dot: -1, +1, or 0 before any motion.
     pub direction: f64,

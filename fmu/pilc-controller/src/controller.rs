@@ -56,11 +56,11 @@ pub enum ControllerError {
 pub struct Params {
     /// [J/(R K_T), D/(R K_T), T_c/K_T] [A s^2/m, A s/m, A].
     pub theta: [f64; 3],
-    /// Slope width of b_rf [m].
+    /// Slope width of b_rf \[m\].
     pub x_mu: f64,
     /// |r_dot| at or below this is rest for b_rf [m/s].
     pub rest_speed: f64,
-    /// Sample time of C(z): the communication step [s].
+    /// Sample time of C(z): the communication step \[s\].
     pub ts: f64,
     /// C(z) = (b0 z^2 + b1 z + b2) / (z^2 + a1 z + a2) [A/m].
     pub b: [f64; 3],
@@ -86,13 +86,13 @@ impl Default for Params {
 /// The inputs of the current communication point.
 #[derive(Clone, Copy, Debug, Default, PartialEq)]
 pub struct Inputs {
-    /// Position reference [m].
+    /// Position reference \[m\].
     pub r: f64,
     /// Its first derivative [m/s].
     pub r_dot: f64,
     /// Its second derivative [m/s^2].
     pub r_ddot: f64,
-    /// Measured position [m].
+    /// Measured position \[m\].
     pub x: f64,
 }
 

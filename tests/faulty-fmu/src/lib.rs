@@ -3,7 +3,7 @@
 //!
 //! Parameters added to the stage's table:
 //! - `fault_kind`: `none` (0, default), `error` (1), `discard` (2) or `nan` (3);
-//! - `fault_time` [s]: the fault starts at the first communication point t >= fault_time: with
+//! - `fault_time` \[s\]: the fault starts at the first communication point t >= fault_time: with
 //!   `error` fmi2DoStep from t returns fmi2Error; with `discard` it integrates half the step, then
 //!   returns fmi2Discard (fmi2LastSuccessfulTime t + h/2, fmi2Terminated true); with `nan` every
 //!   output reads NaN from t on;

@@ -13,7 +13,7 @@ use crate::H;
 
 /// Steps of the fixed input sequence the reset check runs (two reversals of the current).
 pub const CHECK_STEPS: usize = 60;
-/// Stop time the reset check sets up [s].
+/// Stop time the reset check sets up \[s\].
 pub const CHECK_STOP: f64 = 1.0;
 
 /// Inputs `[i, T_ext]` of step k of the fixed sequence.

@@ -57,7 +57,7 @@ pub struct Arrays {
 pub enum Time {
     /// Where the last step ended (as the harness tracks it).
     Continue,
-    /// The last end plus an offset [s].
+    /// The last end plus an offset \[s\].
     Offset(f64),
     /// The last end times (1 + this).
     Relative(f64),

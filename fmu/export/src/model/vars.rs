@@ -251,7 +251,7 @@ impl EnumType {
     }
 }
 
-/// `<DefaultExperiment>`: the run a tool proposes [s].
+/// `<DefaultExperiment>`: the run a tool proposes \[s\].
 pub struct DefaultExperiment {
     /// Start time.
     pub start_time: f64,
