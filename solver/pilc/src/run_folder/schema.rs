@@ -17,7 +17,7 @@ use crate::plant::PlantInfo;
 #[derive(Clone, Copy, Debug, Default, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "lowercase")]
 pub enum SignalFormat {
-    /// `<method>/trial<j>.csv` (see [`trial_csv`](super::trial_csv)).
+    /// `<method>/trial<j>.csv` (see `run_folder::trial_csv`).
     #[default]
     Csv,
     /// `<method>/trial<j>.parquet`, the same columns (see `run_folder::parquet`).
