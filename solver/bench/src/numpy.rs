@@ -78,13 +78,37 @@ fn design_json(d: &Design, cases: &[(usize, usize, usize)]) -> String {
     .to_string()
 }
 
-/// Runs bench_numpy.py on `cases`: per case, (median [s], theta). Err: why numpy did not run
-/// (the table says so in place of its figures).
-pub fn numpy_times(d: &Design, cases: &[NumpyCase]) -> Result<Vec<(f64, Vec<f64>)>, String> {
-    let py =
-        python().ok_or("no .venv/bin/python (bash scripts/venv.sh makes it) and no PILC_PYTHON")?;
+/// Why the numpy anchor did not run (the table says so in place of its figures).
+#[derive(Debug, thiserror::Error)]
+pub enum NumpyError {
+    /// No Python to run it with.
+    #[error("no .venv/bin/python (bash scripts/venv.sh makes it) and no PILC_PYTHON")]
+    NoPython,
+    /// Its input files could not be written.
+    #[error("cannot write the inputs of bench_numpy.py")]
+    Inputs(#[source] std::io::Error),
+    /// Python could not be started.
+    #[error("{}", python.display())]
+    Start {
+        /// The interpreter.
+        python: std::path::PathBuf,
+        /// The system's error.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The script failed; its standard error.
+    #[error("bench_numpy.py failed: {0}")]
+    Script(String),
+    /// A line of its output is not JSON.
+    #[error("bench_numpy.py printed a line that is not JSON")]
+    Output(#[source] serde_json::Error),
+}
+
+/// Runs bench_numpy.py on `cases`: per case, (median \[s\], theta).
+pub fn numpy_times(d: &Design, cases: &[NumpyCase]) -> Result<Vec<(f64, Vec<f64>)>, NumpyError> {
+    let py = python().ok_or(NumpyError::NoPython)?;
     let dir = std::env::temp_dir().join(format!("pilc-bench-numpy-{}", std::process::id()));
-    let io = |e: std::io::Error| e.to_string();
+    let io = NumpyError::Inputs;
     std::fs::create_dir_all(&dir).map_err(io)?;
     let result = (|| {
         let mut sizes = Vec::new();
@@ -112,17 +136,19 @@ pub fn numpy_times(d: &Design, cases: &[NumpyCase]) -> Result<Vec<(f64, Vec<f64>
             .env("OPENBLAS_NUM_THREADS", "1")
             .env("OMP_NUM_THREADS", "1")
             .output()
-            .map_err(|e| format!("{}: {e}", py.display()))?;
+            .map_err(|source| NumpyError::Start {
+                python: py.clone(),
+                source,
+            })?;
         if !out.status.success() {
-            return Err(format!(
-                "bench_numpy.py failed: {}",
-                String::from_utf8_lossy(&out.stderr).trim()
+            return Err(NumpyError::Script(
+                String::from_utf8_lossy(&out.stderr).trim().to_string(),
             ));
         }
         let text = String::from_utf8_lossy(&out.stdout).to_string();
         text.lines()
             .map(|l| {
-                let v: serde_json::Value = serde_json::from_str(l).map_err(|e| e.to_string())?;
+                let v: serde_json::Value = serde_json::from_str(l).map_err(NumpyError::Output)?;
                 let theta = v["theta"]
                     .as_array()
                     .map(|a| a.iter().filter_map(|x| x.as_f64()).collect())

@@ -169,7 +169,7 @@ pub fn learning_update(out: &mut String, config: &Config) -> Result<(), BenchErr
                 [
                     &what,
                     &ms(pilc_t[k]),
-                    &format!("numpy not run: {e}"),
+                    &format!("numpy not run: {}", pilc::error::chain(e)),
                     "",
                     &target,
                 ],

@@ -3,6 +3,7 @@
 //! Each panel: its title, a legend row above the chart (so no curve is hidden and the axes need
 //! no headroom), the chart with fitted axes, grid, frame, curves, rules and markers.
 
+use crate::draw_error::DrawError;
 use std::ops::Range;
 
 use plotters::coord::ranged1d::{AsRangedCoord, ValueFormatter};
@@ -32,10 +33,10 @@ const SWATCH: f64 = 3.0 * DASH + 2.0 * GAP;
 /// Curves with more points than this are drawn thinner (signals, not per-trial values).
 const DENSE: usize = 200;
 
-type Res = Result<(), String>;
+type Res = Result<(), DrawError>;
 
-fn err<E: std::error::Error + Send + Sync>(e: DrawingAreaErrorKind<E>) -> String {
-    e.to_string()
+fn err<E: std::error::Error + Send + Sync + 'static>(e: DrawingAreaErrorKind<E>) -> DrawError {
+    DrawError::backend(e)
 }
 
 /// Lengths scaled to the canvas.
@@ -85,7 +86,10 @@ where
         .iter()
         .zip(body.split_evenly((rows, cols)).iter())
     {
-        draw_panel(area, panel, s).map_err(|e| format!("{}: {e}", panel.title))?;
+        draw_panel(area, panel, s).map_err(|e| DrawError::Panel {
+            title: panel.title.clone(),
+            source: Box::new(e),
+        })?;
     }
     Ok(())
 }

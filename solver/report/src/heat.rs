@@ -10,6 +10,7 @@ use plotters::prelude::*;
 use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::axis::{self, Log};
+use crate::draw_error::DrawError;
 use crate::plot::{Colour, HeatMap, Palette, Panel};
 use crate::text::{self, FAMILY};
 
@@ -98,17 +99,14 @@ impl HeatMap {
         }
     }
 
-    fn check(&self) -> Result<(), String> {
+    fn check(&self) -> Result<(), DrawError> {
         if self.values.len() != self.ys.len()
             || self.values.iter().any(|row| row.len() != self.xs.len())
         {
-            return Err(format!(
-                "a heat map of {} x {} cells needs {} rows of {} values",
-                self.xs.len(),
-                self.ys.len(),
-                self.ys.len(),
-                self.xs.len()
-            ));
+            return Err(DrawError::HeatMapShape {
+                columns: self.xs.len(),
+                rows: self.ys.len(),
+            });
         }
         Ok(())
     }
@@ -218,7 +216,7 @@ pub fn draw_cells<DB: DrawingBackend>(
     map: &dyn Fn((f64, f64)) -> (i32, i32),
     (x_log, y_log): (bool, bool),
     s: f64,
-) -> Result<(), String>
+) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
@@ -233,7 +231,7 @@ where
             let fill = h.colour_of(*v, range.as_ref());
             let corners = [(x0.min(x1), y0.min(y1)), (x0.max(x1), y0.max(y1))];
             base.draw(&Rectangle::new(corners, fill.filled()))
-                .map_err(|e| e.to_string())?;
+                .map_err(DrawError::backend)?;
             if !h.annotate {
                 continue;
             }
@@ -251,7 +249,7 @@ where
             let ink: &'static Colour = if lum < 128.0 { &WHITE } else { &INK };
             let style = font(FONT * s, ink).pos(Pos::new(HPos::Center, VPos::Center));
             base.draw_text(&label, &style, ((x0 + x1) / 2, (y0 + y1) / 2))
-                .map_err(|e| e.to_string())?;
+                .map_err(DrawError::backend)?;
         }
     }
     Ok(())
@@ -265,7 +263,7 @@ pub fn draw_bar<DB: DrawingBackend>(
     p: &Panel,
     (centre, top, width): (f64, i32, f64),
     s: f64,
-) -> Result<(), String>
+) -> Result<(), DrawError>
 where
     DB::ErrorType: 'static,
 {
@@ -279,7 +277,7 @@ where
     let Some(range) = h.colour_range() else {
         return Ok(());
     };
-    let err = |e: DrawingAreaErrorKind<DB::ErrorType>| e.to_string();
+    let err = DrawError::backend::<DB::ErrorType>;
     let label_w = f64::from(text::measure(label, 13.0 * s, false).0);
     let strip_w = (0.6 * width).min(340.0 * s);
     let x0 = centre - (label_w + 10.0 * s + strip_w) / 2.0;

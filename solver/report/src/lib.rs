@@ -8,6 +8,7 @@
 pub mod axis;
 pub mod chart;
 pub mod curve;
+pub mod draw_error;
 pub mod figures;
 pub mod heat;
 pub mod identify;

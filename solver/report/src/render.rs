@@ -9,6 +9,7 @@ use plotters::prelude::*;
 use plotters::style::FontStyle;
 
 use crate::chart::{draw_figure, SUBPIXEL};
+use crate::draw_error::DrawError;
 use crate::plot::Figure;
 use crate::raster::Raster;
 use crate::svg::{self, Svg, SVG_PRECISION};
@@ -19,23 +20,35 @@ pub const PNG_SCALE: u32 = 2;
 
 /// plotters looks fonts up by family even where the report's canvases set the text themselves.
 fn register_fonts() -> Result<(), RenderError> {
-    static REGISTERED: OnceLock<Result<(), String>> = OnceLock::new();
-    REGISTERED
-        .get_or_init(|| {
-            let bad = |_| "embedded DejaVu Sans is not a valid font".to_string();
-            let (regular, bold) = (dejavu::sans::regular(), dejavu::sans::bold());
-            plotters::style::register_font(text::FAMILY, FontStyle::Normal, regular)
-                .map_err(bad)?;
-            plotters::style::register_font(text::FAMILY, FontStyle::Bold, bold).map_err(bad)
-        })
-        .clone()
-        .map_err(RenderError)
+    static REGISTERED: OnceLock<bool> = OnceLock::new();
+    let registered = REGISTERED.get_or_init(|| {
+        let (regular, bold) = (dejavu::sans::regular(), dejavu::sans::bold());
+        plotters::style::register_font(text::FAMILY, FontStyle::Normal, regular).is_ok()
+            && plotters::style::register_font(text::FAMILY, FontStyle::Bold, bold).is_ok()
+    });
+    if *registered {
+        Ok(())
+    } else {
+        Err(RenderError::Fonts)
+    }
 }
 
-/// A figure that could not be drawn, and why.
-#[derive(Debug, Clone, thiserror::Error)]
-#[error("{0}")]
-pub struct RenderError(pub String);
+/// Why a figure could not be rendered.
+#[derive(Debug, thiserror::Error)]
+pub enum RenderError {
+    /// plotters did not take the embedded font.
+    #[error("embedded DejaVu Sans is not a valid font")]
+    Fonts,
+    /// The drawing failed.
+    #[error(transparent)]
+    Draw(#[from] DrawError),
+    /// The drawn canvas could not be presented (the SVG backend's last write).
+    #[error("the canvas cannot be finished")]
+    Present(#[source] DrawError),
+    /// The PNG encoder failed.
+    #[error("PNG encoding")]
+    Png(#[source] image::ImageError),
+}
 
 /// The figure as an SVG document of [`Figure::size`].
 pub fn render_svg(fig: &Figure) -> Result<String, RenderError> {
@@ -45,10 +58,9 @@ pub fn render_svg(fig: &Figure) -> Result<String, RenderError> {
     {
         let size = (w * SVG_PRECISION, h * SVG_PRECISION);
         let root = Svg(SVGBackend::with_string(&mut out, size)).into_drawing_area();
-        draw_figure(&root, fig, f64::from(SVG_PRECISION))
-            .map_err(|e| RenderError(format!("{}: {e}", fig.id)))?;
+        draw_figure(&root, fig, f64::from(SVG_PRECISION))?;
         root.present()
-            .map_err(|e| RenderError(format!("{}: {e}", fig.id)))?;
+            .map_err(|e| RenderError::Present(DrawError::backend(e)))?;
     }
     Ok(svg::finish(out, (w, h)))
 }
@@ -80,8 +92,7 @@ pub fn render_png(fig: &Figure, scale: u32) -> Result<Vec<u8>, RenderError> {
     rgb.clear();
     rgb.resize(w as usize * h as usize * 3, 255);
     let root = Raster::white(&mut rgb, (w, h), SUBPIXEL).into_drawing_area();
-    let drawn = draw_figure(&root, fig, f64::from(scale * SUBPIXEL))
-        .map_err(|e| RenderError(format!("{}: {e}", fig.id)));
+    let drawn = draw_figure(&root, fig, f64::from(scale * SUBPIXEL)).map_err(RenderError::from);
     drop(root);
     // Fast deflate with the Up filter: about 6x faster than the default level with adaptive
     // filters, for files about 3.7x larger (Case 1: 3.2 MB of PNG against 0.85 MB).
@@ -93,7 +104,7 @@ pub fn render_png(fig: &Figure, scale: u32) -> Result<Vec<u8>, RenderError> {
             image::codecs::png::FilterType::Up,
         )
         .write_image(&rgb, w, h, image::ColorType::Rgb8)
-        .map_err(|e| RenderError(format!("{}: PNG encoding: {e}", fig.id)))
+        .map_err(RenderError::Png)
     });
     give_back(rgb);
     encoded.map(|()| png)

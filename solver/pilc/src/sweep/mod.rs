@@ -23,7 +23,7 @@ use crate::method::Method;
 use crate::run_folder::{write_atomic, Summary};
 use apply::ApplyError;
 
-pub use plants::SweepPlant;
+pub use plants::{SweepPlant, SweepRunError};
 pub use results::Row;
 pub use spec::{RunPoint, SpecError, SweepSpec, Variation, VaryProblem};
 
@@ -296,7 +296,7 @@ impl Sweep {
         let result = self
             .config_of(p)
             .map_err(|e| crate::error::chain(&e))
-            .and_then(|c| runner.run(worker, &c));
+            .and_then(|c| runner.run(worker, &c).map_err(|e| crate::error::chain(&e)));
         match result {
             Ok(s) => results::rows_of(p, &self.methods, &self.report_trials, &s),
             Err(e) => results::failed_rows(p, &self.methods, &self.report_trials, e),
@@ -423,9 +423,11 @@ pub trait Runner: Sync {
     type Worker;
     /// A new worker's state.
     fn worker(&self) -> Self::Worker;
-    /// Runs `config` to its summary; `Err` is why it could not, the text of the run's rows in
-    /// `results.csv` (a runner joins the causes of its own error, [`crate::error::chain`]).
-    fn run(&self, worker: &mut Self::Worker, config: &Config) -> Result<Summary, String>;
+    /// Why a run could not finish; its chain of causes ([`crate::error::chain`]) is the text
+    /// of the run's rows in `results.csv`.
+    type Error: std::error::Error;
+    /// Runs `config` to its summary, or says why it could not.
+    fn run(&self, worker: &mut Self::Worker, config: &Config) -> Result<Summary, Self::Error>;
     /// How many workers may run at once.
     fn max_workers(&self) -> usize {
         usize::MAX

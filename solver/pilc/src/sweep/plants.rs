@@ -7,7 +7,7 @@
 use std::path::Path;
 
 use crate::config::Config;
-use crate::error::chain;
+use crate::learner::LearnError;
 use crate::plant::{EmbeddedPlant, FmuFile, FmuLog, FmuPlant, PlantError, PlantOverrides};
 use crate::run_folder::Summary;
 use crate::schedule::run_schedule;
@@ -64,6 +64,17 @@ impl SweepPlant {
     }
 }
 
+/// Why one run of a sweep could not finish.
+#[derive(Debug, thiserror::Error)]
+pub enum SweepRunError {
+    /// Its plant could not be made or configured.
+    #[error(transparent)]
+    Plant(#[from] PlantError),
+    /// The run itself failed.
+    #[error(transparent)]
+    Run(#[from] LearnError),
+}
+
 impl Runner for SweepPlant {
     /// The worker's FMU instance, once it has one.
     type Worker = Option<FmuPlant>;
@@ -72,18 +83,20 @@ impl Runner for SweepPlant {
         None
     }
 
-    fn run(&self, slot: &mut Self::Worker, config: &Config) -> Result<Summary, String> {
+    type Error = SweepRunError;
+
+    fn run(&self, slot: &mut Self::Worker, config: &Config) -> Result<Summary, SweepRunError> {
         let result = match self {
             Self::Embedded => {
-                let mut plant = EmbeddedPlant::new(&config.plant).map_err(|e| chain(&e))?;
+                let mut plant = EmbeddedPlant::new(&config.plant)?;
                 run_schedule(config, &mut plant, |_| {})
             }
             Self::Fmu { file, log } => {
-                let plant = Self::fmu_plant(file, *log, slot, config).map_err(|e| chain(&e))?;
+                let plant = Self::fmu_plant(file, *log, slot, config)?;
                 run_schedule(config, plant, |_| {})
             }
         };
-        let summary = result.map(|r| r.summary).map_err(|e| chain(&e));
+        let summary = result.map(|r| r.summary).map_err(SweepRunError::from);
         if !matches!(&summary, Ok(s) if s.error.is_none()) {
             // An instance whose run failed may be in its error state: the next run gets a new
             // one.

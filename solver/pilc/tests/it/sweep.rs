@@ -60,7 +60,8 @@ impl<R: Runner> Runner for Recording<'_, R> {
     fn worker(&self) -> R::Worker {
         self.inner.worker()
     }
-    fn run(&self, worker: &mut R::Worker, config: &Config) -> Result<Summary, String> {
+    type Error = R::Error;
+    fn run(&self, worker: &mut R::Worker, config: &Config) -> Result<Summary, R::Error> {
         self.runs.fetch_add(1, Ordering::SeqCst);
         let s = self.inner.run(worker, config)?;
         let mut t = self.trials.lock().unwrap();

@@ -7,6 +7,8 @@ mod figures;
 mod page;
 mod table;
 
+pub use table::CellError;
+
 use std::path::{Path, PathBuf};
 use std::time::Instant;
 
@@ -39,6 +41,17 @@ pub enum SweepPageError {
         path: PathBuf,
         /// What is wrong with it.
         message: String,
+    },
+    /// A row of `results.csv` is not as the sweep writes it.
+    #[error("{}: line {line}", path.display())]
+    Row {
+        /// The file.
+        path: PathBuf,
+        /// Its line (the header is line 1).
+        line: usize,
+        /// The cell that is wrong.
+        #[source]
+        source: table::CellError,
     },
     /// The figures or the page could not be drawn or written.
     #[error(transparent)]

@@ -94,10 +94,11 @@ impl SweepTable {
         let mut rows = Vec::new();
         for (k, rec) in reader.records().enumerate() {
             let rec = rec.map_err(|e| bad(e.to_string()))?;
-            rows.push(
-                cols.row(&rec)
-                    .map_err(|m| bad(format!("line {}: {m}", k + 2)))?,
-            );
+            rows.push(cols.row(&rec).map_err(|source| SweepPageError::Row {
+                path: path.clone(),
+                line: k + 2,
+                source,
+            })?);
         }
         Ok(Self { record, rows })
     }
@@ -137,6 +138,26 @@ impl SweepTable {
     }
 }
 
+/// A cell of `results.csv` that does not hold what its column needs.
+#[derive(Debug, thiserror::Error)]
+pub enum CellError {
+    /// A number column holds something else.
+    #[error("`{0}` is not a number")]
+    NotANumber(String),
+    /// A claim column holds neither `true` nor `false`.
+    #[error("claim `{0}` is neither true nor false")]
+    NotAClaim(String),
+    /// A count column holds something else.
+    #[error("`{0}` is not a whole number")]
+    NotAWholeNumber(String),
+    /// A varied value is missing.
+    #[error("a varied value is empty")]
+    EmptyValue,
+    /// The method column names no method.
+    #[error(transparent)]
+    Method(#[from] pilc::method::UnknownMethod),
+}
+
 /// Where each field of a row is in `results.csv`.
 struct Columns {
     run: usize,
@@ -151,39 +172,39 @@ struct Columns {
 }
 
 impl Columns {
-    fn row(&self, rec: &csv::StringRecord) -> Result<SweepRow, String> {
+    fn row(&self, rec: &csv::StringRecord) -> Result<SweepRow, CellError> {
         let cell = |i: usize| rec.get(i).unwrap_or("");
-        let number = |i: usize| -> Result<Option<f64>, String> {
+        let number = |i: usize| -> Result<Option<f64>, CellError> {
             match cell(i) {
                 "" => Ok(None),
                 s => s
                     .parse()
                     .map(Some)
-                    .map_err(|_| format!("`{s}` is not a number")),
+                    .map_err(|_| CellError::NotANumber(s.to_string())),
             }
         };
-        let numbers = |cols: &[usize]| -> Result<Vec<Option<f64>>, String> {
+        let numbers = |cols: &[usize]| -> Result<Vec<Option<f64>>, CellError> {
             cols.iter().map(|&i| number(i)).collect()
         };
         let claim = |i: usize| match cell(i) {
             "true" => Ok(Some(true)),
             "false" => Ok(Some(false)),
             "" => Ok(None),
-            s => Err(format!("claim `{s}` is neither true nor false")),
+            s => Err(CellError::NotAClaim(s.to_string())),
         };
         let whole = |i: usize| {
             cell(i)
                 .parse::<usize>()
-                .map_err(|_| format!("`{}` is not a whole number", cell(i)))
+                .map_err(|_| CellError::NotAWholeNumber(cell(i).to_string()))
         };
         let values = self
             .values
             .iter()
-            .map(|&i| number(i)?.ok_or_else(|| "a varied value is empty".to_string()));
+            .map(|&i| number(i)?.ok_or(CellError::EmptyValue));
         Ok(SweepRow {
             run: whole(self.run)?,
             values: values.collect::<Result<_, _>>()?,
-            method: Method::parse(cell(self.method)).map_err(|e| e.to_string())?,
+            method: Method::parse(cell(self.method))?,
             status: cell(self.status).to_string(),
             rms: numbers(&self.rms)?,
             max: numbers(&self.max)?,

@@ -21,10 +21,11 @@ use crate::{find, png_image};
 /// A runner from a function of the config (no state kept between runs).
 struct FnRunner<F>(F);
 
-impl<F: Fn(&Config) -> Result<Summary, String> + Sync> Runner for FnRunner<F> {
+impl<F: Fn(&Config) -> Result<Summary, std::io::Error> + Sync> Runner for FnRunner<F> {
     type Worker = ();
+    type Error = std::io::Error;
     fn worker(&self) {}
-    fn run(&self, _: &mut (), config: &Config) -> Result<Summary, String> {
+    fn run(&self, _: &mut (), config: &Config) -> Result<Summary, std::io::Error> {
         (self.0)(config)
     }
 }
@@ -42,12 +43,14 @@ fn sweep(dir: &Path, vary: &str, fail_at: Option<f64>, stop_after: Option<usize>
             stop.store(true, Ordering::SeqCst);
         }
         if fail_at.is_some_and(|t| c.plant.t_c == Some(t)) {
-            return Err("plant: fmi2DoStep <failed> at t = 0.5 s".to_string());
+            return Err(std::io::Error::other(
+                "plant: fmi2DoStep <failed> at t = 0.5 s",
+            ));
         }
-        let mut plant = EmbeddedPlant::new(&c.plant).map_err(|e| e.to_string())?;
+        let mut plant = EmbeddedPlant::new(&c.plant).map_err(std::io::Error::other)?;
         run_schedule(c, &mut plant, |_| {})
             .map(|r| r.summary)
-            .map_err(|e| e.to_string())
+            .map_err(std::io::Error::other)
     });
     // One thread: `stop_after` then stops at a known run.
     let pool = rayon::ThreadPoolBuilder::new()
