@@ -102,9 +102,41 @@ impl RefSignal {
 /// Why a reference cannot be sampled.
 #[derive(Debug, thiserror::Error)]
 pub enum RefError {
-    /// A definition no reference can have (what is wrong).
-    #[error("invalid reference: {0}")]
-    Invalid(String),
+    /// The sample time is not a positive number.
+    #[error("invalid reference: sample time {0} s is not > 0")]
+    SampleTime(f64),
+    /// A cosine reference's end time is not a number >= 0.
+    #[error("invalid reference: t_end = {0} s is not >= 0")]
+    EndTime(f64),
+    /// A cosine term with a non-finite amplitude or frequency.
+    #[error("invalid reference: non-finite cosine term {0:?}")]
+    NonFiniteCosine(CosTerm),
+    /// A minimum-jerk reference without knots.
+    #[error("invalid reference: min-jerk reference without knots")]
+    NoKnots,
+    /// A minimum-jerk knot (t \[s\], position \[m\]) that is not finite.
+    #[error("invalid reference: non-finite min-jerk knot {0:?}")]
+    NonFiniteKnot((f64, f64)),
+    /// Two minimum-jerk knots whose times do not increase.
+    #[error(
+        "invalid reference: min-jerk knot times must increase (by more than {TIME_TOL} s): \
+         {earlier:?} then {later:?}"
+    )]
+    KnotsNotIncreasing {
+        /// The earlier knot (t \[s\], position \[m\]).
+        earlier: (f64, f64),
+        /// The knot after it.
+        later: (f64, f64),
+    },
+    /// A table reference with fewer samples than its derivatives need.
+    #[error(
+        "invalid reference: {}: a table reference needs at least 4 samples for its derivatives",
+        path.display()
+    )]
+    TooFewSamples {
+        /// The CSV file.
+        path: PathBuf,
+    },
     /// The CSV file cannot be read.
     #[error("cannot read reference file {}", path.display())]
     Io {
@@ -205,7 +237,7 @@ impl Reference {
     /// Samples t = k*ts, k = 0..=n.
     pub fn sample(&self, ts: f64, n: usize) -> Result<RefSignal, RefError> {
         if !(ts.is_finite() && ts > 0.0) {
-            return Err(RefError::Invalid(format!("sample time {ts} s is not > 0")));
+            return Err(RefError::SampleTime(ts));
         }
         let t: Vec<f64> = (0..=n).map(|k| k as f64 * ts).collect();
         match self {
@@ -240,15 +272,13 @@ impl FromStr for Reference {
 
 fn sample_cosines(terms: &[CosTerm], t_end: f64, t: &[f64]) -> Result<RefSignal, RefError> {
     if !(t_end.is_finite() && t_end >= 0.0) {
-        return Err(RefError::Invalid(format!("t_end = {t_end} s is not >= 0")));
+        return Err(RefError::EndTime(t_end));
     }
     if let Some(term) = terms
         .iter()
         .find(|c| !(c.amplitude_m.is_finite() && c.freq_hz.is_finite()))
     {
-        return Err(RefError::Invalid(format!(
-            "non-finite cosine term {term:?}"
-        )));
+        return Err(RefError::NonFiniteCosine(term.clone()));
     }
     let mut sig = RefSignal::zeros(t.len());
     for (k, &tk) in t.iter().enumerate() {
@@ -289,16 +319,16 @@ fn min_jerk_high(tau: f64) -> (f64, f64) {
 
 fn sample_min_jerk(knots: &[(f64, f64)], t: &[f64]) -> Result<RefSignal, RefError> {
     if knots.is_empty() {
-        return Err(RefError::Invalid("min-jerk reference without knots".into()));
+        return Err(RefError::NoKnots);
     }
     if let Some(k) = knots.iter().find(|k| !(k.0.is_finite() && k.1.is_finite())) {
-        return Err(RefError::Invalid(format!("non-finite min-jerk knot {k:?}")));
+        return Err(RefError::NonFiniteKnot(*k));
     }
     if let Some(w) = knots.windows(2).find(|w| w[1].0 <= w[0].0 + TIME_TOL) {
-        return Err(RefError::Invalid(format!(
-            "min-jerk knot times must increase (by more than {TIME_TOL} s): {:?} then {:?}",
-            w[0], w[1]
-        )));
+        return Err(RefError::KnotsNotIncreasing {
+            earlier: w[0],
+            later: w[1],
+        });
     }
     let mut sig = RefSignal::zeros(t.len());
     let (first, last) = (knots[0], knots[knots.len() - 1]);
@@ -435,10 +465,9 @@ fn sample_table(table: &Table, path: &Path, ts: f64, t: &[f64]) -> Result<RefSig
         });
     }
     if t.len() < 4 {
-        return Err(RefError::Invalid(format!(
-            "{}: a table reference needs at least 4 samples for its derivatives",
-            path.display()
-        )));
+        return Err(RefError::TooFewSamples {
+            path: path.to_path_buf(),
+        });
     }
     // Each grid time's segment and weight, shared by r and the user columns.
     let mut seg = 0;
@@ -632,7 +661,10 @@ mod tests {
         let bad = Reference::MinJerk {
             knots: vec![(0.0, 0.0), (0.0, 1.0)],
         };
-        assert!(matches!(bad.sample(TS, 10), Err(RefError::Invalid(_))));
+        assert!(matches!(
+            bad.sample(TS, 10),
+            Err(RefError::KnotsNotIncreasing { .. })
+        ));
         assert!(Reference::MinJerk { knots: vec![] }.sample(TS, 10).is_err());
         assert!(Reference::builtin(1).unwrap().sample(0.0, 10).is_err());
     }

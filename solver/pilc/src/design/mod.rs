@@ -111,9 +111,16 @@ impl Default for DesignSettings {
 /// Why the controller or the learning filters cannot be designed.
 #[derive(Debug, Clone, PartialEq, thiserror::Error)]
 pub enum DesignError {
-    /// A nominal model or setting no design can take (what is wrong).
-    #[error("invalid design input: {0}")]
-    Invalid(String),
+    /// A parameter of the nominal model or a design setting outside its range.
+    #[error("invalid design input: {name} must be {range}, got {value}")]
+    OutOfRange {
+        /// The parameter or setting, as the configuration names it.
+        name: &'static str,
+        /// The range it must lie in.
+        range: &'static str,
+        /// The value given.
+        value: f64,
+    },
     /// The bandwidth is too low for the pole-placement PID (4 w J - D).
     #[error(
         "the pole-placement PID needs 4 w J - D > 0 (tau = J/(4 w J - D) > 0), got 4 w J - D = {0:.6e}: \
@@ -215,11 +222,11 @@ pub struct Design {
     pub max_gain_freq_hz: f64,
 }
 
-fn check(ok: bool, msg: impl FnOnce() -> String) -> Result<(), DesignError> {
+fn check(ok: bool, name: &'static str, range: &'static str, value: f64) -> Result<(), DesignError> {
     if ok {
         Ok(())
     } else {
-        Err(DesignError::Invalid(msg()))
+        Err(DesignError::OutOfRange { name, range, value })
     }
 }
 
@@ -229,25 +236,21 @@ impl Design {
         let p = *plant;
         let s = settings.clone();
         let pos = |x: f64| x.is_finite() && x > 0.0;
-        check(pos(p.j), || format!("J must be > 0, got {}", p.j))?;
-        check(p.d.is_finite() && p.d >= 0.0, || {
-            format!("D must be >= 0, got {}", p.d)
-        })?;
-        check(pos(p.k_t), || format!("K_T must be > 0, got {}", p.k_t))?;
-        check(pos(p.r), || format!("R must be > 0, got {}", p.r))?;
-        check(pos(s.ts), || format!("ts must be > 0, got {}", s.ts))?;
-        check(pos(s.bandwidth_hz), || {
-            format!("bandwidth_hz must be > 0, got {}", s.bandwidth_hz)
-        })?;
-        check(pos(s.cancel_radius) && s.cancel_radius <= 1.0, || {
-            format!("cancel_radius must be in (0, 1], got {}", s.cancel_radius)
-        })?;
-        check(s.grid_points >= 2, || {
-            format!("grid_points must be >= 2, got {}", s.grid_points)
-        })?;
-        check(s.n_q <= 500, || {
-            format!("n_q must be <= 500, got {}", s.n_q)
-        })?;
+        check(pos(p.j), "J", "> 0", p.j)?;
+        check(p.d.is_finite() && p.d >= 0.0, "D", ">= 0", p.d)?;
+        check(pos(p.k_t), "K_T", "> 0", p.k_t)?;
+        check(pos(p.r), "R", "> 0", p.r)?;
+        check(pos(s.ts), "ts", "> 0", s.ts)?;
+        check(pos(s.bandwidth_hz), "bandwidth_hz", "> 0", s.bandwidth_hz)?;
+        let radius_ok = pos(s.cancel_radius) && s.cancel_radius <= 1.0;
+        check(radius_ok, "cancel_radius", "in (0, 1]", s.cancel_radius)?;
+        check(
+            s.grid_points >= 2,
+            "grid_points",
+            ">= 2",
+            s.grid_points as f64,
+        )?;
+        check(s.n_q <= 500, "n_q", "<= 500", s.n_q as f64)?;
 
         // Nominal model, ZOH.
         let (a, b, c) = p.state_space();

@@ -333,7 +333,7 @@ fn settings_serde_and_errors() {
     };
     assert!(matches!(
         Design::new(&bad, &DesignSettings::default()),
-        Err(DesignError::Invalid(_))
+        Err(DesignError::OutOfRange { name: "J", .. })
     ));
     // A lower Q order gives a larger figure (eq. 12 monotone in N_Q here).
     let q4 = DesignSettings {

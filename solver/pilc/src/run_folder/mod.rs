@@ -74,13 +74,48 @@ pub enum RunFolderError {
         #[source]
         source: ::parquet::errors::ParquetError,
     },
-    /// The folder's files contradict each other (what is missing or extra).
-    #[error("{0}")]
-    Inconsistent(String),
+    /// The path given for a run folder has no name of its own (`.`, `..`, `/`).
+    #[error("{} cannot be a run folder: name it, e.g. out/case1", path.display())]
+    Unnamed {
+        /// The path as given.
+        path: PathBuf,
+    },
+    /// summary.json has results of a method its settings do not list.
+    #[error("{}: method `{method}` is not in settings.methods", path.display())]
+    MethodNotListed {
+        /// The summary.json.
+        path: PathBuf,
+        /// The method's name.
+        method: &'static str,
+    },
+    /// The trial files in the folder are not those summary.json lists.
+    #[error(
+        "{}: its files do not match summary.json{}{}",
+        dir.display(),
+        listing("; missing: ", missing),
+        listing("; not in summary.json: ", extra)
+    )]
+    FilesMismatch {
+        /// The run folder.
+        dir: PathBuf,
+        /// Files summary.json lists and the folder lacks, relative to it.
+        missing: Vec<PathBuf>,
+        /// Files in the folder summary.json does not list, relative to it.
+        extra: Vec<PathBuf>,
+    },
     /// The folder to write exists, and is not to be replaced.
     #[error("{} already exists: choose another folder, or replace it", .0.display())]
     Exists(PathBuf),
     /// Another process holds the folder's lock.
     #[error("another pilc run is writing {} (its lock is held)", .0.display())]
     Locked(PathBuf),
+}
+
+/// `label` and the comma-separated `files`, or nothing when there are none.
+fn listing(label: &str, files: &[PathBuf]) -> String {
+    if files.is_empty() {
+        return String::new();
+    }
+    let names: Vec<String> = files.iter().map(|p| p.display().to_string()).collect();
+    format!("{label}{}", names.join(", "))
 }

@@ -52,11 +52,10 @@ impl RunFolder {
             .keys()
             .find(|m| !summary.settings.methods.contains(m))
         {
-            return Err(RunFolderError::Inconsistent(format!(
-                "{}: method `{}` is not in settings.methods",
-                path.display(),
-                m.name()
-            )));
+            return Err(RunFolderError::MethodNotListed {
+                path,
+                method: m.name(),
+            });
         }
         let folder = Self {
             dir: dir.to_path_buf(),
@@ -101,28 +100,20 @@ impl RunFolder {
                 present.insert(entry.path());
             }
         }
-        let missing: Vec<&PathBuf> = listed.difference(&present).collect();
-        let extra: Vec<&PathBuf> = present.difference(&listed).collect();
+        let relative = |v: std::collections::btree_set::Difference<'_, PathBuf>| -> Vec<PathBuf> {
+            v.map(|p| p.strip_prefix(&self.dir).unwrap_or(p).to_path_buf())
+                .collect()
+        };
+        let missing = relative(listed.difference(&present));
+        let extra = relative(present.difference(&listed));
         if missing.is_empty() && extra.is_empty() {
             return Ok(());
         }
-        let names = |v: &[&PathBuf]| {
-            v.iter()
-                .map(|p| p.strip_prefix(&self.dir).unwrap_or(p).display().to_string())
-                .collect::<Vec<_>>()
-                .join(", ")
-        };
-        let mut msg = format!(
-            "{}: its files do not match summary.json",
-            self.dir.display()
-        );
-        if !missing.is_empty() {
-            msg += &format!("; missing: {}", names(&missing));
-        }
-        if !extra.is_empty() {
-            msg += &format!("; not in summary.json: {}", names(&extra));
-        }
-        Err(RunFolderError::Inconsistent(msg))
+        Err(RunFolderError::FilesMismatch {
+            dir: self.dir.clone(),
+            missing,
+            extra,
+        })
     }
 
     /// The signals of one trial, if they were written (as CSV or Parquet: `summary.signals`).

@@ -38,11 +38,8 @@ fn split(dest: &Path) -> Result<(PathBuf, String), RunFolderError> {
         .file_name()
         .and_then(|n| n.to_str())
         .filter(|n| !n.is_empty() && *n != "." && *n != "..")
-        .ok_or_else(|| {
-            RunFolderError::Inconsistent(format!(
-                "{} cannot be a run folder: name it, e.g. out/case1",
-                dest.display()
-            ))
+        .ok_or_else(|| RunFolderError::Unnamed {
+            path: dest.to_path_buf(),
         })?
         .to_string();
     let parent = abs.parent().map(Path::to_path_buf).unwrap_or_default();

@@ -68,9 +68,39 @@ pub enum SessionError {
     /// The session's run folder cannot be read or written.
     #[error(transparent)]
     RunFolder(#[from] RunFolderError),
-    /// The session's files contradict each other.
-    #[error("the session is inconsistent: {0}")]
-    Inconsistent(String),
+    /// The session's state file has no `session_version`.
+    #[error("the session is inconsistent: {} has no session_version", path.display())]
+    NoVersion {
+        /// The state file.
+        path: PathBuf,
+    },
+    /// The session's state file says trial 0 comes next (trials count from 1).
+    #[error("the session is inconsistent: {} says next_trial is 0", path.display())]
+    NextTrialZero {
+        /// The state file.
+        path: PathBuf,
+    },
+    /// A P-ILC method of the session has no theta in the state file.
+    #[error("the session is inconsistent: {} has no theta for {method}", path.display())]
+    NoTheta {
+        /// The state file.
+        path: PathBuf,
+        /// The method's name.
+        method: &'static str,
+    },
+    /// summary.json and the state file count a different number of learned trials.
+    #[error(
+        "the session is inconsistent: summary.json has {in_summary} trials of {method}, \
+         {STATE_FILE} {in_state}"
+    )]
+    TrialCount {
+        /// The method's name.
+        method: &'static str,
+        /// Trials summary.json holds.
+        in_summary: usize,
+        /// Trials the state file has learned.
+        in_state: usize,
+    },
     /// A feedforward file of the session is not one pilc writes.
     #[error("{}", path.display())]
     FeedforwardFile {

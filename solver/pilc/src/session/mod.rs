@@ -203,10 +203,7 @@ impl Session {
             Ok(Some(SESSION_VERSION)) => {}
             Ok(Some(found)) => return Err(SessionError::Version { path, found }),
             Ok(None) => {
-                return Err(SessionError::Inconsistent(format!(
-                    "{} has no session_version",
-                    path.display()
-                )));
+                return Err(SessionError::NoVersion { path });
             }
             Err(source) => return Err(SessionError::State { path, source }),
         }
@@ -216,7 +213,7 @@ impl Session {
                 source,
             })?;
         if state.next_trial == 0 {
-            return Err(SessionError::Inconsistent("next_trial is 0".into()));
+            return Err(SessionError::NextTrialZero { path });
         }
         let mut learner = Learner::new(resolved(&state.config, &dir))?;
         let mut states = BTreeMap::new();
@@ -242,7 +239,10 @@ impl Session {
                 Some(_) => MethodState {
                     f_next: Vec::new(),
                     theta_next: state.theta_next.get(&m).cloned().ok_or_else(|| {
-                        SessionError::Inconsistent(format!("no theta for {}", m.name()))
+                        SessionError::NoTheta {
+                            path: path.clone(),
+                            method: m.name(),
+                        }
                     })?,
                     average: state.averages.get(&m).cloned(),
                 },
@@ -254,12 +254,11 @@ impl Session {
             let summary = RunFolder::open(&dir)?.summary;
             for &m in &state.config.methods {
                 if summary.trials(m).len() != state.learned_trials() {
-                    return Err(SessionError::Inconsistent(format!(
-                        "summary.json has {} trials of {}, {STATE_FILE} {}",
-                        summary.trials(m).len(),
-                        m.name(),
-                        state.learned_trials()
-                    )));
+                    return Err(SessionError::TrialCount {
+                        method: m.name(),
+                        in_summary: summary.trials(m).len(),
+                        in_state: state.learned_trials(),
+                    });
                 }
             }
             Some(summary)
