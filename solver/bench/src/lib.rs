@@ -7,7 +7,7 @@
 //! this crate and run with the project's `.venv` python: the same filters and the same least
 //! squares on the same inputs, checked by comparing theta; `numpy.rs`); the trial loop and
 //! whole runs on the embedded model (the same physics without FMI); serial runs (`--jobs 1`).
-//! Each [`Part`] has its file (`update.rs`, `case1.rs`, `sweep.rs`, `long.rs`), timed with
+//! Each [`Part`] has its file (`update.rs`, `case1.rs`, `sweep.rs`, `long.rs`, `step.rs`), timed with
 //! `measure.rs` through the runs of `runs.rs` and written as rows of `table.rs`.
 
 mod case1;
@@ -15,6 +15,7 @@ mod long;
 mod measure;
 mod numpy;
 mod runs;
+mod step;
 mod sweep;
 mod table;
 mod update;
@@ -34,6 +35,8 @@ pub enum Part {
     Sweep,
     /// Trials of N = 1e6 samples with each signal format.
     Long,
+    /// One plant step on sliding and on reversal-heavy inputs, through the FMU and alone.
+    Step,
 }
 
 /// What to measure, and with what.
@@ -151,7 +154,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchTable, BenchError> {
     if wanted(Part::Update) {
         update::learning_update(&mut out, &config)?;
     }
-    let with_fmu = [Part::Case1, Part::Sweep, Part::Long];
+    let with_fmu = [Part::Case1, Part::Sweep, Part::Long, Part::Step];
     let mut fmu_missing = false;
     if with_fmu.iter().any(|&p| wanted(p)) {
         if !opts.fmu.is_file() {
@@ -186,6 +189,9 @@ fn through_fmu(
     }
     if wanted(Part::Long) {
         long::long_trials(out, fmu, tmp, opts.cores)?;
+    }
+    if wanted(Part::Step) {
+        step::step_cost(out, config, fmu)?;
     }
     Ok(())
 }

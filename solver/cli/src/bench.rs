@@ -28,6 +28,8 @@ enum Part {
     Sweep,
     /// Trials of N = 1e6 samples with each signal format.
     Long,
+    /// One plant step on sliding and on reversal-heavy inputs, through the FMU and alone.
+    Step,
 }
 
 impl From<Part> for pilc_bench::Part {
@@ -37,6 +39,7 @@ impl From<Part> for pilc_bench::Part {
             Part::Case1 => Self::Case1,
             Part::Sweep => Self::Sweep,
             Part::Long => Self::Long,
+            Part::Step => Self::Step,
         }
     }
 }
