@@ -107,8 +107,9 @@ impl Ranged for Linear {
     }
 }
 
-/// A logarithmic axis over a positive range, labelled at 1, 2, 5 x 10^k, at decades or every
-/// few decades (whichever fits), with light lines at 1..9 x 10^k.
+/// A logarithmic axis over a positive range, labelled as densely as fits: at 1, 1.5, 2, 3, 5,
+/// 7 x 10^k on a short range, 1, 2, 3, 5 or 1, 2, 5 x 10^k on longer ones, at decades or every
+/// few decades on the longest, with light lines at 1..9 x 10^k.
 #[derive(Clone)]
 pub struct Log(pub Range<f64>);
 
@@ -120,7 +121,12 @@ impl Log {
         let mut out = Vec::new();
         for k in (k0..=k1).filter(|k| k.rem_euclid(decade_step) == 0) {
             for m in mantissas {
-                let v = m * 10f64.powi(k);
+                // Divided for negative k: 0.3 is 3 / 10, where 3 * 0.1 is 0.30000000000000004.
+                let v = if k < 0 {
+                    m / 10f64.powi(-k)
+                } else {
+                    m * 10f64.powi(k)
+                };
                 if v >= lo * (1.0 - 1e-12) && v <= hi * (1.0 + 1e-12) {
                     out.push(v);
                 }
@@ -129,10 +135,19 @@ impl Log {
         out
     }
 
-    /// The labelled ticks for at most `max` labels.
+    /// The labelled ticks for at most `max` labels (and never more than [`Log::MAX_LABELS`]): the
+    /// densest set of mantissas that fits, so that a value can be read off between two labels.
     pub fn labelled(&self, max: usize) -> Vec<f64> {
-        let max = max.max(2);
-        for (m, step) in [(&[1.0, 2.0, 5.0][..], 1), (&[1.0][..], 1), (&[1.0][..], 2)] {
+        let max = max.clamp(2, Self::MAX_LABELS);
+        let sets: [(&[f64], i32); 6] = [
+            (&[1.0, 1.5, 2.0, 3.0, 5.0, 7.0], 1),
+            (&[1.0, 2.0, 3.0, 5.0], 1),
+            (&[1.0, 2.0, 5.0], 1),
+            (&[1.0, 3.0], 1),
+            (&[1.0], 1),
+            (&[1.0], 2),
+        ];
+        for (m, step) in sets {
             let t = self.ticks(m, step);
             if t.len() >= 2 && t.len() <= max {
                 return t;
@@ -140,6 +155,9 @@ impl Log {
         }
         self.ticks(&[1.0], 3)
     }
+
+    /// More labels than this crowd an axis whatever its length.
+    pub const MAX_LABELS: usize = 10;
 }
 
 impl Ranged for Log {
@@ -171,13 +189,15 @@ impl Ranged for Log {
 
 const SUPERSCRIPT: [char; 10] = ['⁰', '¹', '²', '³', '⁴', '⁵', '⁶', '⁷', '⁸', '⁹'];
 
-/// A log-axis label: a plain decimal between 1e-3 and 1e4 (`0.2`, `50`), else `10⁻⁸` for a
-/// decade and `2×10⁻⁸` otherwise.
+/// A log-axis label: a plain decimal between 1e-3 and 1e4 (`0.2`, `0.15`, `50`), else `10⁻⁸`
+/// for a decade and `2×10⁻⁸` otherwise.
 pub fn log_label(v: f64) -> String {
     let k = v.log10().floor() as i32;
     let m = (v / 10f64.powi(k) * 1e6).round() / 1e6;
     if (-3..4).contains(&k) {
-        let decimals = (-k).max(0) as usize;
+        // One more decimal for a mantissa such as 1.5.
+        let fraction_digits = i32::from(m.fract() != 0.0);
+        let decimals = (fraction_digits - k).max(0) as usize;
         return format!("{v:.decimals$}");
     }
     let exp: String = k
@@ -232,7 +252,23 @@ mod tests {
     #[test]
     fn log_ticks_label_short_and_long_ranges() {
         let axis = Log(0.2..4.4);
-        assert_eq!(axis.labelled(10), vec![0.2, 0.5, 1.0, 2.0]);
+        assert_eq!(
+            axis.labelled(10),
+            vec![0.2, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0]
+        );
+        assert_eq!(axis.labelled(6), vec![0.2, 0.3, 0.5, 1.0, 2.0, 3.0]);
+        assert_eq!(axis.labelled(4), vec![0.2, 0.5, 1.0, 2.0]);
+        // The RMS axis of Case 1 (0.14 um to 3.8 um): a value reads off between close labels.
+        let rms = Log(0.14..3.8);
+        assert_eq!(
+            rms.labelled(10),
+            vec![0.15, 0.2, 0.3, 0.5, 0.7, 1.0, 1.5, 2.0, 3.0]
+        );
+        assert_eq!(rms.labelled(8), vec![0.2, 0.3, 0.5, 1.0, 2.0, 3.0]);
+        assert_eq!(log_label(0.15), "0.15");
+        assert_eq!(log_label(1.5), "1.5");
+        assert_eq!(log_label(15.0), "15");
+        assert_eq!(log_label(1.5e-6), "1.5×10⁻⁶");
         let wide = Log(1e-9..2.0);
         let t = wide.labelled(12);
         assert!(
