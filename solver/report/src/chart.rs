@@ -15,7 +15,7 @@ use plotters::style::FontStyle;
 use crate::axis::{self, Linear, Log};
 use crate::curve;
 use crate::heat;
-use crate::plot::{Colour, Figure, Marker, Panel, Series, Stroke, TITLE_HEIGHT};
+use crate::plot::{Axis, Colour, Figure, Marker, Panel, Series, Stroke, TITLE_HEIGHT};
 use crate::text::{self, FAMILY};
 
 /// Drawing units per device pixel of both canvases (SVG and PNG): plotters works in whole
@@ -271,12 +271,20 @@ pub fn ranges(p: &Panel) -> (Range<f64>, Range<f64>) {
     (xs, ys)
 }
 
-/// The label of tick `v` on an axis over `r` with at most `n` labels.
-fn tick_label(v: f64, r: &Range<f64>, log: bool, integer: bool, n: usize) -> String {
-    if log {
+/// The label of tick `v` on axis `a` over `r` with at most `n` labels.
+fn tick_label(v: f64, r: &Range<f64>, a: &Axis, n: usize) -> String {
+    if let Some(labels) = &a.categories {
+        let k = v.round();
+        return if k >= 0.0 {
+            labels.get(k as usize).cloned().unwrap_or_default()
+        } else {
+            String::new()
+        };
+    }
+    if a.log {
         axis::log_label(v)
     } else {
-        axis::linear_label(v, axis::linear_step(r, n, integer))
+        axis::linear_label(v, axis::linear_step(r, n, a.integer))
     }
 }
 
@@ -355,9 +363,12 @@ where
         // Every trial labelled while there are at most 12.
         nx = nx.max(axis::linear_ticks(xs, 1.0).len()).min(12);
     }
-    let ny = ((f64::from(ph) / (42.0 * s.0)) as usize).clamp(2, 10);
-    let fx = |v: &f64| tick_label(*v, xs, p.x.log, p.x.integer, nx);
-    let fy = |v: &f64| tick_label(*v, ys, p.y.log, p.y.integer, ny);
+    let mut ny = ((f64::from(ph) / (42.0 * s.0)) as usize).clamp(2, 10);
+    if p.y.categories.is_some() {
+        ny = ny.max(axis::linear_ticks(ys, 1.0).len()).min(12);
+    }
+    let fx = |v: &f64| tick_label(*v, xs, &p.x, nx);
+    let fy = |v: &f64| tick_label(*v, ys, &p.y, ny);
     let line = |c: Colour| c.stroke_width(s.u(1.0));
     chart
         .configure_mesh()
@@ -384,13 +395,7 @@ where
             let (px, py) = plot.map_coordinate(&q);
             (px - dx, py - dy)
         };
-        heat::draw_cells(
-            &plot.strip_coord_spec(),
-            heat,
-            &map,
-            (p.x.log, p.y.log),
-            s.0,
-        )?;
+        heat::draw_cells(&plot.strip_coord_spec(), heat, &map, (&p.x, &p.y), s.0)?;
     }
     let dashed = |pts: Vec<(f64, f64)>, c: Colour, w: f64| {
         DashedLineSeries::new(pts, s.i(DASH), s.i(GAP), c.stroke_width(s.u(w)))

@@ -1,7 +1,9 @@
-//! Heat maps ([`HeatMap`]: a value on a grid of two settings) drawn as coloured cells (edges
-//! midway between the grid's values, so the axes stay true to scale) with a colour bar in the
-//! panel's legend rows. The colours are `colorous`'s: viridis for a magnitude, ColorBrewer's
-//! RdBu about a centre for a ratio.
+//! Heat maps ([`HeatMap`]: a value on a grid of two settings) drawn as coloured cells with a
+//! colour bar in the panel's legend rows: on an axis of categories ([`Axis::categories`]) every
+//! cell equally wide with its tick at its centre, else with edges midway between the grid's
+//! values (true to scale). The colours are `colorous`'s: viridis for a magnitude, ColorBrewer's
+//! RdBu about a centre for a ratio, or its blue or red half alone when every value lies on one
+//! side of the centre, so that the colours still span the values.
 
 use std::ops::Range;
 
@@ -11,7 +13,7 @@ use plotters::style::text_anchor::{HPos, Pos, VPos};
 
 use crate::axis::{self, Log};
 use crate::draw_error::DrawError;
-use crate::plot::{Colour, HeatMap, Palette, Panel};
+use crate::plot::{Axis, Colour, HeatMap, Palette, Panel};
 use crate::text::{self, FAMILY};
 
 /// The colour of a cell without a value.
@@ -21,6 +23,8 @@ const INK: Colour = Colour(20, 20, 20);
 pub const BAR_HEIGHT: f64 = 42.0;
 const STRIP: f64 = 12.0;
 const FONT: f64 = 12.0;
+/// The size of the values printed in the cells [px at 1x].
+const CELL_FONT: f64 = 15.0;
 
 impl HeatMap {
     fn scaled(&self, v: f64) -> f64 {
@@ -44,14 +48,16 @@ impl HeatMap {
     }
 
     /// The values the colours span: the data's range (widened if flat), or for a diverging
-    /// palette the range symmetric about its centre that holds every value. None without a
-    /// value that can be coloured (finite, and positive on a log scale).
+    /// palette with values on both sides of its centre the range symmetric about the centre
+    /// that holds every value. None without a value that can be coloured (finite, and positive
+    /// on a log scale).
     pub fn colour_range(&self) -> Option<Range<f64>> {
         let values = self.values.iter().flatten().flatten().copied();
         let values: Vec<f64> = values.filter(|&v| self.colourable(v)).collect();
         let fitted = axis::fit(values.iter().copied(), self.log, 0.0)?;
         match self.palette {
             Palette::Sequential => Some(fitted),
+            Palette::Diverging { centre } if self.side(&fitted, centre).is_some() => Some(fitted),
             Palette::Diverging { centre } => {
                 let c = self.scaled(centre);
                 let half = values
@@ -81,12 +87,36 @@ impl HeatMap {
         }
     }
 
-    /// The colour at `t` (0 to 1) of the palette.
-    pub fn colour_at(&self, t: f64) -> Colour {
+    /// Below (`Some(false)`) or above (`Some(true)`) `centre` when the whole of `range` is on
+    /// that side of it (a range that reaches the centre counts as on both sides).
+    fn side(&self, range: &Range<f64>, centre: f64) -> Option<bool> {
+        if range.end < centre {
+            Some(false)
+        } else if range.start > centre {
+            Some(true)
+        } else {
+            None
+        }
+    }
+
+    /// The colour at `t` (0 to 1) of the scale over `range`.
+    pub fn colour_at(&self, t: f64, range: &Range<f64>) -> Colour {
+        // How far into its half of RdBu a one-sided scale reaches towards the centre: short of
+        // the white, which stands for the centre itself.
+        const NEAR_CENTRE: f64 = 0.4;
         let c = match self.palette {
             Palette::Sequential => colorous::VIRIDIS.eval_continuous(t),
-            // RdBu runs from red to blue: low values blue.
-            Palette::Diverging { .. } => colorous::RED_BLUE.eval_continuous(1.0 - t),
+            // RdBu runs from red (0) to blue (1): low values blue.
+            Palette::Diverging { centre } => {
+                let u = match self.side(range, centre) {
+                    None => 1.0 - t,
+                    // Deep blue for the lowest value, lighter towards the centre.
+                    Some(false) => 1.0 - NEAR_CENTRE * t,
+                    // Light red nearest the centre, deep red for the highest.
+                    Some(true) => NEAR_CENTRE * (1.0 - t),
+                };
+                colorous::RED_BLUE.eval_continuous(u)
+            }
         };
         Colour(c.r, c.g, c.b)
     }
@@ -94,7 +124,7 @@ impl HeatMap {
     /// The colour of a cell holding `v`, on the scale over `range`.
     pub fn colour_of(&self, v: Option<f64>, range: Option<&Range<f64>>) -> Colour {
         match (v.filter(|&v| self.colourable(v)), range) {
-            (Some(v), Some(r)) => self.colour_at(self.fraction(v, r)),
+            (Some(v), Some(r)) => self.colour_at(self.fraction(v, r), r),
             _ => NO_VALUE,
         }
     }
@@ -141,13 +171,23 @@ pub fn edges(centres: &[f64], log: bool) -> Vec<f64> {
     out.into_iter().map(inv).collect()
 }
 
+/// The edges of the cells centred at `centres` along axis `a`: `k - 1/2` for the k-th of
+/// categories, else [`edges`].
+fn cell_edges(centres: &[f64], a: &Axis) -> Vec<f64> {
+    if a.categories.is_some() {
+        (0..=centres.len()).map(|k| k as f64 - 0.5).collect()
+    } else {
+        edges(centres, a.log)
+    }
+}
+
 /// The range of the first heat map's cells along x (or y) of a panel, if it has one.
 pub fn extent(p: &Panel, along_x: bool) -> Option<Range<f64>> {
     let h = p.series.iter().find_map(|s| s.heat.as_ref())?;
     let e = if along_x {
-        edges(&h.xs, p.x.log)
+        cell_edges(&h.xs, &p.x)
     } else {
-        edges(&h.ys, p.y.log)
+        cell_edges(&h.ys, &p.y)
     };
     Some(*e.first()?..*e.last()?)
 }
@@ -209,12 +249,12 @@ fn font(size: f64, c: &'static Colour) -> TextStyle<'static> {
 }
 
 /// Draws the cells of `h` on the plotting area `base` (its own pixels), `map` taking a point of
-/// the chart to them; `logs` are the panel's axes' log flags, `s` drawing units per pixel.
+/// the chart to them; `axes` are the panel's, `s` drawing units per pixel.
 pub fn draw_cells<DB: DrawingBackend>(
     base: &DrawingArea<DB, Shift>,
     h: &HeatMap,
     map: &dyn Fn((f64, f64)) -> (i32, i32),
-    (x_log, y_log): (bool, bool),
+    (x_axis, y_axis): (&Axis, &Axis),
     s: f64,
 ) -> Result<(), DrawError>
 where
@@ -222,8 +262,8 @@ where
 {
     h.check()?;
     let range = h.colour_range();
-    let (ex, ey) = (edges(&h.xs, x_log), edges(&h.ys, y_log));
-    let size = FONT * s;
+    let (ex, ey) = (cell_edges(&h.xs, x_axis), cell_edges(&h.ys, y_axis));
+    let size = CELL_FONT * s;
     for (r, row) in h.values.iter().enumerate() {
         for (c, v) in row.iter().enumerate() {
             let (x0, y0) = map((ex[c], ey[r]));
@@ -247,7 +287,7 @@ where
                 + 0.7152 * f64::from(fill.1)
                 + 0.0722 * f64::from(fill.2);
             let ink: &'static Colour = if lum < 128.0 { &WHITE } else { &INK };
-            let style = font(FONT * s, ink).pos(Pos::new(HPos::Center, VPos::Center));
+            let style = font(size, ink).pos(Pos::new(HPos::Center, VPos::Center));
             base.draw_text(&label, &style, ((x0 + x1) / 2, (y0 + y1) / 2))
                 .map_err(DrawError::backend)?;
         }
@@ -291,7 +331,7 @@ where
     for k in 0..bands {
         let a = strip_x + strip_w * k as f64 / bands as f64;
         let b = strip_x + strip_w * (k + 1) as f64 / bands as f64;
-        let colour = h.colour_at((k as f64 + 0.5) / bands as f64);
+        let colour = h.colour_at((k as f64 + 0.5) / bands as f64, &range);
         let rect = [(a.floor() as i32, y0), (b.ceil() as i32, y1)];
         area.draw(&Rectangle::new(rect, colour.filled()))
             .map_err(err)?;
@@ -375,6 +415,52 @@ mod tests {
     }
 
     #[test]
+    fn a_one_sided_ratio_scale_spans_its_values_in_one_hue() {
+        // Ratios of a robustness sweep, all below 1: the scale is theirs, not 0.08 to 12.
+        let h = map(
+            vec![vec![Some(0.085), Some(0.1)], vec![Some(0.136), None]],
+            Palette::Diverging { centre: 1.0 },
+            true,
+        );
+        let r = h.colour_range().unwrap();
+        assert!(r.start <= 0.085 && r.end >= 0.136 && r.end < 1.0, "{r:?}");
+        let (lo, hi) = (
+            h.colour_of(Some(0.085), Some(&r)),
+            h.colour_of(Some(0.136), Some(&r)),
+        );
+        let lum =
+            |c: Colour| 0.2126 * f64::from(c.0) + 0.7152 * f64::from(c.1) + 0.0722 * f64::from(c.2);
+        assert!(lo.2 > lo.0 && hi.2 > hi.0, "both blue: {lo:?} {hi:?}");
+        // The span is visible: the best ratio much darker than the worst, which is not white.
+        assert!(lum(hi) - lum(lo) > 60.0, "{lo:?} {hi:?}");
+        assert!(hi.0 < 200, "not the centre's white: {hi:?}");
+        // All above: red, deeper for the larger value.
+        let up = map(
+            vec![vec![Some(1.5), Some(3.0)], vec![None, None]],
+            Palette::Diverging { centre: 1.0 },
+            true,
+        );
+        let r = up.colour_range().unwrap();
+        let (a, b) = (
+            up.colour_of(Some(1.5), Some(&r)),
+            up.colour_of(Some(3.0), Some(&r)),
+        );
+        assert!(a.0 > a.2 && b.0 > b.2 && lum(b) < lum(a), "{a:?} {b:?}");
+    }
+
+    #[test]
+    fn category_cells_are_equally_wide_about_their_ticks() {
+        let a = Axis::categories("T_c", vec!["1.6".into(), "2.4".into(), "6.4".into()]);
+        assert_eq!(cell_edges(&[1.6, 2.4, 6.4], &a), vec![-0.5, 0.5, 1.5, 2.5]);
+        assert_eq!(a.range, Some(-0.5..2.5));
+        // Without categories the cells stay true to scale.
+        assert_eq!(
+            cell_edges(&[1.0, 2.0, 4.0], &Axis::new("x")),
+            vec![0.5, 1.5, 3.0, 5.0]
+        );
+    }
+
+    #[test]
     fn a_sequential_scale_spans_the_values() {
         let h = map(
             vec![vec![Some(1.0), Some(3.0)], vec![Some(2.0), Some(f64::NAN)]],
@@ -383,7 +469,7 @@ mod tests {
         );
         let r = h.colour_range().unwrap();
         assert_eq!(r, 1.0..3.0);
-        let (lo, hi) = (h.colour_at(0.0), h.colour_at(1.0));
+        let (lo, hi) = (h.colour_at(0.0, &r), h.colour_at(1.0, &r));
         assert_eq!(h.colour_of(Some(1.0), Some(&r)), lo);
         assert_eq!(h.colour_of(Some(3.0), Some(&r)), hi);
         assert_ne!(lo, hi);

@@ -109,6 +109,9 @@ pub struct Axis {
     pub integer: bool,
     /// The range; None: fitted to the data and the rules.
     pub range: Option<Range<f64>>,
+    /// Labels of equally wide categories at 0, 1, 2, ... (a heat map's grid values): each
+    /// tick at a category's centre, labelled with its label.
+    pub categories: Option<Vec<String>>,
 }
 
 impl Axis {
@@ -132,6 +135,17 @@ impl Axis {
             label: label.into(),
             integer: true,
             range: Some(first as f64 - 0.5..last.max(first) as f64 + 0.5),
+            ..Self::default()
+        }
+    }
+
+    /// An axis of equally wide categories labelled `labels`, over `-0.5 ..= n - 0.5`.
+    pub fn categories(label: impl Into<String>, labels: Vec<String>) -> Self {
+        Self {
+            label: label.into(),
+            integer: true,
+            range: Some(-0.5..labels.len() as f64 - 0.5),
+            categories: Some(labels),
             ..Self::default()
         }
     }

@@ -54,6 +54,32 @@ impl SettingAxis {
             a
         }
     }
+
+    /// The axis of a heat map over `levels`: one equally wide cell per level, its tick at the
+    /// cell's centre labelled with the level.
+    fn cells(&self, levels: &[f64]) -> Axis {
+        let labels = levels
+            .iter()
+            .map(|v| level_label(v * self.factor))
+            .collect();
+        Axis::categories(self.label.clone(), labels)
+    }
+}
+
+/// A grid value as its tick shows it: at most six significant digits, without trailing zeros
+/// (`1.6`, `20`, `0.0015`).
+fn level_label(v: f64) -> String {
+    if v == 0.0 || !v.is_finite() {
+        return format!("{v}");
+    }
+    let digits = (5 - v.abs().log10().floor() as i32).clamp(0, 12) as usize;
+    let s = format!("{v:.digits$}");
+    let s = if s.contains('.') {
+        s.trim_end_matches('0').trim_end_matches('.')
+    } else {
+        &s
+    };
+    s.replace('-', "\u{2212}")
 }
 
 /// Whether at least three values are evenly spaced (within 1 % of their mean step).
@@ -239,8 +265,8 @@ fn heat_figure(t: &SweepTable) -> Option<Figure> {
     };
     let panel = |title: String, label: &str, map: HeatMap| Panel {
         title,
-        x: ax.axis(),
-        y: ay.axis(),
+        x: ax.cells(&xs),
+        y: ay.cells(&ys),
         series: vec![Series::heat_map(label, map)],
         ..Panel::default()
     };
@@ -332,4 +358,24 @@ pub fn sweep_figures(t: &SweepTable) -> Vec<Figure> {
         figs.push(rms_figure(t, k, id));
     }
     figs
+}
+
+#[cfg(test)]
+mod tests {
+    use super::*;
+
+    #[test]
+    fn grid_values_are_labelled_short() {
+        assert_eq!(level_label(1.6), "1.6");
+        assert_eq!(level_label(6e-6 * 1e6), "6");
+        assert_eq!(level_label(20.0), "20");
+        assert_eq!(level_label(0.0015), "0.0015");
+        assert_eq!(level_label(-2.5), "\u{2212}2.5");
+        let ax = SettingAxis::of("x_region", &[5e-6, 1e-5]);
+        let cells = ax.cells(&[5e-6, 1e-5]);
+        assert_eq!(
+            cells.categories,
+            Some(vec!["5".to_string(), "10".to_string()])
+        );
+    }
 }
