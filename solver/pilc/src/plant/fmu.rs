@@ -1,7 +1,14 @@
-//! An FMI 2.0 co-simulation FMU as the plant, loaded with the `fmi` crate.
+//! An FMI 2.0 or FMI 3.0 co-simulation FMU as the plant.
 //!
 //! [`FmuFile`] is the unpacked and checked FMU, shared between threads; each [`FmuPlant`] is one
 //! instance of it (an FMI instance is not `Send`: each worker thread opens its own).
+//!
+//! Opening an FMU reads its `modelDescription.xml` from the archive first and says what the
+//! FMU is when pilc cannot drive it (Model Exchange only, FMI 1.0, ...); then it unpacks the
+//! archive into a folder of this process (`scratch`, entries outside it refused: `archive`),
+//! and checks the shared library before anything loads it (`library`). The version picks the
+//! instance: FMI 2.0 through the `fmi` crate (`v2`), FMI 3.0 on its raw bindings (`v3`); the
+//! learner sees one [`FmuPlant`] either way.
 //!
 //! Before an instance exists, the model description (read again here for what the `fmi`
 //! crate's schema drops: units and enumeration items) is checked for the variables
@@ -10,9 +17,9 @@
 //!
 //! Before every trial an instance is put back to its initial state in the first way that
 //! works: restoring the FMU state taken after initialisation (when it declares
-//! `canGetAndSetFMUstate`), else fmi2Reset and a new initialisation with the parameters set
-//! again, else (its reset failed) freeing the instance and instantiating it again. An
-//! instance can also take other `[plant]` settings of the same unpacked FMU
+//! `canGetAndSetFMUstate`), else a reset (fmi2Reset, fmi3Reset) and a new initialisation with
+//! the parameters set again, else (its reset failed) freeing the instance and instantiating it
+//! again. An instance can also take other `[plant]` settings of the same unpacked FMU
 //! ([`FmuPlant::configure`]: how a sweep's worker reuses its instance from run to run).
 //!
 //! Logging: by default pilc asks only for the FMU's categories of messages that report a
@@ -21,19 +28,29 @@
 //! for every step; [`FmuLog::All`] (`pilc run --fmu-log`) switches every category on. The
 //! messages go to the `log` crate under the target [`INSTANCE_NAME`].
 
+mod archive;
+mod library;
+mod scratch;
+mod v2;
+mod v3;
+
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
 use fmi::fmi2::import::Fmi2Import;
-use fmi::fmi2::instance::{CoSimulation, Common, FmuState, InstanceCS};
-use fmi::fmi2::{Fmi2Error, Fmi2Res};
-use fmi::traits::{FmiImport, FmiStatus};
+use fmi::traits::FmiImport;
 
-use super::model_description::{Causality, Kind, ModelDescription};
-use super::parameters::{self, Setting, Typed};
+pub use archive::ArchiveError;
+pub use library::LibraryProblem;
+pub use scratch::root as unpack_root;
+
+use super::flat::Flat;
+use super::model_description::{Causality, FmiVersion, Head, Kind, ModelDescription};
+use super::parameters::{self, Setting};
 use super::variables::{self, Mapping};
 use super::{
-    FmuIdentity, Outputs, Parameters, Plant, PlantError, PlantInfo, PlantOverrides, ResetStrategy,
+    CallStatus, FmuIdentity, Outputs, Parameters, Plant, PlantError, PlantInfo, PlantOverrides,
+    ResetStrategy,
 };
 
 /// The instance name pilc gives an FMU, also the `log` target of its messages.
@@ -53,27 +70,111 @@ pub enum FmuLog {
 const PROBLEM_CATEGORIES: [&str; 4] = ["warning", "discard", "error", "fatal"];
 
 /// The declared categories [`FmuLog::Problems`] switches on.
-fn problem_categories(import: &Fmi2Import) -> Vec<String> {
-    let declared = import.model_description().log_categories.as_ref();
-    declared
-        .map(|c| c.categories.as_slice())
-        .unwrap_or_default()
+fn problem_categories(head: &Head) -> Vec<String> {
+    head.log_categories
         .iter()
         .filter(|c| {
-            let name = c.name.to_ascii_lowercase();
+            let name = c.to_ascii_lowercase();
             PROBLEM_CATEGORIES.iter().any(|p| name.contains(p))
         })
-        .map(|c| c.name.clone())
+        .cloned()
         .collect()
+}
+
+/// How an instance is asked to log.
+#[derive(Clone, Copy)]
+enum Logging<'a> {
+    /// loggingOn = false.
+    Off,
+    /// Every category.
+    All,
+    /// Only these categories.
+    Only(&'a [&'a str]),
+}
+
+/// The names of the calls an instance makes, for messages.
+struct Calls {
+    set_real: &'static str,
+    get_real: &'static str,
+    get_integer: &'static str,
+    get_boolean: &'static str,
+    get_state: &'static str,
+    discard: &'static str,
+}
+
+/// Why a step did not complete.
+enum StepError {
+    /// The FMU discarded it (then [`Cs::discard_detail`] says more).
+    Discard,
+    /// Any other status, as it is written.
+    Status(&'static str),
+}
+
+/// One co-simulation instance of either version, as [`FmuPlant`] drives it.
+trait Cs {
+    /// Its version's call names.
+    fn calls(&self) -> &'static Calls;
+    /// Back to the instantiated state; false when that failed.
+    fn reset(&mut self) -> bool;
+    /// From instantiated to stepping at t = 0: experiment, parameters, initialisation.
+    fn initialise(
+        &mut self,
+        stop: f64,
+        settings: &[Setting],
+        md: &ModelDescription,
+    ) -> Result<(), PlantError>;
+    /// Takes the current state as its snapshot (into the snapshot's memory when there is one).
+    fn snapshot(&mut self) -> Result<(), CallStatus>;
+    /// Restores the snapshot; false when there is none or that failed.
+    fn restore(&mut self) -> bool;
+    /// Drops the snapshot.
+    fn forget_snapshot(&mut self);
+    /// Sets one Real / Float64.
+    fn set_real(&mut self, vr: u32, value: f64) -> Result<(), CallStatus>;
+    /// Reads Reals / Float64s into `out` (as many as `vrs`).
+    fn get_real(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), CallStatus>;
+    /// Reads integers (`true`: an enumeration) into `out`.
+    fn get_integer(&mut self, vrs: &[(u32, bool)], out: &mut [f64]) -> Result<(), CallStatus>;
+    /// Reads booleans into `out` as 0 or 1.
+    fn get_boolean(&mut self, vrs: &[u32], out: &mut [f64]) -> Result<(), CallStatus>;
+    /// One step of `h` from `t`.
+    fn do_step(&mut self, t: f64, h: f64) -> Result<(), StepError>;
+    /// After a discarded step: where the FMU got to and whether it can go on.
+    fn discard_detail(&mut self) -> String;
+}
+
+/// The unpacked FMU (its folder goes with it).
+#[allow(clippy::large_enum_variant, reason = "one per unpacked FMU")]
+enum Import {
+    /// As the `fmi` crate holds it.
+    V2(Fmi2Import),
+    /// The folder and the library's path inside it. Not an `Fmi3Import`: the `fmi` crate's
+    /// FMI 3.0 schema rejects valid model descriptions (its `BaseUnit` spells `A` and `K` in
+    /// lower case and refuses unknown attributes), and pilc reads the XML itself anyway.
+    V3 {
+        dir: tempfile::TempDir,
+        library: PathBuf,
+    },
+}
+
+impl Import {
+    fn dir(&self) -> &Path {
+        match self {
+            Import::V2(i) => i.archive_path(),
+            Import::V3 { dir, .. } => dir.path(),
+        }
+    }
 }
 
 /// The unpacked FMU and what was read from it, whatever the `[plant]` settings.
 struct Unpacked {
-    import: Fmi2Import,
+    // Field order: the import (and its folder) goes before this process's folder.
+    import: Import,
+    head: Head,
     md: ModelDescription,
     path: PathBuf,
-    once_per_process: bool,
     problem_categories: Vec<String>,
+    _scratch: Arc<scratch::ProcessDir>,
 }
 
 /// What every instance of an FMU with one set of `[plant]` settings shares: the unpacked FMU
@@ -85,50 +186,113 @@ struct Shared {
     substeps: usize,
 }
 
-/// An FMI 2.0 co-simulation FMU unpacked once and checked for the variables `[plant.variables]`
-/// names and the `[plant]` settings: it opens any number of [`FmuPlant`]s. Cheap to clone,
-/// `Send` and `Sync`.
+/// An FMI 2.0 or 3.0 co-simulation FMU unpacked once and checked for the variables
+/// `[plant.variables]` names and the `[plant]` settings: it opens any number of [`FmuPlant`]s.
+/// Cheap to clone, `Send` and `Sync`.
 #[derive(Clone)]
 pub struct FmuFile {
     shared: Arc<Shared>,
 }
 
+/// Reads, checks and unpacks the FMU `path` (see the module's text).
+fn unpack(path: &Path) -> Result<Unpacked, PlantError> {
+    let archive_err = |source| PlantError::Archive {
+        path: path.to_path_buf(),
+        source: Box::new(source),
+    };
+    let md_err = |source| PlantError::ModelDescription {
+        path: path.to_path_buf(),
+        source,
+    };
+    let mut archive = archive::Archive::open(path).map_err(archive_err)?;
+    let xml = archive.model_description().map_err(archive_err)?;
+    let head = Head::parse(&xml).map_err(md_err)?;
+    if let Some(what) = head.unsupported() {
+        return Err(PlantError::Unsupported {
+            path: path.to_path_buf(),
+            what,
+        });
+    }
+    let md = ModelDescription::parse(&xml).map_err(md_err)?;
+    let scratch = scratch::process_dir().map_err(|source| PlantError::Scratch {
+        dir: scratch::root(),
+        source,
+    })?;
+    let dir = tempfile::Builder::new()
+        .prefix("fmu-")
+        .tempdir_in(scratch.path())
+        .map_err(|source| PlantError::Scratch {
+            dir: scratch.path().to_path_buf(),
+            source,
+        })?;
+    archive.unpack(dir.path()).map_err(archive_err)?;
+    let schema_err = |source| PlantError::Schema {
+        path: path.to_path_buf(),
+        source: Flat(source),
+    };
+    let id = head
+        .co_simulation
+        .as_ref()
+        .map_or("", |cs| cs.model_identifier.as_str());
+    let import_err = |source| PlantError::Import {
+        path: path.to_path_buf(),
+        source,
+    };
+    let (import, library) = match head.version {
+        FmiVersion::V3 => {
+            let library = v3::library_path(id).map_err(import_err)?;
+            (
+                Import::V3 {
+                    dir,
+                    library: library.clone(),
+                },
+                library,
+            )
+        }
+        FmiVersion::V2 | FmiVersion::V1 => {
+            let import = Fmi2Import::new(dir, &xml).map_err(schema_err)?;
+            let library = import.shared_lib_path(id).map_err(import_err)?;
+            (Import::V2(import), library)
+        }
+    };
+    let on_disk = import.dir().join(&library);
+    let problem = if on_disk.exists() {
+        library::check(&on_disk).err()
+    } else {
+        let present = archive.names_under("binaries/");
+        Some(LibraryProblem::Missing {
+            present: if present.is_empty() {
+                "it has no binaries at all".into()
+            } else {
+                format!("it has {}", present.join(", "))
+            },
+        })
+    };
+    if let Some(problem) = problem {
+        return Err(PlantError::Library {
+            path: path.to_path_buf(),
+            library,
+            problem: Box::new(problem),
+        });
+    }
+    Ok(Unpacked {
+        import,
+        problem_categories: problem_categories(&head),
+        head,
+        md,
+        path: path.to_path_buf(),
+        _scratch: scratch,
+    })
+}
+
 impl FmuFile {
-    /// Unpacks `path` and checks its variables and the `[plant]` settings against its model
-    /// description.
+    /// Reads and checks `path` (what it is, its library), unpacks it, and checks its variables
+    /// and the `[plant]` settings against its model description.
     pub fn open(path: &Path, overrides: &PlantOverrides) -> Result<Self, PlantError> {
         if !path.is_file() {
             return Err(PlantError::NotFound(path.to_path_buf()));
         }
-        let import: Fmi2Import =
-            fmi::import::from_path(path).map_err(|source| PlantError::Import {
-                path: path.to_path_buf(),
-                source,
-            })?;
-        let xml = std::fs::read_to_string(import.archive_path().join("modelDescription.xml"))
-            .map_err(|source| PlantError::ReadModelDescription {
-                path: path.to_path_buf(),
-                source,
-            })?;
-        let md = ModelDescription::parse(&xml).map_err(|source| PlantError::ModelDescription {
-            path: path.to_path_buf(),
-            source,
-        })?;
-        let once_per_process = import
-            .model_description()
-            .co_simulation
-            .as_ref()
-            .and_then(|cs| cs.can_be_instantiated_only_once_per_process)
-            .unwrap_or(false);
-        let problem_categories = problem_categories(&import);
-        let fmu = Arc::new(Unpacked {
-            import,
-            md,
-            path: path.to_path_buf(),
-            once_per_process,
-            problem_categories,
-        });
-        Self::configured(fmu, overrides)
+        Self::configured(Arc::new(unpack(path)?), overrides)
     }
 
     /// The same unpacked FMU with other `[plant]` settings, checked against its model
@@ -162,17 +326,27 @@ impl FmuFile {
         &self.shared.fmu.path
     }
 
+    /// Its FMI version.
+    pub fn version(&self) -> FmiVersion {
+        self.shared.fmu.head.version
+    }
+
+    /// The folder it is unpacked in (removed when the last clone and instance are gone).
+    pub fn unpacked_dir(&self) -> &Path {
+        self.shared.fmu.import.dir()
+    }
+
     /// Whether the FMU declares canBeInstantiatedOnlyOncePerProcess (then no two instances may
     /// exist at once).
     pub fn once_per_process(&self) -> bool {
-        self.shared.fmu.once_per_process
+        let cs = self.shared.fmu.head.co_simulation.as_ref();
+        cs.is_some_and(|cs| cs.once_per_process)
     }
 
     /// A new instance, initialised for trials of `stop_time` seconds, with the log categories
     /// `log` asks for.
     pub fn instantiate(&self, stop_time: f64, log: FmuLog) -> Result<FmuPlant, PlantError> {
         let mut plant = FmuPlant {
-            initial: None,
             instance: None,
             shared: Arc::clone(&self.shared),
             log,
@@ -199,15 +373,12 @@ impl Shared {
     }
 }
 
-/// One instance of an FMI 2.0 co-simulation FMU, driven through the `fmi` crate.
+/// One instance of an FMI 2.0 or 3.0 co-simulation FMU.
 pub struct FmuPlant {
-    // Field order matters: the snapshot and the instance are dropped before the shared import
-    // (which owns the unpacked folder).
-    /// Snapshot of the initialised state, restored before each trial while the strategy is
-    /// [`ResetStrategy::FmuState`].
-    initial: Option<FmuState>,
+    // Field order matters: the instance (and the state it took) is dropped before the shared
+    // import (which owns the unpacked folder).
     /// None only while it is instantiated again.
-    instance: Option<InstanceCS>,
+    instance: Option<Box<dyn Cs>>,
     shared: Arc<Shared>,
     log: FmuLog,
     strategy: ResetStrategy,
@@ -218,7 +389,7 @@ pub struct FmuPlant {
     trial_value: f64,
 }
 
-fn call_err(call: &'static str, time: f64, detail: String, source: Fmi2Error) -> PlantError {
+fn call_err(call: &'static str, time: f64, detail: String, source: CallStatus) -> PlantError {
     PlantError::Call {
         call,
         time,
@@ -227,34 +398,20 @@ fn call_err(call: &'static str, time: f64, detail: String, source: Fmi2Error) ->
     }
 }
 
-/// `call` at t = 0 with nothing more to say.
-fn init_err(call: &'static str) -> impl FnOnce(Fmi2Error) -> PlantError {
-    move |e| call_err(call, 0.0, String::new(), e)
-}
-
 impl FmuPlant {
     /// Back to the initial state by the current strategy, falling back to the next one.
     fn restart(&mut self) -> Result<(), PlantError> {
         self.time = 0.0;
         if self.strategy == ResetStrategy::FmuState {
-            let restored = match &self.initial {
-                Some(s) => self
-                    .instance
-                    .as_mut()
-                    .expect("instantiated")
-                    .set_fmu_state(s)
-                    .ok(),
-                None => Err(Fmi2Error::Error),
-            };
-            if restored.is_ok() {
+            if self.instance().restore() {
                 return Ok(());
             }
             // From now on, and in summary.json, the next way.
-            self.initial = None;
+            self.instance().forget_snapshot();
             self.strategy = ResetStrategy::Reset;
         }
         if self.strategy == ResetStrategy::Reset {
-            if self.instance().reset().is_ok() {
+            if self.instance().reset() {
                 return self.initialise();
             }
             self.strategy = ResetStrategy::Reinstantiate;
@@ -265,7 +422,7 @@ impl FmuPlant {
 
     /// Loads `path`, checks it (see [`FmuFile::open`]), instantiates it for co-simulation
     /// (problem log categories only) and initialises it. `stop_time` is the trial length passed
-    /// to `fmi2SetupExperiment`. To open several instances, use [`FmuFile`].
+    /// to the initialisation. To open several instances, use [`FmuFile`].
     pub fn load(
         path: &Path,
         overrides: &PlantOverrides,
@@ -274,8 +431,8 @@ impl FmuPlant {
         FmuFile::open(path, overrides)?.instantiate(stop_time, FmuLog::default())
     }
 
-    fn instance(&mut self) -> &mut InstanceCS {
-        self.instance.as_mut().expect("instantiated")
+    fn instance(&mut self) -> &mut dyn Cs {
+        self.instance.as_deref_mut().expect("instantiated")
     }
 
     /// Takes the initialised state as the one each trial starts from, while the strategy is
@@ -284,22 +441,17 @@ impl FmuPlant {
         if self.strategy != ResetStrategy::FmuState {
             return Ok(());
         }
-        let taken = match self.initial.take() {
-            Some(s) => {
-                let updated = self.instance().update_fmu_state(&s).ok();
-                updated.map(|_| s)
-            }
-            None => self.instance().get_fmu_state(),
-        };
-        self.initial = Some(taken.map_err(init_err("fmi2GetFMUstate"))?);
-        Ok(())
+        let inst = self.instance();
+        let call = inst.calls().get_state;
+        inst.snapshot()
+            .map_err(|e| call_err(call, 0.0, String::new(), e))
     }
 
     /// Makes this instance one of `file` for trials of `stop_time` seconds, as
     /// [`FmuFile::instantiate`] would give it: `file` must be this instance's FMU with any
     /// `[plant]` settings ([`FmuFile::with_overrides`]). With the parameters and stop time it
     /// already has, nothing is called (every trial starts from the initial state anyway);
-    /// otherwise fmi2Reset (or, if that fails, a new instance), the parameters and the
+    /// otherwise a reset (or, if that fails, a new instance), the parameters and the
     /// initialisation again, and a new snapshot of the initial state.
     pub fn configure(&mut self, file: &FmuFile, stop_time: f64) -> Result<(), PlantError> {
         if !Arc::ptr_eq(&self.shared.fmu, &file.shared.fmu) {
@@ -318,7 +470,7 @@ impl FmuPlant {
             return Ok(());
         }
         self.strategy = self.shared.first_strategy();
-        let reset = self.instance.as_mut().map(|i| i.reset().is_ok());
+        let reset = self.instance.as_mut().map(|i| i.reset());
         if reset != Some(true) {
             self.instantiate()?;
         }
@@ -329,41 +481,25 @@ impl FmuPlant {
     fn instantiate(&mut self) -> Result<(), PlantError> {
         // The old instance (and any state it owns) goes before the new one exists: an FMU may
         // allow only one instance per process.
-        self.initial = None;
         self.instance = None;
-        let sh = &self.shared.fmu;
-        let instantiate_err = |source| PlantError::Instantiate {
-            path: sh.path.clone(),
-            source,
+        let fmu = &self.shared.fmu;
+        let names: Vec<&str> = fmu.problem_categories.iter().map(String::as_str).collect();
+        let logging = match self.log {
+            FmuLog::All => Logging::All,
+            // Nothing to choose from: debug logging off, as FMI defines loggingOn.
+            FmuLog::Problems if names.is_empty() => Logging::Off,
+            FmuLog::Problems => Logging::Only(&names),
         };
-        let log_err = |e| call_err("fmi2SetDebugLogging", 0.0, String::new(), e);
-        let instance = match self.log {
-            FmuLog::All => {
-                let mut inst = sh
-                    .import
-                    .instantiate_cs(INSTANCE_NAME, false, true)
-                    .map_err(instantiate_err)?;
-                // No categories named: every category (FMI 2.0, fmi2SetDebugLogging).
-                inst.set_debug_logging(true, &[]).map_err(log_err)?;
-                inst
-            }
-            FmuLog::Problems if sh.problem_categories.is_empty() => {
-                // Nothing to choose from: debug logging off, as FMI 2.0 defines loggingOn.
-                sh.import
-                    .instantiate_cs(INSTANCE_NAME, false, false)
-                    .map_err(instantiate_err)?
-            }
-            FmuLog::Problems => {
-                let mut inst = sh
-                    .import
-                    .instantiate_cs(INSTANCE_NAME, false, true)
-                    .map_err(instantiate_err)?;
-                let names: Vec<&str> = sh.problem_categories.iter().map(String::as_str).collect();
-                // Every category off, then the problem categories on.
-                inst.set_debug_logging(false, &[]).map_err(log_err)?;
-                inst.set_debug_logging(true, &names).map_err(log_err)?;
-                inst
-            }
+        let instance: Box<dyn Cs> = match &fmu.import {
+            Import::V2(import) => Box::new(v2::instantiate(import, &fmu.path, logging)?),
+            Import::V3 { dir, library } => Box::new(v3::instantiate(
+                dir.path(),
+                library,
+                &fmu.head,
+                &fmu.md,
+                &fmu.path,
+                logging,
+            )?),
         };
         self.instance = Some(instance);
         Ok(())
@@ -373,41 +509,8 @@ impl FmuPlant {
     fn initialise(&mut self) -> Result<(), PlantError> {
         let stop = self.stop_time;
         let shared = Arc::clone(&self.shared);
-        let inst = self.instance();
-        inst.setup_experiment(None, 0.0, Some(stop))
-            .map_err(init_err("fmi2SetupExperiment"))?;
-        for s in &shared.settings {
-            let vr = [s.value_reference];
-            let (call, result) = match s.value {
-                Typed::Real(v) => ("fmi2SetReal", inst.set_real(&vr, &[v])),
-                Typed::Integer(v) => ("fmi2SetInteger", inst.set_integer(&vr, &[v])),
-                Typed::Boolean(v) => ("fmi2SetBoolean", inst.set_boolean(&vr, &[i32::from(v)])),
-            };
-            result.map_err(|e| call_err(call, 0.0, format!(": {} = {:?}", s.name, s.value), e))?;
-        }
-        Common::enter_initialization_mode(inst).map_err(init_err("fmi2EnterInitializationMode"))?;
-        inst.exit_initialization_mode()
-            .map_err(init_err("fmi2ExitInitializationMode"))?;
-        Ok(())
-    }
-
-    /// The error for an fmi2Discard of the step from `t`, with what the status queries say.
-    fn discarded(&mut self, t: f64) -> PlantError {
-        let inst = self.instance();
-        let reached = match inst.last_successful_time() {
-            Ok(last) => format!("; the FMU got to t = {last:.6} s (fmi2LastSuccessfulTime)"),
-            Err(e) => format!("; fmi2GetRealStatus(fmi2LastSuccessfulTime) returned {e}"),
-        };
-        let ends = match inst.terminated() {
-            Ok(true) => " and cannot continue (fmi2Terminated)".to_string(),
-            Ok(false) => " and could continue with a smaller step, which pilc does not try".into(),
-            Err(e) => format!(", fmi2GetBooleanStatus(fmi2Terminated) returned {e}"),
-        };
-        PlantError::Step {
-            time: t,
-            status: "fmi2Discard",
-            detail: reached + &ends,
-        }
+        self.instance()
+            .initialise(stop, &shared.settings, &shared.fmu.md)
     }
 
     /// A hint for a failed step when the FMU's default step is shorter than pilc's.
@@ -426,16 +529,16 @@ impl FmuPlant {
 impl Plant for FmuPlant {
     fn describe(&self) -> PlantInfo {
         let fmu = &self.shared.fmu;
-        let md = fmu.import.model_description();
-        let model_identifier = md
+        let head = &fmu.head;
+        let model_identifier = head
             .co_simulation
             .as_ref()
-            .map_or_else(|| md.model_name.clone(), |cs| cs.model_identifier.clone());
+            .map_or_else(|| head.model_name.clone(), |cs| cs.model_identifier.clone());
         let identity = FmuIdentity {
             path: std::path::absolute(&fmu.path).unwrap_or_else(|_| fmu.path.clone()),
-            guid: md.guid.clone(),
+            guid: head.guid.clone(),
             model_identifier,
-            generation_tool: md.generation_tool.clone(),
+            generation_tool: head.generation_tool.clone(),
             reset: Some(self.strategy),
         };
         PlantInfo {
@@ -456,10 +559,10 @@ impl Plant for FmuPlant {
         };
         let (vr, raw) = (trial.value_reference, trial.from_si(self.trial_value));
         let name = trial.name.clone();
-        self.instance()
-            .set_real(&[vr], &[raw])
-            .map_err(|e| call_err("fmi2SetReal", 0.0, format!(": {name} = {raw}"), e))?;
-        Ok(())
+        let inst = self.instance();
+        let call = inst.calls().set_real;
+        inst.set_real(vr, raw)
+            .map_err(|e| call_err(call, 0.0, format!(": {name} = {raw}"), e))
     }
 
     fn set_trial(&mut self, trial: usize) {
@@ -472,14 +575,16 @@ impl Plant for FmuPlant {
         // between the cores.
         let (time, m) = (self.time, &self.shared.mapping);
         let mut v = [0.0, f64::NAN];
-        let inst = self.instance.as_mut().expect("instantiated");
+        let inst = self.instance.as_deref_mut().expect("instantiated");
+        let call = inst.calls().get_real;
         match &m.friction {
             Some(f) => inst.get_real(&[m.position.value_reference, f.value_reference], &mut v),
             None => inst.get_real(&[m.position.value_reference], &mut v[..1]),
         }
-        .map_err(|e| call_err("fmi2GetReal", time, String::new(), e))?;
+        .map_err(|e| call_err(call, time, String::new(), e))?;
         if !v[0].is_finite() {
             return Err(PlantError::NonFiniteOutput {
+                call,
                 name: m.position.name.clone(),
                 value: v[0],
                 time,
@@ -495,25 +600,25 @@ impl Plant for FmuPlant {
         let current = &self.shared.mapping.current;
         let (vr, raw) = (current.value_reference, current.from_si(i));
         let substeps = self.shared.substeps;
-        if let Err(e) = self.instance().set_real(&[vr], &[raw]) {
+        let inst = self.instance.as_deref_mut().expect("instantiated");
+        if let Err(e) = inst.set_real(vr, raw) {
             let name = &self.shared.mapping.current.name;
-            return Err(call_err("fmi2SetReal", t, format!(": {name} = {raw}"), e));
+            let call = inst.calls().set_real;
+            return Err(call_err(call, t, format!(": {name} = {raw}"), e));
         }
         let sub = h / substeps as f64;
         for k in 0..substeps {
             let start = t + k as f64 * sub;
-            let status = match self.instance().do_step(start, sub, true) {
-                Ok(Fmi2Res::OK | Fmi2Res::Warning) => continue,
-                Err(Fmi2Error::Discard) => return Err(self.discarded(start)),
-                Ok(Fmi2Res::Pending) => "fmi2Pending (asynchronous steps are not supported)",
-                Err(Fmi2Error::Error) => "fmi2Error",
-                Err(Fmi2Error::Fatal) => "fmi2Fatal",
-                Err(Fmi2Error::TypesPlatformMismatch(_)) => "a types-platform mismatch",
+            let inst = self.instance.as_deref_mut().expect("instantiated");
+            let (status, detail) = match inst.do_step(start, sub) {
+                Ok(()) => continue,
+                Err(StepError::Discard) => (inst.calls().discard, inst.discard_detail()),
+                Err(StepError::Status(s)) => (s, self.step_hint(sub)),
             };
             return Err(PlantError::Step {
                 time: start,
                 status,
-                detail: self.step_hint(sub),
+                detail,
             });
         }
         self.time = t + h;
@@ -521,49 +626,42 @@ impl Plant for FmuPlant {
     }
 
     /// Every parameter (causality `parameter`) the FMU declares as Real, Integer, Boolean (as
-    /// 0 or 1) or Enumeration, read back with fmi2GetReal / GetInteger / GetBoolean.
+    /// 0 or 1) or Enumeration, read back with its version's getters.
     fn parameters(&mut self) -> Result<Parameters, PlantError> {
         let (mut reals, mut integers, mut booleans) = (Vec::new(), Vec::new(), Vec::new());
         for v in &self.shared.fmu.md.variables {
             if v.causality != Causality::Parameter {
                 continue;
             }
-            let entry = (v.name.clone(), v.value_reference);
+            let (name, vr) = (v.name.clone(), v.value_reference);
             match v.kind {
-                Kind::Real { .. } => reals.push(entry),
-                Kind::Integer | Kind::Enumeration { .. } => integers.push(entry),
-                Kind::Boolean => booleans.push(entry),
-                Kind::String => {}
+                Kind::Real { .. } => reals.push((name, vr)),
+                Kind::Integer => integers.push((name, (vr, false))),
+                Kind::Enumeration { .. } => integers.push((name, (vr, true))),
+                Kind::Boolean => booleans.push((name, vr)),
+                Kind::String | Kind::Other(_) => {}
             }
         }
         let time = self.time;
-        let inst = self.instance.as_mut().expect("instantiated");
+        let inst = self.instance.as_deref_mut().expect("instantiated");
+        let calls = inst.calls();
+        let err = |call| move |e| call_err(call, time, ": parameters".into(), e);
         let mut out = Parameters::new();
         let vrs: Vec<u32> = reals.iter().map(|(_, vr)| *vr).collect();
         let mut values = vec![0.0; vrs.len()];
         inst.get_real(&vrs, &mut values)
-            .map_err(|e| call_err("fmi2GetReal", time, ": parameters".into(), e))?;
+            .map_err(err(calls.get_real))?;
         out.extend(reals.into_iter().map(|(n, _)| n).zip(values));
-        let vrs: Vec<u32> = integers.iter().map(|(_, vr)| *vr).collect();
-        let mut values = vec![0; vrs.len()];
+        let vrs: Vec<(u32, bool)> = integers.iter().map(|(_, vr)| *vr).collect();
+        let mut values = vec![0.0; vrs.len()];
         inst.get_integer(&vrs, &mut values)
-            .map_err(|e| call_err("fmi2GetInteger", time, ": parameters".into(), e))?;
-        out.extend(
-            integers
-                .into_iter()
-                .map(|(n, _)| n)
-                .zip(values.into_iter().map(f64::from)),
-        );
+            .map_err(err(calls.get_integer))?;
+        out.extend(integers.into_iter().map(|(n, _)| n).zip(values));
         let vrs: Vec<u32> = booleans.iter().map(|(_, vr)| *vr).collect();
-        let mut values = vec![0; vrs.len()];
+        let mut values = vec![0.0; vrs.len()];
         inst.get_boolean(&vrs, &mut values)
-            .map_err(|e| call_err("fmi2GetBoolean", time, ": parameters".into(), e))?;
-        out.extend(
-            booleans
-                .into_iter()
-                .map(|(n, _)| n)
-                .zip(values.into_iter().map(|b| f64::from(u8::from(b != 0)))),
-        );
+            .map_err(err(calls.get_boolean))?;
+        out.extend(booleans.into_iter().map(|(n, _)| n).zip(values));
         Ok(out)
     }
 }

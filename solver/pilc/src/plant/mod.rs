@@ -1,8 +1,9 @@
 //! The plant a trial runs against: anything that can be reset, read, stepped and asked for its
-//! parameters. [`FmuPlant`] drives an FMI 2.0 co-simulation FMU through the `fmi` crate,
-//! [`EmbeddedPlant`] the `ballscrew-model` crate in-process.
+//! parameters. [`FmuPlant`] drives an FMI 2.0 or FMI 3.0 co-simulation FMU, [`EmbeddedPlant`]
+//! the `ballscrew-model` crate in-process.
 
 mod embedded;
+mod flat;
 mod fmu;
 pub mod model_description;
 mod overrides;
@@ -16,8 +17,11 @@ use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
 pub use embedded::EmbeddedPlant;
-pub use fmu::{FmuFile, FmuLog, FmuPlant, INSTANCE_NAME};
-pub use model_description::ModelDescriptionError;
+pub use flat::Flat;
+pub use fmu::{
+    unpack_root, ArchiveError, FmuFile, FmuLog, FmuPlant, LibraryProblem, INSTANCE_NAME,
+};
+pub use model_description::{FmiVersion, ModelDescriptionError};
 pub use overrides::{FrictionName, OverridesError, PlantOverrides, PlantPreset};
 pub use parameters::{Entry, ParameterError, ParameterProblem};
 pub use variables::{ChannelProblem, VariableError};
@@ -43,9 +47,9 @@ pub struct PlantInfo {
 pub enum ResetStrategy {
     /// It can get and set its state: the state taken after initialisation is restored.
     FmuState,
-    /// fmi2Reset, then setup, parameters and initialisation again.
+    /// fmi2Reset (fmi3Reset), then setup, parameters and initialisation again.
     Reset,
-    /// Its fmi2Reset failed: the instance is freed, instantiated again and initialised.
+    /// Its reset failed: the instance is freed, instantiated again and initialised.
     Reinstantiate,
 }
 
@@ -164,14 +168,15 @@ pub enum PlantError {
     /// The FMU file is not there.
     #[error("FMU file {} does not exist", .0.display())]
     NotFound(PathBuf),
-    /// The unpacked FMU's `modelDescription.xml` cannot be read.
-    #[error("{}: cannot read its modelDescription.xml", path.display())]
-    ReadModelDescription {
+    /// The file is no zip archive, or one without `modelDescription.xml`, or one pilc does
+    /// not unpack.
+    #[error("{} is not a loadable FMU", path.display())]
+    Archive {
         /// The FMU file.
         path: PathBuf,
-        /// Why reading failed.
+        /// What is wrong with the archive.
         #[source]
-        source: std::io::Error,
+        source: Box<ArchiveError>,
     },
     /// The FMU's `modelDescription.xml` is not one pilc can use.
     #[error("{}: cannot read its modelDescription.xml", path.display())]
@@ -182,7 +187,56 @@ pub enum PlantError {
         #[source]
         source: ModelDescriptionError,
     },
-    /// The `fmi` crate cannot unpack or load the FMU.
+    /// An FMU of a kind pilc does not drive (`what` says which, e.g. `an FMI 1.0 FMU (Model
+    /// Exchange)`).
+    #[error(
+        "{} is {what}: pilc drives FMI 2.0 and FMI 3.0 FMUs for Co-Simulation",
+        path.display()
+    )]
+    Unsupported {
+        /// The FMU file.
+        path: PathBuf,
+        /// What it is.
+        what: String,
+    },
+    /// The `fmi` crate's schema rejects the model description pilc read.
+    #[error("{}: the fmi crate cannot read its modelDescription.xml", path.display())]
+    Schema {
+        /// The FMU file.
+        path: PathBuf,
+        /// The `fmi` crate's error, its causes said once.
+        #[source]
+        source: Flat<fmi::Error>,
+    },
+    /// The shared library is missing or could not be loaded safely (checked before loading).
+    #[error("{}: its library {} cannot be loaded", path.display(), library.display())]
+    Library {
+        /// The FMU file.
+        path: PathBuf,
+        /// The library's path inside the FMU, e.g. `binaries/linux64/M.so`.
+        library: PathBuf,
+        /// What is wrong with it.
+        #[source]
+        problem: Box<LibraryProblem>,
+    },
+    /// The folder FMUs are unpacked into cannot be made.
+    #[error("cannot make a folder to unpack the FMU in, under {}", dir.display())]
+    Scratch {
+        /// Where.
+        dir: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The library lacks a function pilc calls.
+    #[error("{}: its library has no {function}, which pilc calls", path.display())]
+    MissingFunction {
+        /// The FMU file.
+        path: PathBuf,
+        /// The missing function, e.g. `fmi3DoStep`.
+        function: &'static str,
+    },
+    /// The `fmi` crate cannot load the FMU.
     #[error("{} is not a loadable FMU", path.display())]
     Import {
         /// The FMU file.
@@ -191,7 +245,7 @@ pub enum PlantError {
         #[source]
         source: fmi::Error,
     },
-    /// fmi2Instantiate failed.
+    /// fmi2Instantiate (fmi3InstantiateCoSimulation) failed, or its library did not load.
     #[error("{}: instantiation failed", path.display())]
     Instantiate {
         /// The FMU file.
@@ -242,10 +296,13 @@ pub enum PlantError {
         detail: String,
         /// The status the FMU returned.
         #[source]
-        source: fmi::fmi2::Fmi2Error,
+        source: CallStatus,
     },
-    /// fmi2DoStep from `time` did not complete: `status` is what it returned.
-    #[error("fmi2DoStep from t = {time:.6} s returned {status}{detail}")]
+    /// fmi2DoStep (fmi3DoStep) from `time` did not complete: `status` is what it returned.
+    #[error(
+        "{} from t = {time:.6} s returned {status}{detail}",
+        do_step_name(status)
+    )]
     Step {
         /// Where the step started \[s\].
         time: f64,
@@ -262,9 +319,11 @@ pub enum PlantError {
         /// The model's message.
         detail: String,
     },
-    /// fmi2GetReal gave a NaN or infinite value of an output the learner reads.
-    #[error("fmi2GetReal returned {name} = {value} at t = {time:.6} s")]
+    /// fmi2GetReal (fmi3GetFloat64) gave a NaN or infinite value of an output the learner reads.
+    #[error("{call} returned {name} = {value} at t = {time:.6} s")]
     NonFiniteOutput {
+        /// The getter, e.g. `fmi2GetReal`.
+        call: &'static str,
         /// The output variable.
         name: String,
         /// Its value.
@@ -272,4 +331,24 @@ pub enum PlantError {
         /// The simulation time \[s\].
         time: f64,
     },
+}
+
+/// The status an FMI call returned, of either version.
+#[derive(Debug, thiserror::Error)]
+pub enum CallStatus {
+    /// An FMI 2.0 status.
+    #[error(transparent)]
+    Fmi2(fmi::fmi2::Fmi2Error),
+    /// An FMI 3.0 status.
+    #[error(transparent)]
+    Fmi3(fmi::fmi3::Fmi3Error),
+}
+
+/// The step function a [`PlantError::Step`] status came from.
+fn do_step_name(status: &str) -> &'static str {
+    if status.starts_with("fmi3") {
+        "fmi3DoStep"
+    } else {
+        "fmi2DoStep"
+    }
 }

@@ -1,12 +1,20 @@
 //! What pilc needs from an FMU's `modelDescription.xml` that the `fmi` crate's schema does not
 //! keep (it drops a Real's `unit`, the enumeration items and the unit factors): each
 //! variable's type, causality and unit, `UnitDefinitions` (base units, factor, offset), the
-//! items of each enumeration type, and the co-simulation capabilities. Read with quick-xml's
-//! serde support; everything else in the file is ignored.
+//! items of each enumeration type, and the co-simulation capabilities, from FMI 2.0's
+//! `ScalarVariable`s or FMI 3.0's typed variable elements (`fmi3`); and what the FMU is, from
+//! the root (`head`). Read with quick-xml's serde support; everything else in the file is
+//! ignored.
+
+mod fmi3;
+mod head;
 
 use std::collections::BTreeMap;
 
 use serde::Deserialize;
+
+use super::flat::Flat;
+pub use head::{CoSimulation, FmiVersion, Head};
 
 /// Exponents of the SI base units, in the order of FMI 2.0's `BaseUnit` attributes.
 pub const BASE_UNITS: [&str; 8] = ["kg", "m", "s", "A", "K", "mol", "cd", "rad"];
@@ -45,7 +53,7 @@ impl BaseUnit {
     }
 }
 
-/// A variable's `causality` (FMI 2.0).
+/// A variable's `causality` (FMI 2.0; FMI 3.0's structural parameters count as parameters).
 #[derive(Clone, Copy, Debug, PartialEq, Eq)]
 pub enum Causality {
     /// Set by the importer between steps.
@@ -95,6 +103,8 @@ pub enum Kind {
         /// Each item's name and value, in declaration order.
         items: Vec<(String, i32)>,
     },
+    /// A type pilc neither sets nor reads (FMI 3.0: `Float32`, `UInt8`, ..., or `an array`).
+    Other(&'static str),
 }
 
 impl Kind {
@@ -106,11 +116,12 @@ impl Kind {
             Kind::Boolean => "Boolean",
             Kind::String => "String",
             Kind::Enumeration { .. } => "Enumeration",
+            Kind::Other(name) => name,
         }
     }
 }
 
-/// One `ScalarVariable`.
+/// One variable (FMI 2.0: a `ScalarVariable`).
 #[derive(Clone, Debug, PartialEq)]
 pub struct Variable {
     /// Its name.
@@ -130,11 +141,12 @@ pub struct Variable {
 pub struct ModelDescription {
     /// Who has these variables, for messages: "the FMU" or "the embedded model".
     pub owner: &'static str,
-    /// Every `ScalarVariable`, in file order.
+    /// Every variable, in file order.
     pub variables: Vec<Variable>,
     /// Unit name -> its base units.
     pub units: BTreeMap<String, BaseUnit>,
-    /// `canGetAndSetFMUstate` of its co-simulation capabilities.
+    /// `canGetAndSetFMUstate` (FMI 3.0: `canGetAndSetFMUState`) of its co-simulation
+    /// capabilities.
     pub can_get_and_set_fmu_state: bool,
     /// `DefaultExperiment stepSize`, when given.
     pub default_step: Option<f64>,
@@ -292,25 +304,62 @@ impl From<XmlBaseUnit> for BaseUnit {
 /// Why a text is no `modelDescription.xml` pilc can use.
 #[derive(Debug, thiserror::Error)]
 pub enum ModelDescriptionError {
-    /// The text is no XML of the FMI 2.0 schema.
-    #[error("not an FMI 2.0 model description")]
-    Xml(#[from] quick_xml::DeError),
+    /// The text is no XML of a model description (its parser's message, once).
+    #[error(transparent)]
+    Xml(Flat<quick_xml::DeError>),
+    /// The root has no `fmiVersion`.
+    #[error("its root element has no fmiVersion attribute")]
+    NoVersion,
+    /// An `fmiVersion` pilc does not know.
+    #[error("fmiVersion \"{0}\" is none of 1.0, 2.0 and 3.0")]
+    UnknownVersion(String),
     /// A variable declares none of Real, Integer, Boolean, String or Enumeration.
     #[error("variable {0} has no type element")]
     Untyped(String),
 }
 
+/// A `causality` attribute (FMI's default: local).
+fn causality(attribute: Option<&str>) -> Causality {
+    match attribute.unwrap_or("local") {
+        "input" => Causality::Input,
+        "output" => Causality::Output,
+        "parameter" | "structuralParameter" => Causality::Parameter,
+        "calculatedParameter" => Causality::CalculatedParameter,
+        "independent" => Causality::Independent,
+        _ => Causality::Local,
+    }
+}
+
+fn xml<'de, T: Deserialize<'de>>(text: &'de str) -> Result<T, ModelDescriptionError> {
+    quick_xml::de::from_str(text).map_err(|e| ModelDescriptionError::Xml(Flat(e)))
+}
+
+fn units(u: Option<XmlUnits>) -> BTreeMap<String, BaseUnit> {
+    u.map(|u| u.units)
+        .unwrap_or_default()
+        .into_iter()
+        .map(|u| (u.name, u.base_unit.unwrap_or_default().into()))
+        .collect()
+}
+
 impl ModelDescription {
-    /// Parses the text of a `modelDescription.xml`.
-    pub fn parse(xml: &str) -> Result<Self, ModelDescriptionError> {
-        let root: XmlRoot = quick_xml::de::from_str(xml)?;
-        let units: BTreeMap<String, BaseUnit> = root
-            .unit_definitions
-            .map(|u| u.units)
-            .unwrap_or_default()
-            .into_iter()
-            .map(|u| (u.name, u.base_unit.unwrap_or_default().into()))
-            .collect();
+    /// Parses the text of a `modelDescription.xml` of FMI 2.0 or 3.0 (by its `fmiVersion`).
+    pub fn parse(text: &str) -> Result<Self, ModelDescriptionError> {
+        if Head::parse(text)?.version == FmiVersion::V3 {
+            let mut root: fmi3::XmlRoot3 = xml(text)?;
+            return Ok(Self {
+                owner: "the FMU",
+                variables: root.variables(),
+                units: units(root.unit_definitions),
+                can_get_and_set_fmu_state: root
+                    .co_simulation
+                    .and_then(|c| c.can_get_and_set_fmu_state)
+                    .unwrap_or(false),
+                default_step: root.default_experiment.and_then(|d| d.step_size),
+            });
+        }
+        let root: XmlRoot = xml(text)?;
+        let units = units(root.unit_definitions);
         let mut type_units = BTreeMap::new();
         let mut enums = BTreeMap::new();
         for t in root.type_definitions.map(|t| t.types).unwrap_or_default() {
@@ -333,14 +382,7 @@ impl ModelDescription {
             .map(|m| m.variables)
             .unwrap_or_default()
         {
-            let causality = match v.causality.as_deref().unwrap_or("local") {
-                "input" => Causality::Input,
-                "output" => Causality::Output,
-                "parameter" => Causality::Parameter,
-                "calculatedParameter" => Causality::CalculatedParameter,
-                "independent" => Causality::Independent,
-                _ => Causality::Local,
-            };
+            let causality = causality(v.causality.as_deref());
             let declared = |t: Option<String>| t.unwrap_or_default();
             let kind = if let Some(r) = v.real {
                 let unit = r.unit.or_else(|| {

@@ -107,6 +107,14 @@ pub enum ParameterProblem {
     /// A String variable.
     #[error("`{0}` is a String, which pilc does not set")]
     StringVariable(String),
+    /// A variable of a type pilc does not set (FMI 3.0's Float32, UInt8, ..., arrays).
+    #[error("`{name}` is {kind}, which pilc does not set (it sets Float64, Int32, Boolean and Enumeration scalars)")]
+    OtherType {
+        /// The variable.
+        name: String,
+        /// Its type, e.g. `Float32` or `an array`.
+        kind: &'static str,
+    },
     /// The variable is the current input the learner drives.
     #[error("`{0}` is the current the learner drives")]
     DrivenCurrent(String),
@@ -221,6 +229,12 @@ fn typed(
             }
         }
         (Kind::String, _) => return Err(ParameterProblem::StringVariable(name.to_string())),
+        (Kind::Other(kind), _) => {
+            return Err(ParameterProblem::OtherType {
+                name: name.to_string(),
+                kind,
+            })
+        }
     };
     Ok(Setting {
         name: name.to_string(),
