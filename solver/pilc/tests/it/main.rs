@@ -9,6 +9,7 @@ mod config_examples;
 mod experiment;
 mod faults;
 mod fmu_faults;
+mod fmu_load;
 mod fmu_plant;
 mod golden;
 mod identify;
