@@ -38,7 +38,10 @@ fn said_once(e: &(dyn Error + 'static)) -> String {
     line
 }
 
-fn md_only(xml: &str) -> Vec<(String, Vec<u8>)> {
+/// An archive's entries: (name, bytes).
+type Entries = Vec<(String, Vec<u8>)>;
+
+fn md_only(xml: &str) -> Entries {
     vec![("modelDescription.xml".into(), xml.as_bytes().to_vec())]
 }
 
@@ -70,10 +73,10 @@ fn a_truncated_library_is_refused_before_it_is_loaded() {
 #[test]
 fn a_library_that_cannot_load_is_named_for_what_is_wrong() {
     let d = tempfile::tempdir().unwrap();
-    let with = |name: &str, change: &dyn Fn(&mut Vec<(String, Vec<u8>)>)| {
+    let with = |name: &str, change: &dyn Fn(&mut Entries)| {
         altered_fmu(&d.path().join(name), |e| change(e))
     };
-    let lib = |e: &mut Vec<(String, Vec<u8>)>| e.iter().position(|(n, _)| n == LIBRARY).unwrap();
+    let lib = |e: &mut Entries| e.iter().position(|(n, _)| n == LIBRARY).unwrap();
     let missing = with("missing.fmu", &|e| {
         let k = lib(e);
         e[k].0 = "binaries/win64/BallScrewStage.dll".into();
