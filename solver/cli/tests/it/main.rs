@@ -1,5 +1,6 @@
 //! The integration tests of the `pilc` binary, in one test binary: errors and the basic commands
-//! ([`cli`]), the C export ([`export_c`]), a failing FMU ([`fmu_faults`]), identification
+//! ([`cli`]), the C export ([`export_c`]), a failing FMU ([`fmu_faults`]), loading FMUs
+//! ([`fmu_load`]), identification
 //! ([`identify`]), the report ([`report`]), the run folder under refusals, pipes and signals
 //! ([`run_integrity`]), learning sessions ([`session`]), signal formats and the FMU log
 //! ([`signals_and_logs`]) and sweeps ([`sweep`]).
@@ -7,6 +8,7 @@
 mod cli;
 mod export_c;
 mod fmu_faults;
+mod fmu_load;
 mod identify;
 mod report;
 mod run_integrity;
