@@ -414,6 +414,7 @@ where
     }
     // One minimum-maximum pair per pixel column of the figure (two per column of a 2x PNG).
     let buckets = ((f64::from(pw) / s.0) as usize).max(100);
+    let mut sparse = Vec::new();
     for series in p.series.iter().filter(|s| s.heat.is_none()) {
         let w = if series.points.len() > DENSE {
             1.5
@@ -434,14 +435,32 @@ where
             Stroke::None => Ok(()),
         }
         .map_err(err)?;
-        if let Some(m) = series.marker {
-            let plot = chart.plotting_area();
-            let (dx, dy) = plot.get_base_pixel();
-            let base = plot.strip_coord_spec();
-            for &q in &pts {
-                let (px, py) = plot.map_coordinate(&q);
-                marker_at(&base, m, (px - dx, py - dy), series.colour, s)?;
+        match (series.marker, series.marker_count) {
+            (Some(m), Some(n)) if n < pts.len() => sparse.push((m, n, series.colour, pts)),
+            (Some(m), _) => {
+                let plot = chart.plotting_area();
+                let (dx, dy) = plot.get_base_pixel();
+                let base = plot.strip_coord_spec();
+                for &q in &pts {
+                    let (px, py) = plot.map_coordinate(&q);
+                    marker_at(&base, m, (px - dx, py - dy), series.colour, s)?;
+                }
             }
+            (None, _) => {}
+        }
+    }
+    // Sparse markers over every curve, so that none hides under a neighbour: the k-th of n on
+    // the i-th of c such curves at (k + (i + 1) / (c + 1)) / n of its points, staggered.
+    let curves = sparse.len();
+    for (i, (m, n, colour, pts)) in sparse.into_iter().enumerate() {
+        let plot = chart.plotting_area();
+        let (dx, dy) = plot.get_base_pixel();
+        let base = plot.strip_coord_spec();
+        let offset = (i + 1) as f64 / (curves + 1) as f64;
+        for k in 0..n {
+            let at = ((k as f64 + offset) / n as f64 * pts.len() as f64) as usize;
+            let (px, py) = plot.map_coordinate(&pts[at.min(pts.len() - 1)]);
+            marker_at(&base, m, (px - dx, py - dy), colour, s)?;
         }
     }
     // A frame around the plotting area, as in a paper's figure.

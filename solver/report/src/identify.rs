@@ -23,6 +23,8 @@ const MODEL: Colour = Colour(214, 39, 40);
 const CONTINUOUS: Colour = Colour(120, 120, 120);
 const MODE: Colour = Colour(44, 160, 44);
 const LEVEL: Colour = Colour(20, 20, 20);
+/// Markers on each curve of the reversals in Fig. 5.
+const REVERSAL_MARKERS: usize = 12;
 /// One colour per reversal in Fig. 5(b).
 const REVERSALS: [Colour; 4] = [
     Colour(31, 119, 180),
@@ -155,7 +157,7 @@ pub fn frequency_response_figure(run: &IdentifyRun) -> Option<Figure> {
     }
     let nyquist_rule = Rule {
         value: nyquist,
-        label: String::new(),
+        label: format!("Nyquist frequency {nyquist} Hz"),
         colour: CONTINUOUS,
     };
     magnitude.v_rules.push(nyquist_rule.clone());
@@ -234,7 +236,9 @@ pub fn friction_figure(run: &IdentifyRun) -> Option<Figure> {
             .take_while(|(travel, _)| *travel <= span)
             .map(|(travel, g)| (travel * 1e6, g))
             .collect();
-        series.push(Series::line(
+        // The reversals overlap where the law is the same: each its marker, every other dashed.
+        let marker = [Marker::Circle, Marker::Square, Marker::Triangle][n % 3];
+        let curve = Series::line(
             format!(
                 "after the reversal at {:.1} s ({})",
                 r.t_s,
@@ -242,7 +246,9 @@ pub fn friction_figure(run: &IdentifyRun) -> Option<Figure> {
             ),
             REVERSALS[n % REVERSALS.len()],
             pts,
-        ));
+        )
+        .with_sparse_marker(marker, REVERSAL_MARKERS);
+        series.push(if n % 2 == 1 { curve.dashed() } else { curve });
     }
     let region_panel = Panel {
         title: "after each reversal".into(),

@@ -40,6 +40,9 @@ pub struct Series {
     pub stroke: Stroke,
     /// The marker drawn at every point, if any.
     pub marker: Option<Marker>,
+    /// Some(n): the marker at only n points, evenly spread over the curve (a dense, noisy
+    /// curve told apart from its neighbours by its markers).
+    pub marker_count: Option<usize>,
     /// The points (x, y), in drawing order; points an axis cannot show are left out.
     pub points: Vec<(f64, f64)>,
     /// Some: the series is this heat map (cells and a colour bar titled `label`), not a curve.
@@ -54,6 +57,7 @@ impl Series {
             colour,
             stroke: Stroke::Solid,
             marker: None,
+            marker_count: None,
             points,
             heat: None,
         }
@@ -76,6 +80,13 @@ impl Series {
     /// The same series with marker `m` at every point.
     pub fn with_marker(mut self, m: Marker) -> Self {
         self.marker = Some(m);
+        self
+    }
+
+    /// The same series with marker `m` at `n` points spread evenly along it.
+    pub fn with_sparse_marker(mut self, m: Marker, n: usize) -> Self {
+        self.marker = Some(m);
+        self.marker_count = Some(n.max(1));
         self
     }
 
