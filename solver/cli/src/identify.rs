@@ -9,10 +9,11 @@ use clap::Args;
 use pilc::config::Config;
 use pilc::identify::{identify, longest_experiment, write_identification};
 use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
-use pilc::run_folder::{Staging, StopReason};
+use pilc::run_folder::StopReason;
 
-use crate::run::{packaged_fmu, Interrupted, PlantKind};
-use crate::{interrupt, Failure};
+use crate::interrupt::{self, Guarded, Interrupted};
+use crate::run::{packaged_fmu, PlantKind};
+use crate::Failure;
 
 #[derive(Args)]
 pub struct IdentifyArgs {
@@ -86,8 +87,7 @@ pub fn cmd_identify(args: &IdentifyArgs) -> Result<(), Failure> {
     };
     let settings = config.identify.clone();
     settings.validate(config.design.ts)?;
-    let staging = Staging::begin(&args.out, args.overwrite)?;
-    interrupt::guard(staging.cleanup_paths());
+    let staging = Guarded::begin(&args.out, args.overwrite)?;
     let mut plant = open_plant(
         args,
         &config,
@@ -101,7 +101,6 @@ pub fn cmd_identify(args: &IdentifyArgs) -> Result<(), Failure> {
     write_identification(staging.dir(), &run)?;
     pilc_report::identify::write_identify_report(staging.dir(), &run)?;
     let dir = staging.commit()?;
-    interrupt::release();
     say(&format!("wrote {}", dir.display()));
     match (&run.summary.stopped, &run.summary.error) {
         (Some(StopReason::Interrupted), Some(e)) => Err(Interrupted(format!(

@@ -8,11 +8,11 @@ use clap::Args;
 
 use pilc::checks;
 use pilc::config::{Config, ConfigError};
-use pilc::run_folder::Staging;
 use pilc::session::{feedforward_rel, Session, CONTROLLER_FILE};
 
 use crate::run::LearnOverrides;
-use crate::{interrupt, Failure};
+use crate::interrupt::{self, Guarded};
+use crate::Failure;
 
 #[derive(Args)]
 pub struct InitArgs {
@@ -72,11 +72,9 @@ pub fn cmd_init(args: &InitArgs) -> Result<(), Failure> {
     interrupt::stop_at_once();
     let config = config_of(args)?;
     let methods = config.methods.clone();
-    let staging = Staging::begin(&args.out, args.overwrite)?;
-    interrupt::guard(staging.cleanup_paths());
+    let staging = Guarded::begin(&args.out, args.overwrite)?;
     let outcome = Session::init(config, staging.dir())?;
     let dir = staging.commit()?;
-    interrupt::release();
     crate::out::say(&format!(
         "convergence figure max|Q(1 - S_n P_n L)| = {}",
         checks::format_gain(outcome.max_gain)

@@ -102,9 +102,11 @@ fn main() -> ExitCode {
         Command::Feedforward(args) => feedforward::cmd_feedforward(args),
         Command::Export(args) => export::cmd_export(args),
     };
+    // A stop at once under way finishes (and exits) first; after this, none starts.
+    interrupt::outcome();
     match result {
         Ok(()) => ExitCode::SUCCESS,
-        Err(e) if e.is::<run::Interrupted>() => {
+        Err(e) if e.is::<interrupt::Interrupted>() => {
             eprintln!("interrupted: {e}");
             ExitCode::from(interrupt::EXIT_INTERRUPTED)
         }

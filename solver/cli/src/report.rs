@@ -8,8 +8,10 @@ use crate::{interrupt, Failure};
 pub fn cmd_report(dir: &Path) -> Result<(), Failure> {
     interrupt::stop_at_once();
     // A stop at once leaves the old figures or the new ones, never the scratch folders.
-    interrupt::guard(pilc_report::scratch_paths(dir));
+    let scratch = pilc_report::scratch_paths(dir);
+    interrupt::guard(&scratch);
     let files = pilc_report::write_report(dir)?;
+    interrupt::release(&scratch);
     crate::out::say(&format!(
         "wrote {} and {} figure files in {:.2} s",
         files.html.display(),

@@ -12,11 +12,12 @@ use pilc::checks;
 use pilc::config::{Config, ConfigError, Method};
 use pilc::estimator::BoundsSpec;
 use pilc::plant::{EmbeddedSource, FmuFile, FmuLog, FmuSource, PlantSource};
-use pilc::run_folder::{SignalFormat, Staging, StopReason, Trial};
+use pilc::run_folder::{summary_json, write_atomic, SignalFormat, StopReason, Trial};
 use pilc::schedule::run_parallel;
 
 use crate::out::say;
-use crate::{interrupt, table, Failure};
+use crate::interrupt::{self, Guarded, Interrupted};
+use crate::{table, Failure};
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]
 pub enum PlantKind {
@@ -124,18 +125,6 @@ pub fn packaged_fmu() -> Option<PathBuf> {
     let target = exe.parent()?.parent()?;
     Some(target.join("fmu").join("BallScrewStage.fmu"))
 }
-
-/// How a run failed or was cut short, for the exit status.
-#[derive(Debug)]
-pub struct Interrupted(pub String);
-
-impl std::fmt::Display for Interrupted {
-    fn fmt(&self, f: &mut std::fmt::Formatter<'_>) -> std::fmt::Result {
-        f.write_str(&self.0)
-    }
-}
-
-impl std::error::Error for Interrupted {}
 
 fn open_plant(args: &RunArgs, config: &Config) -> Result<Box<dyn PlantSource>, Failure> {
     let packaged = packaged_fmu();
@@ -285,9 +274,9 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
         } else {
             args.out.clone()
         };
-        // The output folder is checked (free, writable, not locked) before the first trial.
-        let staging = Staging::begin(&dest, args.overwrite)?;
-        interrupt::guard(staging.cleanup_paths());
+        // The output folder is checked (free, writable, not locked) before the first trial; a
+        // signal that came before (during an earlier case) starts no further case.
+        let staging = Guarded::begin(&dest, args.overwrite)?;
         let plant = open_plant(args, config)?;
         say(&format!("== {}: plant {}", config.name, plant.describe()));
         say(&table::header());
@@ -335,12 +324,22 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
             ))
             .into());
         }
+        // A signal after the last trial: every trial is kept, and the run says it was stopped.
+        late_interrupt(&mut run.summary);
         run.write(staging.dir())?;
         if !args.no_report {
             pilc_report::write_report(staging.dir())?;
         }
-        let dir = staging.commit()?;
-        interrupt::release();
+        // One while the files were written: summary.json says so too (the report's page says
+        // what it said, that every trial finished).
+        let dir = staging.commit_with(|tmp| {
+            if late_interrupt(&mut run.summary) {
+                let path = tmp.join("summary.json");
+                write_atomic(&path, summary_json(&run.summary).as_bytes())
+                    .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+            }
+            Ok(())
+        })?;
         say(&format!("wrote {}", dir.display()));
         match (&run.summary.stopped, &run.summary.error) {
             (Some(StopReason::Interrupted), Some(e)) => {
@@ -359,6 +358,13 @@ pub fn cmd_run(args: &RunArgs) -> Result<(), Failure> {
         }
     }
     Ok(())
+}
+
+/// Records in `summary` a signal that came after the schedule's last trial (none stopped it):
+/// whether it did so now.
+fn late_interrupt(summary: &mut pilc::run_folder::Summary) -> bool {
+    interrupt::STOP.load(std::sync::atomic::Ordering::SeqCst)
+        && summary.mark_interrupted_after_last_trial()
 }
 
 /// The warnings a run can give before its first trial: eq. (12) on `measured_frf`.

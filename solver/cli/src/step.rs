@@ -7,10 +7,10 @@ use std::path::PathBuf;
 use clap::Args;
 
 use pilc::config::Method;
-use pilc::run_folder::Staging;
 use pilc::session::{feedforward_rel, Session, StepRequest};
 
-use crate::{interrupt, table, Failure};
+use crate::interrupt::{self, Guarded};
+use crate::{table, Failure};
 
 #[derive(Args)]
 pub struct StepArgs {
@@ -58,15 +58,13 @@ pub fn cmd_step(args: &StepArgs) -> Result<(), Failure> {
         .into());
     }
     // The lock first: no other step may change the session between reading and replacing it.
-    let staging = Staging::begin_update(&args.dir)?;
-    interrupt::guard(staging.cleanup_paths());
+    let staging = Guarded::begin_update(&args.dir)?;
     let session = Session::open(&args.dir)?;
     let outcome = session.step(&request, staging.dir())?;
     if !args.no_report {
         pilc_report::write_report(staging.dir())?;
     }
     let dir = staging.commit()?;
-    interrupt::release();
     crate::out::say(&table::header());
     for r in &outcome.records {
         crate::out::say(&table::row(r));

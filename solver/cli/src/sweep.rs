@@ -77,9 +77,10 @@ fn fmu_of(args: &SweepArgs) -> Result<Option<PathBuf>, Failure> {
 /// The summary page `DIR/index.html` and its figures, from results.csv and sweep.json.
 fn write_page(dir: &Path) -> Result<(), Failure> {
     // A stop at once leaves the old figures or the new ones, never the scratch folders.
-    interrupt::guard(pilc_report::scratch_paths(dir));
+    let scratch = pilc_report::scratch_paths(dir);
+    interrupt::guard(&scratch);
     let page = pilc_report::sweep::write_sweep_page(dir)?;
-    interrupt::release();
+    interrupt::release(&scratch);
     say(&format!(
         "wrote {} and {} figure files",
         page.html.display(),
@@ -150,6 +151,8 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
             b.set_position(done as u64);
         }
     };
+    // Each finished run's rows are written as it finishes, and stay.
+    interrupt::set_left_on_stop("the finished runs are kept (--resume goes on)");
     let record = pool.install(|| {
         sweep.execute(
             dir,
@@ -171,7 +174,7 @@ pub fn cmd_sweep(args: &SweepArgs) -> Result<(), Failure> {
     ));
     write_page(dir)?;
     if !record.complete {
-        return Err(crate::run::Interrupted(format!(
+        return Err(interrupt::Interrupted(format!(
             "sweep interrupted after {} of {runs} runs; `pilc sweep {} --out {} --resume` goes on",
             record.finished,
             spec_path.display(),

@@ -11,6 +11,7 @@ mod identify;
 mod report;
 mod run_integrity;
 mod session;
+mod signal_timing;
 mod signals_and_logs;
 mod sweep;
 

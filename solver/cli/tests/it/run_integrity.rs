@@ -10,7 +10,7 @@ use pilc::run_folder::{RunFolder, StopReason};
 use crate::{assert_error, pilc, pilc_in, signal, stderr};
 
 /// Every entry of `dir` (recursively) that a run may leave only while it runs.
-fn leftovers(dir: &Path) -> Vec<PathBuf> {
+pub(crate) fn leftovers(dir: &Path) -> Vec<PathBuf> {
     let mut out = Vec::new();
     for e in std::fs::read_dir(dir).unwrap() {
         let p = e.unwrap().path();

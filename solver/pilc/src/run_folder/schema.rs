@@ -74,11 +74,12 @@ pub fn method_parameters(config: &Config) -> BTreeMap<Method, Vec<Parameter>> {
         .collect()
 }
 
-/// Why a run ended before its schedule did.
+/// Why a run ended before its schedule did, or was interrupted after its last trial.
 #[derive(Clone, Copy, Debug, PartialEq, Eq, Serialize, Deserialize, JsonSchema)]
 #[serde(rename_all = "kebab-case")]
 pub enum StopReason {
-    /// SIGINT or SIGTERM: the finished trials are kept.
+    /// SIGINT or SIGTERM: the finished trials are kept (every trial, when the signal came
+    /// after the last one, while the results were written: `completed` is then true).
     Interrupted,
     /// A trial failed; `error` says how.
     Error,
@@ -204,9 +205,10 @@ pub struct Summary {
     pub plant_parameters: BTreeMap<String, f64>,
     /// False when the run stopped before the end of its schedule; `stopped` and `error` say why.
     pub completed: bool,
-    /// Why the run ended early, when it did.
+    /// Why the run ended early, when it did; `interrupted` also for a run whose every trial
+    /// finished before a signal came, while its results were written (`completed` true).
     pub stopped: Option<StopReason>,
-    /// The error that ended it, when one did.
+    /// What ended it (an error, or the signal), when something did.
     pub error: Option<String>,
     /// What the user should know about the whole run (per-trial warnings are in the trials).
     #[serde(default)]
@@ -239,6 +241,23 @@ impl Summary {
             .iter()
             .map(|&m| (m, self.trials(m)))
             .collect()
+    }
+
+    /// Records a stop signal (SIGINT, SIGTERM) that came after the last trial, while the run's
+    /// results were written: every trial is kept (`completed` stays), `stopped` is
+    /// [`StopReason::Interrupted`] and `error` says when it came. Returns whether it changed
+    /// the summary (not for a run that had stopped already).
+    pub fn mark_interrupted_after_last_trial(&mut self) -> bool {
+        if self.stopped.is_some() {
+            return false;
+        }
+        self.stopped = Some(StopReason::Interrupted);
+        self.error = Some(
+            "interrupted after the last trial (SIGINT or SIGTERM), while the results were \
+             written; every trial finished"
+                .to_string(),
+        );
+        true
     }
 
     /// Number of trials that finished for the method with the most.
