@@ -36,11 +36,25 @@ pub fn error_line(e: &(dyn Error + 'static)) -> String {
     chain(e)
 }
 
+/// `e` in the library's words where [`error_line`] would name `--out`: for a folder given as
+/// an argument (`pilc step DIR`).
+pub fn not_out(e: crate::Failure) -> crate::Failure {
+    match e.downcast_ref::<RunFolderError>() {
+        Some(RunFolderError::Unwritable { .. }) => chain(e.as_ref()).into(),
+        _ => e,
+    }
+}
+
 fn run_folder(e: &RunFolderError) -> Option<String> {
     match e {
         RunFolderError::Exists(dir) => Some(format!(
             "{} already exists: choose another --out, or pass --overwrite to replace it",
             dir.display()
+        )),
+        RunFolderError::Unwritable { dest, source } => Some(format!(
+            "cannot write --out {}: {}",
+            dest.display(),
+            chain(source)
         )),
         _ => None,
     }

@@ -58,7 +58,7 @@ pub fn cmd_step(args: &StepArgs) -> Result<(), Failure> {
         .into());
     }
     // The lock first: no other step may change the session between reading and replacing it.
-    let staging = Guarded::begin_update(&args.dir)?;
+    let staging = Guarded::begin_update(&args.dir).map_err(crate::flags::not_out)?;
     let session = Session::open(&args.dir)?;
     let outcome = session.step(&request, staging.dir())?;
     if !args.no_report {

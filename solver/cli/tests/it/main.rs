@@ -8,6 +8,7 @@ mod cli;
 mod export_c;
 mod fmu_faults;
 mod identify;
+mod messages;
 mod report;
 mod run_integrity;
 mod session;

@@ -106,9 +106,58 @@ pub enum RunFolderError {
     /// The folder to write exists, and is not to be replaced.
     #[error("{} already exists: choose another folder, or replace it", .0.display())]
     Exists(PathBuf),
+    /// The run folder cannot be made where it is to go.
+    #[error("cannot write {}", dest.display())]
+    Unwritable {
+        /// The run folder, as given.
+        dest: PathBuf,
+        /// Why.
+        #[source]
+        source: Unwritable,
+    },
+    /// `summary.json` is not JSON at all.
+    #[error("{}: not valid JSON", path.display())]
+    NotJson {
+        /// The file.
+        path: PathBuf,
+        /// Where the text stops being JSON (1-based).
+        line: usize,
+        /// Its column (1-based).
+        column: usize,
+        /// What is wrong there.
+        #[source]
+        source: serde_json::Error,
+    },
     /// Another process holds the folder's lock.
     #[error("another pilc run is writing {} (its lock is held)", .0.display())]
     Locked(PathBuf),
+}
+
+/// Why a run folder cannot be made where it is to go.
+#[derive(Debug, thiserror::Error)]
+pub enum Unwritable {
+    /// A file stands where a folder must be.
+    #[error("{} is a file, not a folder", .0.display())]
+    NotAFolder(PathBuf),
+    /// The folder to hold it cannot be made.
+    #[error("cannot create the folder {}", folder.display())]
+    CreateFolder {
+        /// The folder.
+        folder: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
+    /// The folder to hold it takes no new file or folder (read-only, not ours, or a file
+    /// system such as /proc).
+    #[error("{} takes no new files", folder.display())]
+    CreateFile {
+        /// The folder.
+        folder: PathBuf,
+        /// Why.
+        #[source]
+        source: std::io::Error,
+    },
 }
 
 /// `label` and the comma-separated `files`, or nothing when there are none.

@@ -29,6 +29,14 @@ impl RunFolder {
             path: path.clone(),
             source,
         })?;
+        if let Err(source) = serde_json::from_str::<serde::de::IgnoredAny>(&text) {
+            return Err(RunFolderError::NotJson {
+                path,
+                line: source.line(),
+                column: source.column(),
+                source,
+            });
+        }
         #[derive(serde::Deserialize)]
         struct Version {
             schema_version: Option<u32>,

@@ -5,7 +5,7 @@
 use std::fs::{File, TryLockError};
 use std::path::{Path, PathBuf};
 
-use super::RunFolderError;
+use super::{RunFolderError, Unwritable};
 
 /// Every file of a run folder is written while this is held for reading (see
 /// [`super::write_atomic`]; writers in parallel share it); whoever must stop the process with no
@@ -46,16 +46,40 @@ fn split(dest: &Path) -> Result<(PathBuf, String), RunFolderError> {
     Ok((parent, name))
 }
 
+/// Why the run folder `dest` (as given) cannot be written in `parent`, from the error that
+/// making `what` there gave: a file where a folder must be, or the folder refusing it.
+fn unwritable(dest: &Path, parent: &Path, what: &Path, source: std::io::Error) -> RunFolderError {
+    let blocking = parent
+        .ancestors()
+        .find(|a| a.symlink_metadata().is_ok())
+        .filter(|a| !a.is_dir());
+    let source = match blocking {
+        Some(file) => Unwritable::NotAFolder(file.to_path_buf()),
+        None if what == parent => Unwritable::CreateFolder {
+            folder: parent.to_path_buf(),
+            source,
+        },
+        None => Unwritable::CreateFile {
+            folder: parent.to_path_buf(),
+            source,
+        },
+    };
+    RunFolderError::Unwritable {
+        dest: dest.to_path_buf(),
+        source,
+    }
+}
+
 /// Takes the lock on `lock_path`, making sure it is the file now at that path (a lock taken
 /// on a file another run has just removed would lock nothing).
-fn lock(lock_path: &Path, dest: &Path) -> Result<File, RunFolderError> {
+fn lock(lock_path: &Path, dest: &Path, parent: &Path) -> Result<File, RunFolderError> {
     for _ in 0..10 {
         let file = File::options()
             .create(true)
             .truncate(false)
             .write(true)
             .open(lock_path)
-            .map_err(io_err(lock_path))?;
+            .map_err(|e| unwritable(dest, parent, lock_path, e))?;
         match file.try_lock() {
             Ok(()) => {}
             Err(TryLockError::WouldBlock) => {
@@ -90,9 +114,10 @@ impl Staging {
     /// `overwrite`), then creates the staging folder. Call it before the first trial.
     pub fn begin(dest: &Path, overwrite: bool) -> Result<Self, RunFolderError> {
         let (parent, name) = split(dest)?;
-        std::fs::create_dir_all(&parent).map_err(io_err(&parent))?;
+        std::fs::create_dir_all(&parent).map_err(|e| unwritable(dest, &parent, &parent, e))?;
         let lock_path = parent.join(format!(".{name}.lock"));
-        let lock = lock(&lock_path, dest)?;
+        let lock = lock(&lock_path, dest, &parent)?;
+        let given = dest;
         let dest = parent.join(&name);
         if dest.exists() && !overwrite {
             let _ = std::fs::remove_file(&lock_path);
@@ -102,7 +127,7 @@ impl Staging {
         // nobody's.
         remove_leftovers(&parent, &name);
         let tmp = parent.join(format!(".{name}.tmp-{}", std::process::id()));
-        std::fs::create_dir(&tmp).map_err(io_err(&tmp))?;
+        std::fs::create_dir(&tmp).map_err(|e| unwritable(given, &parent, &tmp, e))?;
         Ok(Self {
             dest,
             tmp,
