@@ -1,4 +1,4 @@
-//! `pilc export`: what a session's P-ILC learned, for deployment: dependency-free C99 for a
+//! `pilc export`: what a session's (or a `pilc run` folder's) P-ILC learned, for deployment: dependency-free C99 for a
 //! real-time controller (`--c OUTDIR`), and the controller with the learned feedforward as an
 //! FMI 2.0 co-simulation FMU (`--fmu OUT.fmu`): a copy of the packaged generic
 //! PilcController.fmu whose modelDescription.xml carries the session's values as start values
@@ -16,16 +16,16 @@ use pilc::basis::{BasisFn, REST_REL_TOL};
 use pilc::config::Method;
 use pilc::run_folder::write_atomic;
 use pilc::session::{
-    c_header, c_source, CExport, ControllerFile, Session, C_HEADER_FILE, C_SOURCE_FILE,
+    c_header, c_source, CExport, ControllerFile, Learned, C_HEADER_FILE, C_SOURCE_FILE,
 };
 
 use crate::{interrupt, Failure};
 
 #[derive(Args)]
 pub struct ExportArgs {
-    /// The session folder.
+    /// The session folder, or the folder of a `pilc run` (the theta after its last trial).
     dir: PathBuf,
-    /// A P-ILC method of the session: prop-pilc or conv-pilc.
+    /// A P-ILC method of the folder: prop-pilc or conv-pilc.
     #[arg(long, default_value = "prop-pilc")]
     method: String,
     /// Write pilc_feedforward.h and pilc_feedforward.c into this folder (made if missing).
@@ -55,7 +55,7 @@ fn check_free(path: &Path, overwrite: bool) -> Result<(), Failure> {
     Ok(())
 }
 
-fn export_c(session: &Session, method: Method, dir: &Path, overwrite: bool) -> Result<(), Failure> {
+fn export_c(session: &Learned, method: Method, dir: &Path, overwrite: bool) -> Result<(), Failure> {
     let theta = session.theta(method)?;
     let bases = session
         .config()
@@ -68,10 +68,10 @@ fn export_c(session: &Session, method: Method, dir: &Path, overwrite: bool) -> R
         theta,
         x_mu: session.config().x_mu,
         provenance: format!(
-            "session {}, {} theta estimated from trial {}",
-            session.dir.display(),
+            "{}, {} theta estimated from trial {}",
+            session.describe(),
             method.name(),
-            session.state.learned_trials()
+            session.learned_trials(method)
         ),
     };
     let files = [(C_HEADER_FILE, c_header(&e)), (C_SOURCE_FILE, c_source(&e))];
@@ -89,14 +89,14 @@ fn export_c(session: &Session, method: Method, dir: &Path, overwrite: bool) -> R
         dir.join(C_HEADER_FILE).display(),
         dir.join(C_SOURCE_FILE).display(),
         method.name(),
-        session.state.learned_trials()
+        session.learned_trials(method)
     ));
     Ok(())
 }
 
 /// theta_1..3 and x_mu of PilcController.fmu for the method's list: the FMU computes
 /// r_ddot, r_dot and one b_rf, so the list must be [r_ddot, r_dot] or [r_ddot, r_dot, b_rf].
-fn fmu_theta(session: &Session, method: Method) -> Result<([f64; 3], f64), Failure> {
+fn fmu_theta(session: &Learned, method: Method) -> Result<([f64; 3], f64), Failure> {
     let theta = session.theta(method)?;
     let config = session.config();
     let set = config
@@ -124,14 +124,9 @@ fn fmu_theta(session: &Session, method: Method) -> Result<([f64; 3], f64), Failu
 /// The start values of the session's controller FMU: theta (Conv. P-ILC: theta_3 = 0), x_mu,
 /// the rest speed of the next trial's reference (pilc's rule, 1e-12 of its peak |r_dot|), Ts
 /// and C(z).
-fn fmu_values(session: &Session, method: Method) -> Result<BTreeMap<String, f64>, Failure> {
+fn fmu_values(session: &Learned, method: Method) -> Result<BTreeMap<String, f64>, Failure> {
     let (theta, x_mu) = fmu_theta(session, method)?;
-    let next = session
-        .config()
-        .reference_of_trial(session.state.next_trial)
-        .map(|(n, _)| n.to_string())
-        .ok_or("the session plans no next trial")?;
-    let (label, reference) = session.reference(&next)?;
+    let (label, reference) = session.reference(session.next_reference())?;
     let (sig, _) = session.feedforward_for(method, &label, &reference)?;
     let peak = sig.r_dot.iter().fold(0.0_f64, |m, v| m.max(v.abs()));
     let c = ControllerFile::of(session.design());
@@ -178,7 +173,7 @@ fn template_of(template: Option<&Path>) -> Result<PathBuf, Failure> {
 }
 
 fn export_fmu(
-    session: &Session,
+    session: &Learned,
     method: Method,
     out: &Path,
     template: &Path,
@@ -228,11 +223,8 @@ fn export_fmu(
         "wrote {} ({} theta of trial {}, rest_speed for {}; GUID {guid})",
         out.display(),
         method.name(),
-        session.state.learned_trials(),
-        session
-            .config()
-            .reference_of_trial(session.state.next_trial)
-            .map_or("?", |(n, _)| n)
+        session.learned_trials(method),
+        session.next_reference()
     ));
     Ok(())
 }
@@ -243,7 +235,7 @@ pub fn cmd_export(args: &ExportArgs) -> Result<(), Failure> {
     if args.c.is_none() && args.fmu.is_none() {
         return Err("nothing to export: give --c OUTDIR and/or --fmu OUT.fmu".into());
     }
-    let session = Session::open(&args.dir)?;
+    let session = Learned::open(&args.dir)?;
     // Every check before anything is written.
     session.theta(method)?;
     let template = match &args.fmu {

@@ -1,5 +1,6 @@
-//! `pilc feedforward`: the feedforward a session's P-ILC has learned, for any reference:
-//! `t_s,r_m,f_A` with the theta of the last trial.
+//! `pilc feedforward`: the feedforward a session or a `pilc run` folder has learned, for any
+//! reference: `t_s,r_m,f_A` with P-ILC's theta of the last trial (S-ILC from a run folder: the
+//! signal its last trial learned, for a trial of the same length).
 
 use std::io::Write as _;
 use std::path::PathBuf;
@@ -8,15 +9,17 @@ use clap::Args;
 
 use pilc::config::Method;
 use pilc::run_folder::write_atomic;
-use pilc::session::{feedforward_csv, table_csv, Session};
+use pilc::session::{feedforward_csv, table_csv, Learned};
 
 use crate::{interrupt, Failure};
 
 #[derive(Args)]
 pub struct FeedforwardArgs {
-    /// The session folder.
+    /// The session folder, or the folder of a `pilc run` (what it learned after its last
+    /// trial).
     dir: PathBuf,
-    /// A P-ILC method of the session: prop-pilc or conv-pilc.
+    /// A method of the folder: prop-pilc or conv-pilc (any reference), or s-ilc from a run
+    /// folder (its learned signal).
     #[arg(long, default_value = "prop-pilc")]
     method: String,
     /// A reference by name (ref1 .. ref6, or of the session's config) or a CSV file with header
@@ -38,14 +41,10 @@ pub struct FeedforwardArgs {
 pub fn cmd_feedforward(args: &FeedforwardArgs) -> Result<(), Failure> {
     interrupt::stop_at_once();
     let method = Method::parse(&args.method)?;
-    let session = Session::open(&args.dir)?;
+    let session = Learned::open(&args.dir)?;
     let name = match &args.reference {
         Some(r) => r.clone(),
-        None => session
-            .config()
-            .reference_of_trial(session.state.next_trial)
-            .map(|(n, _)| n.to_string())
-            .ok_or("the session plans no next trial")?,
+        None => session.next_reference().to_string(),
     };
     let (label, reference) = session.reference(&name)?;
     let (sig, f) = session.feedforward_for(method, &label, &reference)?;
@@ -84,13 +83,18 @@ pub fn cmd_feedforward(args: &FeedforwardArgs) -> Result<(), Failure> {
     if peak > limit {
         eprintln!("warning: the feedforward reaches {peak:.3} A, above current_limit = {limit} A");
     }
-    let learned = session.state.learned_trials();
+    let learned = session.learned_trials(method);
     if learned == 0 {
         eprintln!("note: the session has not learned a trial yet: theta is zero, so is f");
     }
     if !to_stdout {
+        let from = if session.config().bases.of(method).is_some() {
+            "theta"
+        } else {
+            "learned"
+        };
         eprintln!(
-            "wrote {}: {} feedforward for {label}, {} samples, theta from trial {learned}, peak |f| = {peak:.4} A",
+            "wrote {}: {} feedforward for {label}, {} samples, {from} from trial {learned}, peak |f| = {peak:.4} A",
             args.out.display(),
             method.name(),
             sig.len()

@@ -10,8 +10,8 @@ use pilc::checks;
 use pilc::config::{Config, ConfigError};
 use pilc::session::{feedforward_rel, Session, CONTROLLER_FILE};
 
-use crate::run::LearnOverrides;
 use crate::interrupt::{self, Guarded};
+use crate::run::LearnOverrides;
 use crate::Failure;
 
 #[derive(Args)]

@@ -160,7 +160,9 @@ impl Guarded {
     }
 
     fn staging(&self) -> &Staging {
-        self.0.as_ref().expect("a Guarded holds its staging until committed")
+        self.0
+            .as_ref()
+            .expect("a Guarded holds its staging until committed")
     }
 
     /// The folder to write into.

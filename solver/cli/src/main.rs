@@ -69,10 +69,11 @@ enum Command {
     /// Learn from the measured trial of every method of a session; write the next trial's
     /// feedforward files, summary.json and the report.
     Step(step::StepArgs),
-    /// Write a session's learned P-ILC feedforward for any reference (t_s,r_m,f_A).
+    /// Write the P-ILC feedforward a session or a `pilc run` folder learned, for any reference
+    /// (t_s,r_m,f_A); S-ILC's learned signal from a run folder.
     Feedforward(feedforward::FeedforwardArgs),
-    /// Export a session's learned P-ILC feedforward: C99 source (--c), and the controller with
-    /// it as an FMI 2.0 co-simulation FMU (--fmu).
+    /// Export the P-ILC feedforward a session or a `pilc run` folder learned: C99 source (--c),
+    /// and the controller with it as an FMI 2.0 co-simulation FMU (--fmu).
     Export(export::ExportArgs),
 }
 

@@ -15,8 +15,8 @@ use pilc::plant::{EmbeddedSource, FmuFile, FmuLog, FmuSource, PlantSource};
 use pilc::run_folder::{summary_json, write_atomic, SignalFormat, StopReason, Trial};
 use pilc::schedule::run_parallel;
 
-use crate::out::say;
 use crate::interrupt::{self, Guarded, Interrupted};
+use crate::out::say;
 use crate::{table, Failure};
 
 #[derive(Clone, Copy, PartialEq, Eq, ValueEnum)]

@@ -10,6 +10,7 @@ mod fmu_faults;
 mod identify;
 mod messages;
 mod report;
+mod run_folder_deploy;
 mod run_integrity;
 mod session;
 mod signal_timing;

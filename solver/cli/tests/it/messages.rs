@@ -7,7 +7,15 @@ use std::os::unix::process::CommandExt;
 
 use crate::{assert_error, pilc, pilc_in};
 
-const RUN: [&str; 7] = ["run", "--plant", "embedded", "--methods", "s-ilc", "--trials", "1"];
+const RUN: [&str; 7] = [
+    "run",
+    "--plant",
+    "embedded",
+    "--methods",
+    "s-ilc",
+    "--trials",
+    "1",
+];
 
 #[test]
 fn an_out_that_cannot_be_written_is_named_as_given() {
@@ -18,7 +26,10 @@ fn an_out_that_cannot_be_written_is_named_as_given() {
     assert_error(&o, "file is a file, not a folder");
 
     let o = pilc(d.path(), &[&RUN[..], &["--out", "/proc/pilc-o"]].concat());
-    assert_error(&o, "cannot write --out /proc/pilc-o: /proc takes no new files");
+    assert_error(
+        &o,
+        "cannot write --out /proc/pilc-o: /proc takes no new files",
+    );
 
     // A read-only folder (as root, pilc runs as nobody: root writes anywhere).
     std::fs::set_permissions(d.path(), std::fs::Permissions::from_mode(0o755)).unwrap();
@@ -35,7 +46,11 @@ fn an_out_that_cannot_be_written_is_named_as_given() {
     assert_error(&o, "cannot write --out ro/o: ");
     assert_error(&o, "ro takes no new files: Permission denied");
     assert!(!ro.join("o").exists());
-    assert_eq!(std::fs::read_dir(&ro).unwrap().count(), 0, "nothing left in ro");
+    assert_eq!(
+        std::fs::read_dir(&ro).unwrap().count(),
+        0,
+        "nothing left in ro"
+    );
 
     // `pilc init` takes --out as `pilc run` does.
     let o = pilc(d.path(), &["init", "--out", "file/s"]);

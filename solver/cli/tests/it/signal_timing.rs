@@ -65,7 +65,9 @@ fn check(dir: &Path, o: &Output, what: &str) -> Ending {
     match o.status.code() {
         Some(0) => {
             assert!(outcome.is_empty(), "{what}: {err}");
-            let s = &folder.unwrap_or_else(|| panic!("{what}: exit 0 without a run")).summary;
+            let s = &folder
+                .unwrap_or_else(|| panic!("{what}: exit 0 without a run"))
+                .summary;
             assert!(s.completed && s.stopped.is_none(), "{what}: {err}");
             Ending::Finished
         }

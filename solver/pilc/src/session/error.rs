@@ -259,6 +259,50 @@ pub enum SessionError {
         /// Its next trial's feedforward file.
         feedforward: PathBuf,
     },
+    /// S-ILC of a run folder has no parameters, only the signal its last trial learned.
+    #[error(
+        "{} learns a signal for one reference, not parameters; {} holds its signal for the \
+         next trial (the feedforward of the last trial's reference)",
+        method.name(),
+        dir.display()
+    )]
+    NoParametersInRun {
+        /// The method.
+        method: Method,
+        /// The run folder.
+        dir: PathBuf,
+    },
+    /// A run folder without the signals of S-ILC's last trial (`signals = none`).
+    #[error(
+        "{} keeps no signals of {}'s last trial (it ran with signals = none), so not what it \
+         learned from it",
+        dir.display(),
+        method.name()
+    )]
+    NoSignals {
+        /// The method.
+        method: Method,
+        /// The run folder.
+        dir: PathBuf,
+    },
+    /// S-ILC's learned signal asked for a reference on another time grid.
+    #[error(
+        "{}'s learned feedforward has {learned} samples at {ts} s (its trial's grid), reference \
+         `{reference}` {samples}: S-ILC's signal holds for a trial of the same length only",
+        method.name()
+    )]
+    SignalGrid {
+        /// The method.
+        method: Method,
+        /// The reference asked for.
+        reference: String,
+        /// Its samples.
+        samples: usize,
+        /// The learned signal's samples.
+        learned: usize,
+        /// The sample time \[s\].
+        ts: f64,
+    },
 }
 
 /// `s-ilc, prop-pilc`.

@@ -17,6 +17,7 @@
 mod error;
 mod export_c;
 mod files;
+mod learned;
 mod measured;
 mod state;
 
@@ -31,6 +32,7 @@ pub use files::{
     feedforward_csv, feedforward_rel, table_csv, trial_dir_name, ContinuousPid, ControllerFile,
     FeedforwardFileError, NamedValue, ThetaFile, CONTROLLER_FILE, FEEDFORWARD_HEADER, THETA_FILE,
 };
+pub use learned::{Learned, LearnedIn};
 use measured::sha256_hex;
 pub use measured::{parse_measured, read_measured, Expected, Measured, MeasuredError};
 pub use state::{LearnedFile, SessionState, SESSION_VERSION, STATE_FILE};
@@ -39,7 +41,7 @@ use crate::basis;
 use crate::config::Config;
 use crate::learner::{Learner, MethodState};
 use crate::method::Method;
-use crate::reference::{RefSignal, Reference, TIME_TOL};
+use crate::reference::{RefSignal, Reference};
 use crate::run_folder::{
     self, write_atomic, Convergence, MethodTrials, RunFolder, SignalFormat, Summary, Trial,
     TrialRecord, TrialSeries, SCHEMA_VERSION,
@@ -312,18 +314,7 @@ impl Session {
     /// A reference by name (built in or of the session's config) or, for a path to a CSV file
     /// (`t,r`), that table.
     pub fn reference(&self, arg: &str) -> Result<(String, Reference), SessionError> {
-        let path = Path::new(arg);
-        if arg.ends_with(".csv") || path.is_file() {
-            let abs = std::path::absolute(path).map_err(io_err(path))?;
-            return Ok((arg.to_string(), Reference::Csv { path: abs }));
-        }
-        self.config()
-            .reference(arg)
-            .map(|r| (arg.to_string(), r))
-            .ok_or_else(|| SessionError::UnknownReference {
-                name: arg.to_string(),
-                defined: defined_names(self.config()),
-            })
+        learned::reference_arg(self.config(), arg)
     }
 
     /// The feedforward of a P-ILC method for `reference` with the theta of its next trial:
@@ -341,17 +332,7 @@ impl Session {
             .bases
             .of(method)
             .expect("theta() refuses S-ILC");
-        let ts = self.config().design.ts;
-        let n = match reference
-            .table_end()
-            .map_err(|e| SessionError::Reference(name.to_string(), e))?
-        {
-            Some(t_end) => ((t_end + TIME_TOL) / ts).floor() as usize,
-            None => self.config().n_samples(),
-        };
-        let sig = reference
-            .sample(ts, n)
-            .map_err(|e| SessionError::Reference(name.to_string(), e))?;
+        let sig = learned::sample(self.config(), name, reference)?;
         let cols = basis
             .columns(&sig, self.config().x_mu)
             .map_err(|e| SessionError::Basis(name.to_string(), e))?;
