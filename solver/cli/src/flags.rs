@@ -17,7 +17,8 @@ pub fn error_line(e: &(dyn Error + 'static)) -> String {
     if let Some(e) = e.downcast_ref::<SweepError>() {
         return match e {
             SweepError::Exists(dir) => format!(
-                "{} already exists: pass --resume to go on with it, or choose another --out",
+                "{} already exists: pass --resume to go on with it, --overwrite to replace it, \
+                 or choose another --out",
                 dir.display()
             ),
             SweepError::OtherSweep(dir) => format!(

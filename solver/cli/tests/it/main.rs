@@ -16,6 +16,7 @@ mod session;
 mod signal_timing;
 mod signals_and_logs;
 mod sweep;
+mod sweep_flags;
 
 #[path = "../../../pilc/tests/it/common.rs"]
 mod common;

@@ -242,6 +242,32 @@ impl Sweep {
             .count()
     }
 
+    /// Checks that `dir` can be resumed as this sweep and shard (it holds this very sweep, or
+    /// nothing yet) and says how many of the shard's runs it has finished, before anything is
+    /// run or written.
+    pub fn check_resume(&self, dir: &Path, shard: Option<Shard>) -> Result<usize, SweepError> {
+        if !dir.exists() || is_empty_dir(dir) {
+            return Ok(0);
+        }
+        self.check_record(dir, shard)?;
+        Ok(self.finished_in(dir, shard))
+    }
+
+    /// `dir/sweep.json` is this sweep's and shard's.
+    fn check_record(&self, dir: &Path, shard: Option<Shard>) -> Result<(), SweepError> {
+        let path = dir.join("sweep.json");
+        let text = std::fs::read_to_string(&path).map_err(io(&path))?;
+        let rec: SweepRecord =
+            serde_json::from_str(&text).map_err(|source| SweepError::Record {
+                path: path.clone(),
+                source,
+            })?;
+        if rec.fingerprint != self.fingerprint() || rec.shard != shard {
+            return Err(SweepError::OtherSweep(dir.to_path_buf()));
+        }
+        Ok(())
+    }
+
     /// The runs of `shard` (all without one).
     pub fn shard_runs(&self, shard: Option<Shard>) -> Vec<&RunPoint> {
         self.runs
@@ -383,7 +409,8 @@ impl Sweep {
         Ok(record)
     }
 
-    /// A fresh folder, or with `resume` one of this very sweep and shard.
+    /// A fresh folder (none yet, or an empty one), or with `resume` one of this very sweep and
+    /// shard.
     fn open_folder(
         &self,
         dir: &Path,
@@ -391,7 +418,7 @@ impl Sweep {
         resume: bool,
     ) -> Result<(), SweepError> {
         let path = dir.join("sweep.json");
-        match (dir.exists(), resume) {
+        match (dir.exists() && !is_empty_dir(dir), resume) {
             (false, _) => {
                 std::fs::create_dir_all(dir).map_err(io(dir))?;
                 // At once, so that a sweep killed before its first run ends can be resumed.
@@ -400,18 +427,7 @@ impl Sweep {
                 write_atomic(&path, json.as_bytes()).map_err(io(&path))
             }
             (true, false) => Err(SweepError::Exists(dir.to_path_buf())),
-            (true, true) => {
-                let text = std::fs::read_to_string(&path).map_err(io(&path))?;
-                let rec: SweepRecord =
-                    serde_json::from_str(&text).map_err(|source| SweepError::Record {
-                        path: path.clone(),
-                        source,
-                    })?;
-                if rec.fingerprint != self.fingerprint() || rec.shard != shard {
-                    return Err(SweepError::OtherSweep(dir.to_path_buf()));
-                }
-                Ok(())
-            }
+            (true, true) => self.check_record(dir, shard),
         }
     }
 }
@@ -432,6 +448,11 @@ pub trait Runner: Sync {
     fn max_workers(&self) -> usize {
         usize::MAX
     }
+}
+
+/// Whether `dir` is a folder with nothing in it.
+fn is_empty_dir(dir: &Path) -> bool {
+    std::fs::read_dir(dir).is_ok_and(|mut entries| entries.next().is_none())
 }
 
 fn run_file(dir: &Path, index: usize) -> PathBuf {
