@@ -40,8 +40,8 @@ pub struct InitArgs {
     /// current_limit.
     #[arg(long)]
     force: bool,
-    /// theta estimator: `paper` (eq. 23b, default) or a comma list of `motion-rows` and
-    /// `filtered`.
+    /// theta estimator: `paper` (eq. 23b, default) or a comma list of `motion-rows`,
+    /// `filtered` and `average`.
     #[arg(long)]
     estimator: Option<String>,
     /// Box bounds on theta: `physical` or `nominal:P`.

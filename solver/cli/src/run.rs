@@ -83,7 +83,8 @@ pub struct RunArgs {
     #[arg(long)]
     force: bool,
     /// theta estimator: `paper` (eq. 23b, default) or a comma list of `motion-rows`
-    /// (fit only where the reference moves) and `filtered` (regressor through Q as well).
+    /// (fit only where the reference moves), `filtered` (regressor through Q as well) and
+    /// `average` (apply the mean of the estimates on the current reference).
     #[arg(long)]
     estimator: Option<String>,
     /// Box bounds on theta, solved with Clarabel: `physical` (all >= 0) or `nominal:P`

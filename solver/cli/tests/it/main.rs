@@ -7,6 +7,7 @@
 mod cli;
 mod export_c;
 mod fmu_faults;
+mod help_text;
 mod identify;
 mod messages;
 mod report;
