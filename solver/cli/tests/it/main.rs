@@ -1,20 +1,26 @@
 //! The integration tests of the `pilc` binary, in one test binary: errors and the basic commands
 //! ([`cli`]), the C export ([`export_c`]), a failing FMU ([`fmu_faults`]), loading FMUs
-//! ([`fmu_load`]), identification
-//! ([`identify`]), the report ([`report`]), the run folder under refusals, pipes and signals
-//! ([`run_integrity`]), learning sessions ([`session`]), signal formats and the FMU log
-//! ([`signals_and_logs`]) and sweeps ([`sweep`]).
+//! ([`fmu_load`]), the help texts against the README ([`help_text`]), identification
+//! ([`identify`]), messages that name what was typed ([`messages`]), the report ([`report`]),
+//! deploying from a run folder ([`run_folder_deploy`]), the run folder under refusals, pipes and
+//! signals ([`run_integrity`], [`signal_timing`]), learning sessions ([`session`]), signal
+//! formats and the FMU log ([`signals_and_logs`]) and sweeps ([`sweep`], [`sweep_flags`]).
 
 mod cli;
 mod export_c;
 mod fmu_faults;
 mod fmu_load;
+mod help_text;
 mod identify;
+mod messages;
 mod report;
+mod run_folder_deploy;
 mod run_integrity;
 mod session;
+mod signal_timing;
 mod signals_and_logs;
 mod sweep;
+mod sweep_flags;
 
 #[path = "../../../pilc/tests/it/common.rs"]
 mod common;
