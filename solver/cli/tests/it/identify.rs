@@ -157,10 +157,10 @@ fn a_diverging_identification_keeps_what_was_measured() {
     assert!(dir.join("report.html").is_file());
 }
 
-/// Item 6 of issue 11 end to end, as the README's "Your own axis" does it: FeedAxis.fmu (C,
+/// Your own axis end to end, as the README's "Your own axis" does it: FeedAxis.fmu (C,
 /// other names, mm, no FMU state, steps of at most 0.5 ms) identified through the packaged
-/// FMU, then Case 1 on the nominal model it wrote. Identification: the issue's goals (2 %, and
-/// 10 % for region 1) and, because the simulation is noise-free and the fitted model is the
+/// FMU, then Case 1 on the nominal model it wrote. Identification: within 2 % (10 % for
+/// region 1) and, because the simulation is noise-free and the fitted model is the
 /// exact ZOH of the axis between reversals, 1e-6 for m, c and T_c/K_T and 0.5 % for region 1
 /// (its tanh law reaches 95 % after `presliding` = 8 um by construction). The run: claims 1-3
 /// with the protocol's thresholds, and no true theta (the FMU does not report one).

@@ -2,8 +2,8 @@
 //! options) equals what pilc wrote before the workspace was reshaped (commit 6bbe524, through
 //! the FMU; `tests/golden/*.json` hold its numbers and the command) to 1e-10 relative.
 //!
-//! Why 1e-10 and not bitwise (as this test was until issue 13): two changes of issue 13 round
-//! differently from the code that wrote the golden numbers, both on purpose.
+//! Why 1e-10 and not bitwise: two later changes round differently from the code that wrote the
+//! golden numbers, both on purpose.
 //! - The least squares is a blocked Householder QR (TSQR) instead of one QR of the whole matrix.
 //!   Both are backward stable; theta moves by ~10 ulp, which then reaches every later trial
 //!   through the feedforward.
@@ -12,7 +12,7 @@
 //!   method's numbers move by rounding, S-ILC's too.
 //!
 //! The largest deviations measured are 2.8e-12 relative (S-ILC) and 7.8e-13 (P-ILC), under the
-//! 1e-10 relative issue 13 asks of the new least squares, which is the tolerance here. Changing
+//! 1e-10 relative the blocked least squares is held to, which is the tolerance here. Changing
 //! J or x_mu by 1e-6 relative moves Case 1's numbers by 2e-6 and 6e-7: far beyond the
 //! tolerance, so the test still catches a change of behaviour.
 
@@ -39,7 +39,7 @@ struct Row {
     cond: Option<f64>,
 }
 
-/// Relative tolerance: what issue 13 asks of the least squares (see the module comment).
+/// Relative tolerance: what the blocked least squares is held to (see the module comment).
 const REL_TOL: f64 = 1e-10;
 
 /// `got` equals `want` to REL_TOL relative (exactly where `want` is 0).
