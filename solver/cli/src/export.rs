@@ -14,7 +14,6 @@ use fmu_export::fmi2::starts;
 use fmu_export::log::chain;
 use pilc::basis::{BasisFn, REST_REL_TOL};
 use pilc::config::Method;
-use pilc::run_folder::write_atomic;
 use pilc::session::{
     c_header, c_source, CExport, ControllerFile, Learned, C_HEADER_FILE, C_SOURCE_FILE,
 };
@@ -81,7 +80,7 @@ fn export_c(session: &Learned, method: Method, dir: &Path, overwrite: bool) -> R
     std::fs::create_dir_all(dir).map_err(|e| format!("cannot create {}: {e}", dir.display()))?;
     for (name, text) in &files {
         let path = dir.join(name);
-        write_atomic(&path, text.as_bytes())
+        interrupt::write_file(&path, text.as_bytes())
             .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
     }
     crate::out::say(&format!(
@@ -217,7 +216,7 @@ fn export_fmu(
         w.finish()
             .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
     }
-    write_atomic(out, &buf.into_inner())
+    interrupt::write_file(out, &buf.into_inner())
         .map_err(|e| format!("cannot write {}: {e}", out.display()))?;
     crate::out::say(&format!(
         "wrote {} ({} theta of trial {}, rest_speed for {}; GUID {guid})",
@@ -231,6 +230,7 @@ fn export_fmu(
 
 pub fn cmd_export(args: &ExportArgs) -> Result<(), Failure> {
     interrupt::stop_at_once();
+    interrupt::set_left_on_stop("nothing written");
     let method = Method::parse(&args.method)?;
     if args.c.is_none() && args.fmu.is_none() {
         return Err("nothing to export: give --c OUTDIR and/or --fmu OUT.fmu".into());

@@ -8,7 +8,6 @@ use std::path::PathBuf;
 use clap::Args;
 
 use pilc::config::Method;
-use pilc::run_folder::write_atomic;
 use pilc::session::{feedforward_csv, table_csv, Learned};
 
 use crate::{interrupt, Failure};
@@ -40,6 +39,7 @@ pub struct FeedforwardArgs {
 
 pub fn cmd_feedforward(args: &FeedforwardArgs) -> Result<(), Failure> {
     interrupt::stop_at_once();
+    interrupt::set_left_on_stop("nothing written");
     let method = Method::parse(&args.method)?;
     let session = Learned::open(&args.dir)?;
     let name = match &args.reference {
@@ -71,7 +71,7 @@ pub fn cmd_feedforward(args: &FeedforwardArgs) -> Result<(), Failure> {
             )
             .into());
         }
-        write_atomic(&args.out, &bytes)
+        interrupt::write_file(&args.out, &bytes)
             .map_err(|e| format!("cannot write {}: {e}", args.out.display()))?;
     } else {
         let mut out = std::io::stdout().lock();

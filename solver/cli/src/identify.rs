@@ -7,9 +7,10 @@ use std::path::PathBuf;
 use clap::Args;
 
 use pilc::config::Config;
+use pilc::identify::Identification;
 use pilc::identify::{identify, longest_experiment, write_identification};
 use pilc::plant::{EmbeddedPlant, FmuPlant, Plant};
-use pilc::run_folder::StopReason;
+use pilc::run_folder::{write_atomic, StopReason};
 
 use crate::interrupt::{self, Guarded, Interrupted};
 use crate::run::{packaged_fmu, PlantKind};
@@ -94,13 +95,23 @@ pub fn cmd_identify(args: &IdentifyArgs) -> Result<(), Failure> {
         longest_experiment(&settings, config.design.ts),
     )?;
     say(&format!("== identify: plant {}", plant.describe()));
-    let run = identify(plant.as_mut(), &config, &settings, &interrupt::STOP, say)?;
+    let mut run = identify(plant.as_mut(), &config, &settings, &interrupt::STOP, say)?;
     for w in &run.summary.warnings {
         eprintln!("warning: {w}");
     }
+    // A signal after the last experiment: everything is kept, and identified.json says so.
+    late_interrupt(&mut run.summary);
     write_identification(staging.dir(), &run)?;
     pilc_report::identify::write_identify_report(staging.dir(), &run)?;
-    let dir = staging.commit()?;
+    // One while the files were written: identified.json says so too.
+    let dir = staging.commit_with(|tmp| {
+        if late_interrupt(&mut run.summary) {
+            let path = tmp.join("identified.json");
+            write_atomic(&path, run.summary.to_json().as_bytes())
+                .map_err(|e| format!("cannot write {}: {e}", path.display()))?;
+        }
+        Ok(())
+    })?;
     say(&format!("wrote {}", dir.display()));
     match (&run.summary.stopped, &run.summary.error) {
         (Some(StopReason::Interrupted), Some(e)) => Err(Interrupted(format!(
@@ -115,4 +126,11 @@ pub fn cmd_identify(args: &IdentifyArgs) -> Result<(), Failure> {
         .into()),
         _ => Ok(()),
     }
+}
+
+/// Records in `summary` a signal that came after the last experiment (none stopped it):
+/// whether it did so now.
+fn late_interrupt(summary: &mut Identification) -> bool {
+    interrupt::STOP.load(std::sync::atomic::Ordering::SeqCst)
+        && summary.mark_interrupted_after_last_experiment()
 }

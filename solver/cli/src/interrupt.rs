@@ -34,12 +34,15 @@ struct Disk {
     written: bool,
     /// What a stop at once says it leaves, when nothing is in place.
     left: &'static str,
+    /// Files the command wrote whole ([`write_file`]): a stop at once keeps them and names them.
+    files: Vec<PathBuf>,
 }
 
 static DISK: Mutex<Disk> = Mutex::new(Disk {
     writing: Vec::new(),
     written: false,
     left: "this run wrote nothing",
+    files: Vec::new(),
 });
 
 fn disk() -> MutexGuard<'static, Disk> {
@@ -97,7 +100,15 @@ fn on_signal() {
     for p in &disk.writing {
         remove(p);
     }
-    eprintln!("\ninterrupted: stopped at once; {}", disk.left);
+    if disk.files.is_empty() {
+        eprintln!("\ninterrupted: stopped at once; {}", disk.left);
+    } else {
+        let files: Vec<String> = disk.files.iter().map(|p| p.display().to_string()).collect();
+        eprintln!(
+            "\ninterrupted: stopped at once, after it wrote {}",
+            files.join(" and ")
+        );
+    }
     std::process::exit(i32::from(EXIT_INTERRUPTED));
 }
 
@@ -113,6 +124,15 @@ fn remove(p: &Path) {
 /// nothing left to do but say so). Call it once, after the command returned.
 pub fn outcome() {
     std::mem::forget(disk());
+}
+
+/// [`pilc::run_folder::write_atomic`] under the lock a stop at once takes: the file is in
+/// place whole or not at all, and a stop at once after it says it was written.
+pub fn write_file(path: &Path, bytes: &[u8]) -> std::io::Result<()> {
+    let mut disk = disk();
+    pilc::run_folder::write_atomic(path, bytes)?;
+    disk.files.push(path.to_path_buf());
+    Ok(())
 }
 
 /// Registers paths a stop at once removes until [`release`] (a report's scratch folders).

@@ -162,6 +162,28 @@ impl Identification {
             r: self.r,
         })
     }
+
+    /// Records a signal that came after the last experiment, while the results were written:
+    /// everything identified is kept (`completed` stays), `stopped` is
+    /// [`StopReason::Interrupted`] and `error` says when it came. Returns whether it changed
+    /// the summary (not for an identification that had stopped already).
+    pub fn mark_interrupted_after_last_experiment(&mut self) -> bool {
+        if self.stopped.is_some() {
+            return false;
+        }
+        self.stopped = Some(StopReason::Interrupted);
+        self.error = Some(
+            "interrupted after the last experiment (SIGINT or SIGTERM), while the results \
+             were written; every experiment finished"
+                .to_string(),
+        );
+        true
+    }
+
+    /// The text of `identified.json`.
+    pub fn to_json(&self) -> String {
+        serde_json::to_string_pretty(self).expect("an identification serialises")
+    }
 }
 
 /// An identification: `identified.json` and the signals of its experiments.

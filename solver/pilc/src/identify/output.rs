@@ -168,6 +168,5 @@ pub fn write_identification(dir: &Path, run: &IdentifyRun) -> Result<(), RunFold
     if let Some(text) = nominal_toml(run) {
         write("nominal.toml", text.as_bytes())?;
     }
-    let json = serde_json::to_string_pretty(&run.summary).expect("an identification serialises");
-    write("identified.json", json.as_bytes())
+    write("identified.json", run.summary.to_json().as_bytes())
 }
