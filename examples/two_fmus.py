@@ -3,10 +3,11 @@
 t_k the stage's x goes to the controller, the controller's i (which depends directly on x and
 the reference) goes to the stage, then both step: pilc's own loop, sample for sample.
 
-    python examples/two_fmus.py CONTROLLER.fmu REFERENCE.csv [--stage target/fmu/BallScrewStage.fmu]
+    python examples/two_fmus.py CONTROLLER.fmu REFERENCE.csv [--stage BallScrewStage.fmu]
 
 REFERENCE.csv is `pilc feedforward ... --derivatives` output (t_s, r_m, r_dot_mps, r_ddot_mps2
-are read). Prints the RMS and max tracking error.
+are read). Prints the RMS and max tracking error. Without --stage the stage FMU is found as pilc
+finds it (see machine.py).
 """
 
 import argparse
@@ -15,6 +16,8 @@ import tempfile
 
 from fmpy import extract, read_model_description
 from fmpy.fmi2 import FMU2Slave
+
+from machine import packaged_fmu  # beside this script
 
 
 class Slave:
@@ -83,9 +86,9 @@ def main():
     p = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawTextHelpFormatter)
     p.add_argument("controller")
     p.add_argument("reference")
-    p.add_argument("--stage", default="target/fmu/BallScrewStage.fmu")
+    p.add_argument("--stage", help="the stage FMU (default: as pilc finds it)")
     args = p.parse_args()
-    out = run_loop(args.stage, args.controller, read_reference(args.reference))
+    out = run_loop(args.stage or str(packaged_fmu()), args.controller, read_reference(args.reference))
     e = out["e"]
     rms = (sum(v * v for v in e) / len(e)) ** 0.5
     print(f"RMS error {rms * 1e6:.4f} um, max {max(abs(v) for v in e) * 1e6:.4f} um")

@@ -40,9 +40,10 @@ def run(script, cwd, pilc_bin):
 
 
 def test_readme_machine_and_deploy_examples_run(pilc_bin, fmu_path, tmp_path):
+    # No FMU in the working folder: the examples find it beside the pilc on PATH.
     (tmp_path / "examples").symlink_to(ROOT / "examples")
-    (tmp_path / "target" / "fmu").mkdir(parents=True)
-    (tmp_path / "target" / "fmu" / "BallScrewStage.fmu").symlink_to(fmu_path)
+    packaged = pilc_bin.resolve().parent.parent / "fmu" / "BallScrewStage.fmu"
+    assert packaged.resolve() == fmu_path.resolve(), "the FMU under test is pilc's packaged one"
     out = run(block("machine-example"), tmp_path, pilc_bin)
     # Trial 6, the first on ref2: the numbers the README quotes.
     rows = {(int(m[0]), m[1]): (float(m[2]), float(m[3]))
@@ -53,4 +54,7 @@ def test_readme_machine_and_deploy_examples_run(pilc_bin, fmu_path, tmp_path):
     assert (tmp_path / "f-ref3.csv").read_text().startswith("t_s,r_m,f_A\n")
     out = run(block("deploy-example"), tmp_path, pilc_bin)
     assert (tmp_path / "ff" / "pilc_feedforward.o").is_file()
-    assert re.search(r"RMS error [\d.]+ um, max [\d.]+ um", out), out
+    printed = re.findall(r"RMS error [\d.]+ um, max [\d.]+ um", out)
+    said = re.search(r"Its last line is `(RMS error [\d.]+ um, max [\d.]+ um)`", README)
+    assert said, "README.md says what the deploy example prints"
+    assert printed[-1:] == [said[1]], out
