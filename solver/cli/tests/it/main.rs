@@ -1,7 +1,8 @@
 //! The integration tests of the `pilc` binary, in one test binary: errors and the basic commands
 //! ([`cli`]), the C export ([`export_c`]), a failing FMU ([`fmu_faults`]), loading FMUs
 //! ([`fmu_load`]), the help texts against the README ([`help_text`]), identification
-//! ([`identify`]), signals once the output is written ([`late_signals`]), messages that name what was typed ([`messages`]), the report ([`report`]),
+//! ([`identify`]), signals once the output is written ([`late_signals`]), messages that name what was typed ([`messages`]), the README's commands
+//! ([`readme_commands`]), the report ([`report`]),
 //! deploying from a run folder ([`run_folder_deploy`]), the run folder under refusals, pipes and
 //! signals ([`run_integrity`], [`signal_timing`]), learning sessions ([`session`]), signal
 //! formats and the FMU log ([`signals_and_logs`]) and sweeps ([`sweep`], [`sweep_flags`]).
@@ -14,6 +15,7 @@ mod help_text;
 mod identify;
 mod late_signals;
 mod messages;
+mod readme_commands;
 mod report;
 mod run_folder_deploy;
 mod run_integrity;
