@@ -26,5 +26,7 @@ mod rk4;
 pub mod step_inputs;
 
 pub use friction::{Branch, FrictionModel};
-pub use params::{ParamError, Params, TwoInertia, DEFAULT_MAX_SUBSTEP, EXPERIMENT_MAX_SUBSTEP};
+pub use params::{
+    real_unit, ParamError, Params, TwoInertia, DEFAULT_MAX_SUBSTEP, EXPERIMENT_MAX_SUBSTEP,
+};
 pub use plant::{Plant, State, StepError, STATE_LEN};

@@ -281,3 +281,70 @@ impl Params {
         })
     }
 }
+
+/// The SI unit of every Real parameter of [`Params::reals`], as FMI writes unit names (`kg.m2`,
+/// `N.m.s/rad`); None for a ratio. The FMU's variables and the embedded plant take their units
+/// from here.
+const REAL_UNITS: [(&str, Option<&str>); 15] = [
+    ("J", Some("kg.m2")),
+    ("D", Some("N.m.s/rad")),
+    ("K_T", Some("N.m/A")),
+    ("R", Some("m/rad")),
+    ("T_c", Some("N.m")),
+    ("x_region", Some("m")),
+    ("x_mu", Some("m")),
+    ("max_substep", Some("s")),
+    ("J_m", Some("kg.m2")),
+    ("f_res", Some("Hz")),
+    ("zeta_res", None),
+    ("q_enc", Some("m")),
+    ("noise_std", Some("A")),
+    ("ripple_amplitude", None),
+    ("ripple_wavelength", Some("m")),
+];
+
+/// The unit of the Real parameter `name` (a name of [`Params::reals`]); None for a ratio or a
+/// name that is no Real parameter. A `const fn`, so that variable tables can be constants.
+pub const fn real_unit(name: &str) -> Option<&'static str> {
+    let mut k = 0;
+    while k < REAL_UNITS.len() {
+        if same(REAL_UNITS[k].0.as_bytes(), name.as_bytes()) {
+            return REAL_UNITS[k].1;
+        }
+        k += 1;
+    }
+    None
+}
+
+/// Byte-wise equality in a `const fn` (`==` on slices is not const).
+const fn same(a: &[u8], b: &[u8]) -> bool {
+    if a.len() != b.len() {
+        return false;
+    }
+    let mut k = 0;
+    while k < a.len() {
+        if a[k] != b[k] {
+            return false;
+        }
+        k += 1;
+    }
+    true
+}
+
+#[cfg(test)]
+mod unit_tests {
+    use super::*;
+
+    #[test]
+    fn every_real_parameter_has_its_unit_entry() {
+        let names: Vec<&str> = Params::default().reals().map(|(n, _)| n).to_vec();
+        let listed: Vec<&str> = REAL_UNITS.iter().map(|(n, _)| *n).collect();
+        assert_eq!(
+            names, listed,
+            "REAL_UNITS lists Params::reals, in its order"
+        );
+        assert_eq!(real_unit("J"), Some("kg.m2"));
+        assert_eq!(real_unit("zeta_res"), None);
+        assert_eq!(real_unit("no_such"), None);
+    }
+}

@@ -57,8 +57,16 @@ impl Stage {
 
 const NO_DEPS: &[u32] = &[];
 
+/// The model's unit of parameter `name`; a parameter without one does not compile.
+const fn unit_of(name: &str) -> &'static str {
+    match ballscrew_model::real_unit(name) {
+        Some(unit) => unit,
+        None => panic!("the model crate gives this parameter no unit"),
+    }
+}
+
 macro_rules! param {
-    ($name:literal, $vr:literal, $field:ident, $unit:literal, $display:expr, $desc:literal) => {
+    ($name:literal, $vr:literal, $field:ident, $display:expr, $desc:literal) => {
         Variable {
             name: $name,
             vr: $vr,
@@ -67,7 +75,7 @@ macro_rules! param {
             variability: Fixed,
             initial: Some(Initial::Exact),
             kind: Kind::Real {
-                unit: Some($unit),
+                unit: Some(unit_of($name)),
                 display_unit: $display,
                 min: Some(0.0),
                 max: None,
@@ -195,7 +203,6 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
         "J",
         5,
         j,
-        "kg.m2",
         None,
         "Inertia of motor, screw and table (> 0)"
     ),
@@ -203,16 +210,14 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
         "D",
         6,
         d,
-        "N.m.s/rad",
         None,
         "Viscous friction coefficient (>= 0)"
     ),
-    param!("K_T", 7, k_t, "N.m/A", None, "Motor torque constant (> 0)"),
+    param!("K_T", 7, k_t, None, "Motor torque constant (> 0)"),
     param!(
         "R",
         8,
         r,
-        "m/rad",
         Some("mm/rad"),
         "Screw lead per radian (> 0)"
     ),
@@ -220,7 +225,6 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
         "T_c",
         9,
         t_c,
-        "N.m",
         None,
         "Coulomb friction torque (>= 0; 0: no friction whatever the law)"
     ),
@@ -228,7 +232,6 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
         "x_region",
         10,
         x_region,
-        "m",
         Some("um"),
         "Dahl: stage travel after a reversal to within 5 % of +-T_c (> 0)"
     ),
@@ -236,7 +239,6 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
         "x_mu",
         11,
         x_mu,
-        "m",
         Some("um"),
         "approx: slope width of the elasto-plastic element (> 0)"
     ),
@@ -244,7 +246,6 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
         "max_substep",
         12,
         max_substep,
-        "s",
         Some("ms"),
         "Largest internal integration step (> 0)"
     ),
@@ -270,7 +271,6 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
         "J_m",
         14,
         j_m,
-        "kg.m2",
         None,
         "Motor-side inertia of the two-inertia drive train (0 < J_m < J when f_res > 0; the table side is J - J_m)"
     ),
@@ -278,7 +278,6 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
         "f_res",
         15,
         f_res,
-        "Hz",
         None,
         "Drive-train resonance frequency (>= 0; 0: rigid drive train)"
     ),
@@ -292,7 +291,6 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
         "q_enc",
         17,
         q_enc,
-        "m",
         Some("um"),
         "Encoder quantum of the output x (>= 0; 0: no quantisation)"
     ),
@@ -300,7 +298,6 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
         "noise_std",
         18,
         noise_std,
-        "A",
         None,
         "Standard deviation of the white current noise, one sample per communication step (>= 0; 0: none)"
     ),
@@ -335,7 +332,6 @@ pub static VARIABLES: [Variable<Stage>; 23] = [
         "ripple_wavelength",
         21,
         ripple_wavelength,
-        "m",
         Some("mm"),
         "Wavelength of the Coulomb ripple (> 0)"
     ),

@@ -133,8 +133,9 @@ fn schedule_text(rec: &RunFolder) -> String {
     out.join("; ")
 }
 
-/// The plant's parameters, the friction model by its name.
+/// The plant's parameters with their units, the friction model by its name.
 fn parameters_text(rec: &RunFolder) -> String {
+    let units = &rec.summary.plant.units;
     rec.summary
         .plant_parameters
         .iter()
@@ -148,11 +149,40 @@ fn parameters_text(rec: &RunFolder) -> String {
                 };
                 format!("{k} = {name} ({v})")
             } else {
-                format!("{k} = {}", num(*v))
+                match units.get(k) {
+                    Some(u) => format!("{k} = {} {}", num(*v), unit_text(u)),
+                    None => format!("{k} = {}", num(*v)),
+                }
             }
         })
         .collect::<Vec<_>>()
         .join(", ")
+}
+
+/// A unit as FMI names it (`kg.m2`, `N.m.s/rad`), as people write it (`kg m²`, `N m s/rad`).
+pub(crate) fn unit_text(unit: &str) -> String {
+    let mut out = String::new();
+    for part in unit.split('.') {
+        if !out.is_empty() {
+            out.push(' ');
+        }
+        // A trailing exponent digit of a factor (`m2`, `s-2`) as a superscript.
+        let split = part.trim_end_matches(|c: char| c.is_ascii_digit() || c == '-');
+        let exponent = &part[split.len()..];
+        out.push_str(split);
+        if !split.is_empty() && !exponent.is_empty() && !split.ends_with('/') {
+            out.extend(exponent.chars().map(|c| match c {
+                '-' => '\u{207b}',
+                '1' => '\u{b9}',
+                '2' => '\u{b2}',
+                '3' => '\u{b3}',
+                d => char::from_u32(0x2070 + d.to_digit(10).unwrap_or(0)).unwrap_or(d),
+            }));
+        } else {
+            out.push_str(exponent);
+        }
+    }
+    out
 }
 
 fn settings_section(out: &mut String, rec: &RunFolder, design: &Design) {
@@ -168,7 +198,7 @@ fn settings_section(out: &mut String, rec: &RunFolder, design: &Design) {
     };
     row("plant", &rec.summary.plant.description);
     if !rec.summary.plant_parameters.is_empty() {
-        row("plant parameters (SI units)", &parameters_text(rec));
+        row("plant parameters", &parameters_text(rec));
     }
     if let Some(th) = rec.summary.theta_true {
         row("true theta", &theta_text(&th));
@@ -382,6 +412,16 @@ pub fn page(rec: &RunFolder, design: &Design, figs: &[Figure]) -> String {
 #[cfg(test)]
 mod tests {
     use super::*;
+
+    #[test]
+    fn units_are_written_as_people_write_them() {
+        assert_eq!(unit_text("kg.m2"), "kg m\u{b2}");
+        assert_eq!(unit_text("N.m.s/rad"), "N m s/rad");
+        assert_eq!(unit_text("N.m/A"), "N m/A");
+        assert_eq!(unit_text("m.s-2"), "m s\u{207b}\u{b2}");
+        assert_eq!(unit_text("Hz"), "Hz");
+        assert_eq!(unit_text("1"), "1");
+    }
 
     #[test]
     fn estimators_are_described_in_words() {

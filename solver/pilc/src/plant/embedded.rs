@@ -37,9 +37,10 @@ fn model_description() -> ModelDescription {
         real("T_f", 4, Causality::Output, "N.m"),
     ];
     for (k, name) in reals().into_iter().enumerate() {
+        let unit = ballscrew_model::real_unit(name).unwrap_or("1");
         variables.push(Variable {
             variability: "fixed".into(),
-            ..real(name, 5 + k as u32, Causality::Parameter, "1")
+            ..real(name, 5 + k as u32, Causality::Parameter, unit)
         });
     }
     variables.push(Variable {
@@ -74,6 +75,11 @@ fn model_description() -> ModelDescription {
         can_get_and_set_fmu_state: true,
         default_step: None,
     }
+}
+
+/// The unit of each parameter of the embedded model that has one (BallScrewStage's).
+pub fn embedded_parameter_units() -> BTreeMap<String, String> {
+    model_description().parameter_units()
 }
 
 /// The ball-screw stage of the model crate, parameterised as the FMU would be.
@@ -136,6 +142,7 @@ impl Plant for EmbeddedPlant {
                 self.plant.params().friction.name()
             ),
             fmu: None,
+            units: embedded_parameter_units(),
         }
     }
 

@@ -34,6 +34,7 @@ mod scratch;
 mod v2;
 mod v3;
 
+use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 use std::sync::Arc;
 
@@ -286,6 +287,11 @@ fn unpack(path: &Path) -> Result<Unpacked, PlantError> {
 }
 
 impl FmuFile {
+    /// The unit of each parameter that declares one, from its model description.
+    pub fn parameter_units(&self) -> BTreeMap<String, String> {
+        self.shared.fmu.md.parameter_units()
+    }
+
     /// Reads and checks `path` (what it is, its library), unpacks it, and checks its variables
     /// and the `[plant]` settings against its model description.
     pub fn open(path: &Path, overrides: &PlantOverrides) -> Result<Self, PlantError> {
@@ -549,6 +555,7 @@ impl Plant for FmuPlant {
                 identity.guid
             ),
             fmu: Some(identity),
+            units: fmu.md.parameter_units(),
         }
     }
 

@@ -16,7 +16,7 @@ use std::path::PathBuf;
 use schemars::JsonSchema;
 use serde::{Deserialize, Serialize};
 
-pub use embedded::EmbeddedPlant;
+pub use embedded::{embedded_parameter_units, EmbeddedPlant};
 pub use flat::Flat;
 pub use fmu::{
     unpack_root, ArchiveError, FmuFile, FmuLog, FmuPlant, LibraryProblem, INSTANCE_NAME,
@@ -36,6 +36,10 @@ pub struct PlantInfo {
     pub description: String,
     /// The FMU file, when the plant is one.
     pub fmu: Option<FmuIdentity>,
+    /// The unit of each parameter that declares one, as its model description names it
+    /// (`J`: `kg.m2`); empty for a plant without.
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub units: BTreeMap<String, String>,
 }
 
 /// How an FMU is put back to its initial state before each trial, in the order pilc falls

@@ -426,6 +426,18 @@ impl ModelDescription {
         })
     }
 
+    /// The unit of each parameter that declares one, by the parameter's name.
+    pub fn parameter_units(&self) -> BTreeMap<String, String> {
+        self.variables
+            .iter()
+            .filter(|v| v.causality == Causality::Parameter)
+            .filter_map(|v| match &v.kind {
+                Kind::Real { unit: Some(u) } if u != "1" => Some((v.name.clone(), u.clone())),
+                _ => None,
+            })
+            .collect()
+    }
+
     /// The variable named `name`.
     pub fn variable(&self, name: &str) -> Option<&Variable> {
         self.variables.iter().find(|v| v.name == name)

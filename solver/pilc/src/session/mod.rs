@@ -531,6 +531,7 @@ impl Session {
             plant: PlantInfo {
                 description: MACHINE_PLANT.into(),
                 fmu: None,
+                units: BTreeMap::new(),
             },
             started: state.started.clone(),
             duration_s: SystemTime::now()

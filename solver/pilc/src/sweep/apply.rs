@@ -1,6 +1,8 @@
 //! Setting a varied value in a config: by its key in the config's TOML (`x_mu`, `design.n_q`,
 //! `nominal.J`, ...) or, for a bare name that is no config key, as a plant parameter.
 
+use std::collections::BTreeMap;
+
 use crate::config::{Config, ConfigError};
 
 /// Why a varied value cannot be set in the base config.
@@ -50,6 +52,30 @@ fn path_of(base: &toml::Table, name: &str) -> Vec<String> {
         return vec![name.to_string()];
     }
     crate::plant::PlantOverrides::parameter_path(name)
+}
+
+/// The unit of the varied setting `name` (SI, as FMI names units), when it has one: a plant
+/// parameter's from `plant_units` (the plant's model description), a config key's from what
+/// the config documents for it.
+pub fn unit_of(
+    base: &Config,
+    name: &str,
+    plant_units: &BTreeMap<String, String>,
+) -> Option<String> {
+    let tree = toml::Table::try_from(base).ok()?;
+    let path = path_of(&tree, name);
+    let parts: Vec<&str> = path.iter().map(String::as_str).collect();
+    let unit = match parts.as_slice() {
+        ["plant", .., last] => return plant_units.get(*last).cloned(),
+        // The nominal model's J, D, K_T and R are the plant's quantities.
+        ["nominal", key] => ballscrew_model::real_unit(key)?,
+        ["x_mu"] | ["divergence_bound"] => "m",
+        ["current_limit"] => "A",
+        ["design", "ts"] => "s",
+        ["design", "bandwidth_hz"] => "Hz",
+        _ => return None,
+    };
+    Some(unit.to_string())
 }
 
 /// `base` with `values` set.
@@ -123,5 +149,23 @@ mod tests {
         assert!(e.to_string().contains("nq"), "{e}");
         let e = with_values(&base, &[("x_mu".into(), -1.0)]).unwrap_err();
         assert!(e.to_string().contains("x_mu"), "{e}");
+    }
+
+    #[test]
+    fn units_of_config_keys_and_plant_parameters() {
+        let base = Config::case(1).unwrap();
+        let plant = BTreeMap::from([("T_c".to_string(), "N.m".to_string())]);
+        let unit = |name| unit_of(&base, name, &plant);
+        assert_eq!(unit("T_c").as_deref(), Some("N.m"));
+        assert_eq!(unit("plant.T_c").as_deref(), Some("N.m"));
+        assert_eq!(
+            unit("x_region"),
+            None,
+            "what the plant does not declare has none"
+        );
+        assert_eq!(unit("nominal.J").as_deref(), Some("kg.m2"));
+        assert_eq!(unit("x_mu").as_deref(), Some("m"));
+        assert_eq!(unit("design.bandwidth_hz").as_deref(), Some("Hz"));
+        assert_eq!(unit("design.n_q"), None);
     }
 }

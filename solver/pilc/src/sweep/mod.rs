@@ -159,6 +159,9 @@ pub struct SweepRecord {
     pub finished: usize,
     /// Whether all of them did.
     pub complete: bool,
+    /// The unit of each varied setting that has one (SI, as FMI names units: `N.m`).
+    #[serde(default)]
+    pub units: BTreeMap<String, String>,
 }
 
 /// A sweep, expanded.
@@ -296,8 +299,20 @@ impl Sweep {
             .collect()
     }
 
-    fn record(&self, shard: Option<Shard>, finished: usize) -> SweepRecord {
+    fn record(
+        &self,
+        shard: Option<Shard>,
+        finished: usize,
+        plant_units: &BTreeMap<String, String>,
+    ) -> SweepRecord {
         let total = self.shard_runs(shard).len();
+        let units = self
+            .varied
+            .iter()
+            .filter_map(|name| {
+                apply::unit_of(&self.base, name, plant_units).map(|u| (name.clone(), u))
+            })
+            .collect();
         SweepRecord {
             pilc_version: env!("CARGO_PKG_VERSION").to_string(),
             fingerprint: self.fingerprint(),
@@ -308,6 +323,7 @@ impl Sweep {
             report_trials: self.report_trials.clone(),
             finished,
             complete: finished == total,
+            units,
         }
     }
 
@@ -343,7 +359,8 @@ impl Sweep {
         stop: &AtomicBool,
         progress: &(dyn Fn(usize, usize) + Sync),
     ) -> Result<SweepRecord, SweepError> {
-        self.open_folder(dir, shard, resume)?;
+        let plant_units = runner.parameter_units();
+        self.open_folder(dir, shard, resume, &plant_units)?;
         let runs_dir = dir.join("runs");
         std::fs::create_dir_all(&runs_dir).map_err(io(&runs_dir))?;
         let todo: Vec<&RunPoint> = self
@@ -377,11 +394,17 @@ impl Sweep {
             Ok(())
         });
         outcomes.into_iter().collect::<Result<(), SweepError>>()?;
-        self.write_table(dir, shard)
+        self.write_table(dir, shard, &plant_units)
     }
 
-    /// `results.csv` and `sweep.json` from the run files in `dir`.
-    pub fn write_table(&self, dir: &Path, shard: Option<Shard>) -> Result<SweepRecord, SweepError> {
+    /// `results.csv` and `sweep.json` from the run files in `dir`; `plant_units` are the
+    /// plant's parameter units.
+    pub fn write_table(
+        &self,
+        dir: &Path,
+        shard: Option<Shard>,
+        plant_units: &BTreeMap<String, String>,
+    ) -> Result<SweepRecord, SweepError> {
         let mut out = Vec::new();
         {
             let mut w = csv::Writer::from_writer(&mut out);
@@ -402,7 +425,7 @@ impl Sweep {
         }
         let table = dir.join("results.csv");
         write_atomic(&table, &out).map_err(io(&table))?;
-        let record = self.record(shard, finished);
+        let record = self.record(shard, finished, plant_units);
         let path = dir.join("sweep.json");
         let json = serde_json::to_string_pretty(&record).expect("serialises");
         write_atomic(&path, json.as_bytes()).map_err(io(&path))?;
@@ -416,14 +439,15 @@ impl Sweep {
         dir: &Path,
         shard: Option<Shard>,
         resume: bool,
+        plant_units: &BTreeMap<String, String>,
     ) -> Result<(), SweepError> {
         let path = dir.join("sweep.json");
         match (dir.exists() && !is_empty_dir(dir), resume) {
             (false, _) => {
                 std::fs::create_dir_all(dir).map_err(io(dir))?;
                 // At once, so that a sweep killed before its first run ends can be resumed.
-                let json =
-                    serde_json::to_string_pretty(&self.record(shard, 0)).expect("serialises");
+                let record = self.record(shard, 0, plant_units);
+                let json = serde_json::to_string_pretty(&record).expect("serialises");
                 write_atomic(&path, json.as_bytes()).map_err(io(&path))
             }
             (true, false) => Err(SweepError::Exists(dir.to_path_buf())),
@@ -447,6 +471,10 @@ pub trait Runner: Sync {
     /// How many workers may run at once.
     fn max_workers(&self) -> usize {
         usize::MAX
+    }
+    /// The unit of each plant parameter that declares one (none by default).
+    fn parameter_units(&self) -> BTreeMap<String, String> {
+        BTreeMap::new()
     }
 }
 

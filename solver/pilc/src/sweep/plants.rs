@@ -4,6 +4,7 @@
 //! ([`FmuPlant::configure`]: fmi2Reset, parameters, initialisation), which then gives, bitwise,
 //! what a new instance would (a test compares with fresh `pilc run`s).
 
+use std::collections::BTreeMap;
 use std::path::Path;
 
 use crate::config::Config;
@@ -103,6 +104,13 @@ impl Runner for SweepPlant {
             *slot = None;
         }
         summary
+    }
+
+    fn parameter_units(&self) -> BTreeMap<String, String> {
+        match self {
+            Self::Embedded => crate::plant::embedded_parameter_units(),
+            Self::Fmu { file, .. } => file.parameter_units(),
+        }
     }
 
     fn max_workers(&self) -> usize {

@@ -20,6 +20,7 @@ impl Plant for Failing {
         PlantInfo {
             description: "failing test plant".into(),
             fmu: None,
+            units: Default::default(),
         }
     }
     fn reset(&mut self) -> Result<(), PlantError> {

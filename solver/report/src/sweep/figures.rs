@@ -14,9 +14,10 @@ const PANEL: (u32, u32) = (520, 430);
 const HEAT_PANEL: (u32, u32) = (520, 480);
 const GREY: Colour = Colour(110, 110, 110);
 
-/// A setting's axis: its values times a power of 1000 that brings them between 1e-3 and 1e4
-/// (`x_region [×10⁻⁶]`), on a log scale when they span a factor 30 or more or are evenly
-/// spaced in their logarithm (and not linearly).
+/// A setting's axis: its values times a power of 1000 that brings them between 1e-3 and 1e4,
+/// labelled with the setting's unit (`x_region [µm]`, `T_c [N m]`, `J [×10⁻³ kg m²]`), on a log
+/// scale when they span a factor 30 or more or are evenly spaced in their logarithm (and not
+/// linearly).
 struct SettingAxis {
     label: String,
     factor: f64,
@@ -24,16 +25,21 @@ struct SettingAxis {
 }
 
 impl SettingAxis {
-    fn of(name: &str, levels: &[f64]) -> Self {
+    fn of(name: &str, levels: &[f64], unit: Option<&str>) -> Self {
         let big = levels.iter().fold(0.0f64, |m, v| m.max(v.abs()));
         let k = if big > 0.0 && !(1e-3..1e4).contains(&big) {
             3 * (big.log10() / 3.0).floor() as i32
         } else {
             0
         };
-        let label = match k {
-            0 => name.to_string(),
-            k => format!("{name} [×{}]", axis::log_label(10f64.powi(k))),
+        let unit = unit.map(crate::page::unit_text);
+        let prefixed = unit.as_deref().and_then(|u| prefixed_unit(k, u));
+        let label = match (k, unit, prefixed) {
+            (_, _, Some(p)) => format!("{name} [{p}]"),
+            (0, Some(u), None) => format!("{name} [{u}]"),
+            (0, None, None) => name.to_string(),
+            (k, Some(u), None) => format!("{name} [×{} {u}]", axis::log_label(10f64.powi(k))),
+            (k, None, None) => format!("{name} [×{}]", axis::log_label(10f64.powi(k))),
         };
         let positive = levels.first().is_some_and(|&lo| lo > 0.0);
         let logs: Vec<f64> = levels.iter().map(|v| v.log10()).collect();
@@ -64,6 +70,29 @@ impl SettingAxis {
             .collect();
         Axis::categories(self.label.clone(), labels)
     }
+}
+
+/// `unit` scaled by 10^k with an SI prefix, for a unit that is one symbol (`m`, `s`, `A`,
+/// `Hz`): `µm` for k = -6.
+fn prefixed_unit(k: i32, unit: &str) -> Option<String> {
+    if !matches!(unit, "m" | "s" | "A" | "Hz") {
+        return None;
+    }
+    let prefix = match k {
+        -9 => "n",
+        -6 => "\u{b5}",
+        -3 => "m",
+        3 => "k",
+        6 => "M",
+        _ => return None,
+    };
+    Some(format!("{prefix}{unit}"))
+}
+
+/// The axis of the `k`-th varied setting of `t` over `levels`.
+fn setting_axis(t: &SweepTable, k: usize, levels: &[f64]) -> SettingAxis {
+    let name = &t.record.varied[k];
+    SettingAxis::of(name, levels, t.record.units.get(name).map(String::as_str))
 }
 
 /// A grid value as its tick shows it: at most six significant digits, without trailing zeros
@@ -112,7 +141,7 @@ enum Shape {
 fn rms_figure(t: &SweepTable, k: usize, id: String) -> Figure {
     let name = &t.record.varied[k];
     let levels = t.levels(k);
-    let ax = SettingAxis::of(name, &levels);
+    let ax = setting_axis(t, k, &levels);
     let runs: BTreeSet<usize> = t.rows.iter().map(|r| r.run).collect();
     let shape = if t.record.varied.len() == 1 {
         Shape::Curve
@@ -235,10 +264,7 @@ fn heat_figure(t: &SweepTable) -> Option<Figure> {
     if 2 * pairs.len() <= xs.len() * ys.len() {
         return None;
     }
-    let (ax, ay) = (
-        SettingAxis::of(&t.record.varied[0], &xs),
-        SettingAxis::of(&t.record.varied[1], &ys),
-    );
+    let (ax, ay) = (setting_axis(t, 0, &xs), setting_axis(t, 1, &ys));
     let trials = &t.record.report_trials;
     let (last, after) = (trials.len() - 1, 1.min(trials.len() - 1));
     let grid = |pts: Vec<(&[f64], f64)>, scale: f64, palette: Palette| {
@@ -371,11 +397,30 @@ mod tests {
         assert_eq!(level_label(20.0), "20");
         assert_eq!(level_label(0.0015), "0.0015");
         assert_eq!(level_label(-2.5), "\u{2212}2.5");
-        let ax = SettingAxis::of("x_region", &[5e-6, 1e-5]);
+        let ax = SettingAxis::of("x_region", &[5e-6, 1e-5], Some("m"));
         let cells = ax.cells(&[5e-6, 1e-5]);
         assert_eq!(
             cells.categories,
             Some(vec!["5".to_string(), "10".to_string()])
+        );
+    }
+
+    #[test]
+    fn setting_axes_name_their_units() {
+        let label = |name, levels: &[f64], unit| SettingAxis::of(name, levels, unit).label;
+        assert_eq!(
+            label("x_region", &[5e-6, 2e-5], Some("m")),
+            "x_region [\u{b5}m]"
+        );
+        assert_eq!(label("T_c", &[1.6, 6.4], Some("N.m")), "T_c [N m]");
+        assert_eq!(
+            label("nominal.J", &[1e-4, 3e-4], Some("kg.m2")),
+            "nominal.J [\u{d7}10\u{207b}\u{2076} kg m\u{b2}]"
+        );
+        assert_eq!(label("design.n_q", &[4.0, 8.0], None), "design.n_q");
+        assert_eq!(
+            label("q", &[5e-6, 2e-5], None),
+            "q [\u{d7}10\u{207b}\u{2076}]"
         );
     }
 }
