@@ -1,20 +1,27 @@
 """``pilc.run``, ``pilc.Run``, ``pilc.identify`` and ``pilc.fmu_path``."""
 
-import json
+from __future__ import annotations
+
 import os
-import pathlib
-from typing import TYPE_CHECKING, Any, Dict, List, Optional, Sequence, Union
 
 from . import _native
-from ._config import ConfigLike, config_args, optional_path
+from ._config import config_args, optional_path
 from ._progress import bar
 from ._session import Session
 
+# typing is imported only by type checkers (it costs `import pilc` a third of its time).
+TYPE_CHECKING = False
 if TYPE_CHECKING:
+    import pathlib
+    from typing import Any, Dict, List, Optional, Sequence, Union
+
     import numpy
     import pandas
 
-PathLike = Union[str, "os.PathLike[str]"]
+    from ._config import ConfigLike
+
+    PathLike = Union[str, "os.PathLike[str]"]
+
 
 __all__ = ["Run", "Session", "fmu_path", "identify", "run"]
 
@@ -24,6 +31,8 @@ _FMU = "BallScrewStage.fmu"
 def fmu_path() -> pathlib.Path:
     """The path of the ball-screw stage FMU (FMI 2.0 co-simulation) this package carries: the
     plant ``pilc.run`` uses by default, and the file to load in fmpy."""
+    import pathlib
+
     path = pathlib.Path(__file__).resolve().with_name(_FMU)
     if not path.is_file():
         raise _native.FmuError(
@@ -59,6 +68,8 @@ class Run:
         """What ``summary.json`` holds (settings, plant, each trial's numbers per method), as a
         dict equal to ``json.load`` of the file ``pilc run`` writes."""
         if self._summary is None:
+            import json
+
             self._summary = json.loads(self._native.summary_json())
         return self._summary
 
@@ -135,6 +146,8 @@ class Run:
     ) -> pathlib.Path:
         """``report(folder)``; with ``report=False`` without report.html and the figures (as
         ``pilc run --no-report``)."""
+        import pathlib
+
         return pathlib.Path(
             self._native.write(os.fspath(folder), overwrite=overwrite, report=report)
         )
@@ -190,6 +203,8 @@ def run(
     finally:
         if progress_bar is not None:
             progress_bar.close()
+    import pathlib
+
     result = Run(native, None if out is None else pathlib.Path(out))
     error = result.summary.get("error")
     if error is not None:
@@ -205,5 +220,7 @@ def identify(fmu: Optional[PathLike] = None, config: ConfigLike = None) -> Dict[
     config's ``[nominal]``, ``[plant]``, ``[design] ts`` and ``[identify]``; returns what
     ``identified.json`` holds. The GIL is released meanwhile; Ctrl-C raises
     KeyboardInterrupt."""
+    import json
+
     path = fmu_path() if fmu is None else fmu
     return json.loads(_native.identify(os.fspath(path), **config_args(config)))

@@ -1,10 +1,16 @@
 """How the Python arguments reach the extension module: a config as a TOML path or a dict."""
 
-import json
-import os
-from typing import Any, Dict, Mapping, Optional, Union
+from __future__ import annotations
 
-ConfigLike = Union[str, "os.PathLike[str]", Mapping[str, Any], None]
+import os
+from collections.abc import Mapping as _Mapping
+
+# typing is imported only by type checkers (it costs `import pilc` a third of its time).
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import Any, Dict, Mapping, Optional, Union
+
+    ConfigLike = Union[str, "os.PathLike[str]", Mapping[str, Any], None]
 
 
 def config_args(config: ConfigLike) -> Dict[str, Any]:
@@ -12,7 +18,9 @@ def config_args(config: ConfigLike) -> Dict[str, Any]:
     keys (passed on as JSON text), or nothing (the defaults)."""
     if config is None:
         return {}
-    if isinstance(config, Mapping):
+    if isinstance(config, _Mapping):
+        import json
+
         return {"config_json": json.dumps(dict(config))}
     if isinstance(config, (str, os.PathLike)):
         return {"config_path": os.fspath(config)}

@@ -2,11 +2,17 @@
 terminal, a widget in Jupyter) when tqdm is installed, else one line on stderr rewritten in
 place."""
 
+from __future__ import annotations
+
 import sys
 import time
-from typing import Any, Callable, Optional
 
-Progress = Callable[[int, int], None]
+# typing is imported only by type checkers (it costs `import pilc` a third of its time).
+TYPE_CHECKING = False
+if TYPE_CHECKING:
+    from typing import Any, Callable, Optional
+
+    Progress = Callable[[int, int], None]
 
 
 class _Line:

@@ -1,20 +1,26 @@
 """``pilc.Session``: a learning session for a machine, in the folder ``pilc init`` and
 ``pilc step`` write, so that the CLI and Python can take turns on it."""
 
-import json
+from __future__ import annotations
+
 import os
-import pathlib
-from typing import TYPE_CHECKING, Any, Dict, List, Mapping, Optional, Sequence, Union
 
 from . import _native
-from ._config import ConfigLike, config_args
+from ._config import config_args
 
+# typing is imported only by type checkers (it costs `import pilc` a third of its time).
+TYPE_CHECKING = False
 if TYPE_CHECKING:
+    import pathlib
+    from typing import Any, Dict, List, Mapping, Optional, Sequence, Union
+
     import numpy
     import pandas
 
-PathLike = Union[str, "os.PathLike[str]"]
-Measured = Union["numpy.ndarray", "pandas.DataFrame", Sequence[float]]
+    from ._config import ConfigLike
+
+    PathLike = Union[str, "os.PathLike[str]"]
+    Measured = Union["numpy.ndarray", "pandas.DataFrame", Sequence[float]]
 
 
 class Session:
@@ -25,6 +31,8 @@ class Session:
 
     def __init__(self, folder: PathLike) -> None:
         """Use ``Session.init`` or ``Session.open``."""
+        import pathlib
+
         self.folder = pathlib.Path(folder)
 
     @classmethod
@@ -82,6 +90,8 @@ class Session:
     @property
     def summary(self) -> Optional[Dict[str, Any]]:
         """summary.json of the trials learned so far (None before the first step)."""
+        import json
+
         text = self._info()["summary_json"]
         return None if text is None else json.loads(text)
 
