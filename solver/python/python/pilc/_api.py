@@ -50,7 +50,7 @@ class Run:
     run folder with report.html and its figures, as ``pilc run --out folder`` does.
     """
 
-    def __init__(self, native: Any, folder: Optional[pathlib.Path] = None) -> None:
+    def __init__(self, native: _native.RunResult, folder: Optional[pathlib.Path] = None) -> None:
         self._native = native
         self._summary: Optional[Dict[str, Any]] = None
         #: The run folder ``out=`` wrote, else None.
@@ -70,7 +70,8 @@ class Run:
         if self._summary is None:
             import json
 
-            self._summary = json.loads(self._native.summary_json())
+            summary: Dict[str, Any] = json.loads(self._native.summary_json())
+            self._summary = summary
         return self._summary
 
     @property
@@ -223,4 +224,7 @@ def identify(fmu: Optional[PathLike] = None, config: ConfigLike = None) -> Dict[
     import json
 
     path = fmu_path() if fmu is None else fmu
-    return json.loads(_native.identify(os.fspath(path), **config_args(config)))
+    identified: Dict[str, Any] = json.loads(
+        _native.identify(os.fspath(path), **config_args(config))
+    )
+    return identified

@@ -53,8 +53,10 @@ class Bar:
     """A progress callback (done, total) that can be closed early (an interrupt)."""
 
     def __init__(self) -> None:
+        import importlib
+
         try:
-            from tqdm.auto import tqdm
+            tqdm = importlib.import_module("tqdm.auto").tqdm
         except ImportError:
             self._impl: Any = _Line()
         else:
