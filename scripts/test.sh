@@ -13,7 +13,8 @@
 #      (cargo xtask modules: no circle between sibling modules of any crate), and
 #      `cargo clippy --all-targets -D warnings` and `cargo doc --no-deps` without a warning
 #   4. the Python cross-tool tests (fmpy 2.0/3.0, fmi-sim, libcosim) in tests/python/, in .venv
-#      (scripts/venv.sh)
+#      (scripts/venv.sh); before them the wheel of the Python package pilc (scripts/wheel.sh) is
+#      built and installed there, and tests/python/test_pilc_*.py test it
 #   5. valgrind memcheck of VALGRIND_CYCLES FMU life cycles (default 2000; the full check is
 #      `bash scripts/valgrind.sh 10000`)
 #   6. the sweep through a real Slurm (scripts/slurm-test.sh): a one-node cluster, the shards of
@@ -89,8 +90,17 @@ export BALLSCREW_TRAJECTORY="${BALLSCREW_TRAJECTORY:-$TARGET_DIR/debug/examples/
 export BALLSCREW_FMI_SIM="${BALLSCREW_FMI_SIM:-$TARGET_DIR/debug/fmi-sim}"
 echo "trajectory: $BALLSCREW_TRAJECTORY; fmi-sim: $BALLSCREW_FMI_SIM"
 
-banner "4/6 Python cross-tool tests (fmpy 2.0/3.0, fmi-sim, libcosim)"
+banner "4/6 Python cross-tool tests (fmpy 2.0/3.0, fmi-sim, libcosim) and the package pilc"
 bash scripts/venv.sh
+# The package's tests run against the wheel a user installs (scripts/wheel.sh).
+wheel_start=$SECONDS
+if wheel="$(bash scripts/wheel.sh | tail -n 1)"; then
+    echo "wheel: $wheel (built in $((SECONDS - wheel_start)) s)"
+    .venv/bin/python -m pip install --quiet --force-reinstall --no-deps "$wheel" \
+        || failed+=("pip install $wheel")
+else
+    failed+=("scripts/wheel.sh")
+fi
 .venv/bin/python -m pytest tests/python -q -p no:cacheprovider || failed+=("pytest tests/python")
 
 banner "5/6 valgrind memcheck: ${VALGRIND_CYCLES:-2000} FMU life cycles"
