@@ -24,6 +24,7 @@ pub mod design;
 pub mod error;
 pub mod estimator;
 pub mod identify;
+pub mod ilc;
 pub mod learner;
 pub mod lsq;
 pub mod method;

@@ -6,6 +6,7 @@
 pub mod filters;
 pub mod measured;
 pub mod poly;
+pub mod state_space;
 #[cfg(test)]
 mod tests;
 pub mod tf;
