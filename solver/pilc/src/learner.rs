@@ -1,4 +1,5 @@
-//! Trial-by-trial learning (docs/protocol.md section 4): S-ILC, conventional and proposed P-ILC.
+//! Trial-by-trial learning (docs/protocol.md section 4): S-ILC, conventional and proposed P-ILC,
+//! norm-optimal, gradient and constrained ILC, and hybrid P-ILC.
 //!
 //! ```text
 //! S-ILC:  f_{j+1} = Q(f_j + L e_j)                                        (8)
@@ -6,7 +7,9 @@
 //!         theta_{j+1} = argmin || S_n P_n f~ - S_n P_n Psi(r_j) theta ||  (23b)
 //!         f_{j+1} = Psi(r_{j+1}) theta_{j+1}                              (24)
 //! ```
-//! Every step is a filter or a convolution: O(N) per trial in time and memory.
+//! The time-domain methods of the field run on a state-space model of S_n P_n ([`crate::ilc`]);
+//! hybrid P-ILC combines P-ILC's theta with an S-ILC residual. Every step is a filter, a
+//! convolution or a recursion over the trial: O(N) per trial in time and memory.
 
 use std::collections::BTreeMap;
 
@@ -17,6 +20,7 @@ use crate::config::{Config, ConfigError};
 use crate::design::filters::LaneFilter;
 use crate::design::{Design, DesignError};
 use crate::estimator::ThetaAverage;
+use crate::ilc::{self, Constrained, Gradient, NormOptimal};
 use crate::lsq::{self, Bounds, Estimate, EstimateError, LsOptions, RowSource};
 use crate::method::Method;
 use crate::plant::{Plant, PlantError};
@@ -149,12 +153,15 @@ pub enum LearnError {
 /// run on different threads; a learning session on disk stores it between trials.
 #[derive(Clone, Debug, PartialEq)]
 pub struct MethodState {
-    /// S-ILC: the feedforward of the next trial (N+1 samples; empty for P-ILC).
+    /// S-ILC and the other time-domain methods: the feedforward of the next trial (N+1
+    /// samples; empty for P-ILC). Hybrid P-ILC: its residual (empty when it has none).
     pub f_next: Vec<f64>,
     /// P-ILC: theta of the next trial (empty for S-ILC).
     pub theta_next: Vec<f64>,
     /// P-ILC with `estimator.average`: the mean of the estimates on the current reference.
     pub average: Option<ThetaAverage>,
+    /// Hybrid P-ILC: the reference its residual was learned on (dropped on any other).
+    pub residual_reference: Option<String>,
 }
 
 /// Share of the fitted signal below which a column's parameter is flagged as not excited.
@@ -171,6 +178,16 @@ pub struct Learner {
     signals: BTreeMap<String, RefSignal>,
     /// Box bounds on theta per P-ILC method, when the estimator has them.
     bounds: BTreeMap<Method, Bounds>,
+    /// The updates of the time-domain methods configured (their gains depend on N alone).
+    updates: Updates,
+}
+
+/// The precomputed updates of the norm-optimal, gradient and constrained methods.
+#[derive(Default)]
+struct Updates {
+    no_ilc: Option<NormOptimal>,
+    gradient: Option<Gradient>,
+    constrained: Option<Constrained>,
 }
 
 fn rms(e: &[f64]) -> f64 {
@@ -246,6 +263,23 @@ impl Learner {
                 }
             }
         }
+        let mut updates = Updates::default();
+        let has = |m| config.methods.contains(&m);
+        if has(Method::NoIlc) {
+            let s = config.no_ilc;
+            updates.no_ilc = Some(NormOptimal::new(&design.sp, n1, s.rho_f, s.rho_df));
+        }
+        if has(Method::GradientIlc) {
+            let beta = match config.gradient_ilc.beta {
+                crate::config::Beta::Value(b) => b,
+                crate::config::Beta::Auto(_) => 1.0 / ilc::sigma_max_squared(&design.sp, n1).sigma2,
+            };
+            updates.gradient = Some(Gradient::new(&design.sp, beta));
+        }
+        if has(Method::ConstrainedIlc) {
+            let s = config.constrained_ilc;
+            updates.constrained = Some(Constrained::new(&design, n1, s.rho_f, s.rho_df, s.limits()));
+        }
         let mut learner = Self {
             config,
             design,
@@ -253,6 +287,7 @@ impl Learner {
             next_trial: 1,
             signals,
             bounds,
+            updates,
         };
         for &m in &learner.config.methods {
             let s = learner.initial_state(m);
@@ -305,7 +340,7 @@ impl Learner {
         self.next_trial += 1;
     }
 
-    /// The basis functions of `method` (None for S-ILC).
+    /// The basis functions of `method` (None for the methods that learn a time signal alone).
     pub fn basis_of(&self, method: Method) -> Option<&BasisSet> {
         self.config.bases.of(method)
     }
@@ -334,12 +369,30 @@ impl Learner {
                 f_next: vec![0.0; self.config.n_samples() + 1],
                 theta_next: Vec::new(),
                 average: None,
+                residual_reference: None,
             },
             Some(b) => MethodState {
                 f_next: Vec::new(),
                 theta_next: vec![0.0; b.len()],
                 average: None,
+                residual_reference: None,
             },
+        }
+    }
+
+    /// The feedforward `state` gives on reference `ref_name` (regressor `psi`): the learned
+    /// signal, Psi(r) theta, or for hybrid P-ILC Psi(r) theta plus the residual when it was
+    /// learned on this reference.
+    fn compose(state: &MethodState, ref_name: &str, psi: &Option<Vec<Vec<f64>>>) -> Vec<f64> {
+        match psi {
+            None => state.f_next.clone(),
+            Some(cols) => {
+                let mut f = basis::feedforward(cols, &state.theta_next);
+                if state.residual_reference.as_deref() == Some(ref_name) {
+                    f.iter_mut().zip(&state.f_next).for_each(|(f, r)| *f += r);
+                }
+                f
+            }
         }
     }
 
@@ -365,10 +418,8 @@ impl Learner {
             .states
             .get(&method)
             .ok_or_else(|| LearnError::NotConfigured(method))?;
-        let f = match self.regressor(method, &ref_name, sig)? {
-            None => state.f_next.clone(),
-            Some(cols) => basis::feedforward(&cols, &state.theta_next),
-        };
+        let psi = self.regressor(method, &ref_name, sig)?;
+        let f = Self::compose(state, &ref_name, &psi);
         Ok((ref_name, f))
     }
 
@@ -391,6 +442,11 @@ impl Learner {
         for &m in &self.config.methods {
             let s = states.get(&m).ok_or(LearnError::NoState(m))?;
             let (f_len, theta_len) = self.basis_of(m).map_or((n1, 0), |b| (0, b.len()));
+            // Hybrid P-ILC has a residual of N + 1 samples, or none.
+            let f_len = match (m, s.f_next.len()) {
+                (Method::HybridPilc, n) if n == n1 => n1,
+                _ => f_len,
+            };
             if s.f_next.len() != f_len || s.theta_next.len() != theta_len {
                 return Err(LearnError::StateShape {
                     method: m,
@@ -452,10 +508,7 @@ impl Learner {
         let ref_name = ref_name.to_string();
         let sig = &self.signals[&ref_name];
         let psi = self.regressor(method, &ref_name, sig)?;
-        let f = match &psi {
-            None => state.f_next.clone(),
-            Some(cols) => basis::feedforward(cols, &state.theta_next),
-        };
+        let f = Self::compose(state, &ref_name, &psi);
         plant.set_trial(j);
         let series = run_closed_loop(plant, &self.design, &sig.r, f, self.config.divergence_bound)
             .map_err(|source| LearnError::Trial {
@@ -476,9 +529,64 @@ impl Learner {
         state: &MethodState,
         ref_name: &str,
         psi: Option<Vec<Vec<f64>>>,
-        mut series: TrialSeries,
+        series: TrialSeries,
     ) -> Result<(Trial, MethodState), LearnError> {
         let sig = &self.signals[ref_name];
+        if !method.learns_a_signal() || method == Method::SIlc {
+            return self.learn_ilc_or_pilc(method, j, state, ref_name, sig, psi, series);
+        }
+        let mut record = TrialRecord {
+            trial: j,
+            method,
+            reference: ref_name.to_string(),
+            rms_m: rms(&series.e),
+            max_m: max_abs(&series.e),
+            theta_applied: None,
+            theta_next: None,
+            cond: None,
+            estimate: None,
+            warnings: Vec::new(),
+        };
+        let u = &self.updates;
+        let f_next = match method {
+            Method::NoIlc => u.no_ilc.as_ref().expect("configured").update(&series.f, &series.e),
+            Method::GradientIlc => u.gradient.as_ref().expect("configured").update(&series.f, &series.e),
+            _ => {
+                let c = u.constrained.as_ref().expect("configured");
+                let solved = match series.i.len() == series.f.len() {
+                    true => c.delta(&series.f, &series.e, &series.i).map_err(|e| e.to_string()),
+                    false => Err("the trial has no current i, which the i_max bound needs".to_string()),
+                };
+                match solved {
+                    Ok(df) => series.f.iter().zip(&df).map(|(f, d)| f + d).collect(),
+                    Err(why) => {
+                        record.warnings.push(format!("{why}; the feedforward is kept"));
+                        series.f.clone()
+                    }
+                }
+            }
+        };
+        let next = MethodState {
+            f_next,
+            theta_next: Vec::new(),
+            average: None,
+            residual_reference: None,
+        };
+        Ok((Trial { record, series }, next))
+    }
+
+    /// [`Learner::learn`] for S-ILC, P-ILC and hybrid P-ILC.
+    #[allow(clippy::too_many_arguments)]
+    fn learn_ilc_or_pilc(
+        &self,
+        method: Method,
+        j: usize,
+        state: &MethodState,
+        ref_name: &str,
+        sig: &RefSignal,
+        psi: Option<Vec<Vec<f64>>>,
+        mut series: TrialSeries,
+    ) -> Result<(Trial, MethodState), LearnError> {
         let f_tilde = learning_step(&self.design, &series.f, &series.e);
 
         let mut record = TrialRecord {
@@ -498,11 +606,19 @@ impl Learner {
                 f_next: f_tilde,
                 theta_next: Vec::new(),
                 average: None,
+                residual_reference: None,
             },
             Some(cols) => {
                 let set = self.basis_of(method).expect("P-ILC has a basis");
+                let hybrid = method == Method::HybridPilc;
+                // Hybrid P-ILC estimates theta as P-ILC does from its parametric part alone:
+                // Q(Psi theta + L e), with e the error of the whole feedforward.
+                let theta_tilde = hybrid.then(|| {
+                    let f_theta = basis::feedforward(&cols, &state.theta_next);
+                    learning_step(&self.design, &f_theta, &series.e)
+                });
                 let est = self
-                    .estimate(method, set, &cols, &f_tilde, sig)
+                    .estimate(method, set, &cols, theta_tilde.as_ref().unwrap_or(&f_tilde), sig)
                     .map_err(|source| LearnError::Estimate {
                         trial: j,
                         method: method.name(),
@@ -525,10 +641,22 @@ impl Learner {
                 record.theta_next = Some(theta.clone());
                 record.cond = Some(est.cond);
                 record.estimate = Some(est);
+                // Hybrid P-ILC's residual: what the S-ILC step on the whole feedforward adds
+                // to Psi theta_next, learned from every trial but the first (its error, from no
+                // feedforward at all, is left to theta alone).
+                let (f_next, residual_reference) = match hybrid && j > 1 {
+                    true => {
+                        let fit = basis::feedforward(&cols, &theta);
+                        let res = f_tilde.iter().zip(&fit).map(|(t, p)| t - p).collect();
+                        (res, Some(ref_name.to_string()))
+                    }
+                    false => (Vec::new(), None),
+                };
                 MethodState {
-                    f_next: Vec::new(),
+                    f_next,
                     theta_next: theta,
                     average,
+                    residual_reference,
                 }
             }
         };

@@ -166,6 +166,35 @@ where
             area.draw(&Rectangle::new([(x - k, y - k), (x + k, y + k)], style))
         }
         Marker::Triangle => area.draw(&TriangleMarker::new((x, y), s.i(5.0), style)),
+        Marker::Diamond => {
+            let k = s.i(4.5);
+            area.draw(&Polygon::new(
+                vec![(x, y - k), (x + k, y), (x, y + k), (x - k, y)],
+                style,
+            ))
+        }
+        Marker::TriangleDown => {
+            let k = s.i(5.0);
+            area.draw(&Polygon::new(
+                vec![(x - k, y - k / 2), (x + k, y - k / 2), (x, y + k)],
+                style,
+            ))
+        }
+        Marker::Plus | Marker::Cross => {
+            let (k, w) = (s.i(4.5), s.i(1.2).max(1));
+            let bars = match m {
+                Marker::Plus => [
+                    vec![(x - k, y - w), (x + k, y - w), (x + k, y + w), (x - k, y + w)],
+                    vec![(x - w, y - k), (x + w, y - k), (x + w, y + k), (x - w, y + k)],
+                ],
+                _ => [
+                    vec![(x - k, y - k + w), (x - k + w, y - k), (x + k, y + k - w), (x + k - w, y + k)],
+                    vec![(x + k - w, y - k), (x + k, y - k + w), (x - k + w, y + k), (x - k, y + k - w)],
+                ],
+            };
+            area.draw(&Polygon::new(bars[0].clone(), style))
+                .and_then(|_| area.draw(&Polygon::new(bars[1].clone(), style)))
+        }
     }
     .map_err(err)
 }

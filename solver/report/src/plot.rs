@@ -27,6 +27,14 @@ pub enum Marker {
     Square,
     /// A filled triangle, pointing up.
     Triangle,
+    /// A filled diamond (a square on its corner).
+    Diamond,
+    /// A filled triangle, pointing down.
+    TriangleDown,
+    /// An upright cross (+), drawn as two bars.
+    Plus,
+    /// A diagonal cross (x), drawn as two bars.
+    Cross,
 }
 
 /// One curve of a panel.

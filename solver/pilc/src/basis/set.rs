@@ -161,6 +161,13 @@ pub struct Bases {
     /// Proposed P-ILC (default [r_ddot, r_dot, b_rf], eq. 19).
     #[serde(rename = "prop-pilc")]
     pub prop_pilc: BasisSet,
+    /// The parametric part of hybrid P-ILC (default: the proposed [r_ddot, r_dot, b_rf]).
+    #[serde(rename = "hybrid-pilc", skip_serializing_if = "is_proposed")]
+    pub hybrid_pilc: BasisSet,
+}
+
+fn is_proposed(set: &BasisSet) -> bool {
+    *set == BasisSet::proposed()
 }
 
 impl Default for Bases {
@@ -168,17 +175,20 @@ impl Default for Bases {
         Self {
             conv_pilc: BasisSet::conventional(),
             prop_pilc: BasisSet::proposed(),
+            hybrid_pilc: BasisSet::proposed(),
         }
     }
 }
 
 impl Bases {
-    /// The list of a P-ILC method; None for S-ILC.
+    /// The list of a method with parameters (P-ILC, and hybrid P-ILC's parametric part);
+    /// None for the methods that learn a time signal alone.
     pub fn of(&self, method: Method) -> Option<&BasisSet> {
         match method {
-            Method::SIlc => None,
+            Method::SIlc | Method::NoIlc | Method::GradientIlc | Method::ConstrainedIlc => None,
             Method::ConvPilc => Some(&self.conv_pilc),
             Method::PropPilc => Some(&self.prop_pilc),
+            Method::HybridPilc => Some(&self.hybrid_pilc),
         }
     }
 }

@@ -11,6 +11,9 @@ use crate::truth::TruthError;
 /// Why a config cannot be read or used.
 #[derive(Debug, thiserror::Error)]
 pub enum ConfigError {
+    /// A setting of `[no-ilc]`, `[gradient-ilc]` or `[constrained-ilc]` is out of range.
+    #[error(transparent)]
+    Ilc(#[from] super::IlcSettingError),
     /// The file cannot be read.
     #[error("cannot read config {}", path.display())]
     Read {

@@ -10,9 +10,13 @@ use serde::{Deserialize, Serialize};
 
 mod error;
 mod identify;
+mod ilc;
 
 pub use error::ConfigError;
 pub use identify::{FrfSettings, FrictionSettings, IdentifySettings, IdentifySettingsError};
+pub use ilc::{
+    Auto, Beta, ConstrainedSettings, GradientSettings, IlcSettingError, NoIlcSettings, DEFAULT_RHO_DF,
+};
 
 use crate::basis::Bases;
 use crate::design::{DesignSettings, NominalPlant};
@@ -62,6 +66,15 @@ pub struct Config {
     pub design: DesignSettings,
     /// How P-ILC estimates theta (default: the paper's least squares, eq. 23b).
     pub estimator: EstimatorSettings,
+    /// Norm-optimal ILC's weights.
+    #[serde(rename = "no-ilc", skip_serializing_if = "is_default")]
+    pub no_ilc: NoIlcSettings,
+    /// Gradient ILC's step.
+    #[serde(rename = "gradient-ilc", skip_serializing_if = "is_default")]
+    pub gradient_ilc: GradientSettings,
+    /// Constrained ILC's weights and bounds.
+    #[serde(rename = "constrained-ilc", skip_serializing_if = "is_default")]
+    pub constrained_ilc: ConstrainedSettings,
     /// The plant's variables, the parameters written to it before initialisation, its steps
     /// per sample.
     pub plant: PlantOverrides,
@@ -128,11 +141,14 @@ impl Config {
             divergence_bound: 0.05,
             force: false,
             current_limit: 10.0,
-            methods: Method::ALL.to_vec(),
+            methods: Method::PAPER.to_vec(),
             bases: Bases::default(),
             nominal: NominalPlant::default(),
             design: DesignSettings::default(),
             estimator: EstimatorSettings::default(),
+            no_ilc: NoIlcSettings::default(),
+            gradient_ilc: GradientSettings::default(),
+            constrained_ilc: ConstrainedSettings::default(),
             plant: PlantOverrides::default(),
             truth: None,
             identify: IdentifySettings::default(),
@@ -290,6 +306,9 @@ impl Config {
             .iter()
             .filter_map(|&m| self.bases.of(m).map(|b| (m.name(), b)));
         self.estimator.validate(lists, &self.nominal)?;
+        self.no_ilc.validate()?;
+        self.gradient_ilc.validate()?;
+        self.constrained_ilc.validate()?;
         self.plant.validate()?;
         if let Some(t) = &self.truth {
             t.validate()?;

@@ -35,7 +35,7 @@ pub use files::{
 pub use learned::{Learned, LearnedIn};
 use measured::sha256_hex;
 pub use measured::{parse_measured, read_measured, Expected, Measured, MeasuredError};
-pub use state::{LearnedFile, SessionState, SESSION_VERSION, STATE_FILE};
+pub use state::{LearnedFile, Residual, SessionState, SESSION_VERSION, STATE_FILE};
 
 use crate::basis;
 use crate::config::Config;
@@ -162,6 +162,7 @@ impl Session {
             next_trial: 1,
             theta_next: BTreeMap::new(),
             averages: BTreeMap::new(),
+            residuals: BTreeMap::new(),
             feedforward_files: BTreeMap::new(),
             learned: Vec::new(),
         };
@@ -237,9 +238,9 @@ impl Session {
                     })?,
                     theta_next: Vec::new(),
                     average: None,
+                    residual_reference: None,
                 },
                 Some(_) => MethodState {
-                    f_next: Vec::new(),
                     theta_next: state.theta_next.get(&m).cloned().ok_or_else(|| {
                         SessionError::NoTheta {
                             path: path.clone(),
@@ -247,6 +248,11 @@ impl Session {
                         }
                     })?,
                     average: state.averages.get(&m).cloned(),
+                    f_next: state
+                        .residuals
+                        .get(&m)
+                        .map_or(Vec::new(), |r| r.f.clone()),
+                    residual_reference: state.residuals.get(&m).map(|r| r.reference.clone()),
                 },
             };
             states.insert(m, s);
@@ -636,6 +642,16 @@ fn write_next(
             match &s.average {
                 Some(a) => state.averages.insert(m, a.clone()),
                 None => state.averages.remove(&m),
+            };
+            match &s.residual_reference {
+                Some(reference) => state.residuals.insert(
+                    m,
+                    state::Residual {
+                        reference: reference.clone(),
+                        f: s.f_next.clone(),
+                    },
+                ),
+                None => state.residuals.remove(&m),
             };
         }
         reference = name;

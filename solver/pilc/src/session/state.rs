@@ -40,10 +40,24 @@ pub struct SessionState {
     /// With `estimator.average`: each P-ILC method's mean of the estimates on its reference.
     #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
     pub averages: BTreeMap<Method, ThetaAverage>,
+    /// Hybrid P-ILC's residual of the next trial, with the reference it was learned on
+    /// (applied only on that reference).
+    #[serde(default, skip_serializing_if = "BTreeMap::is_empty")]
+    pub residuals: BTreeMap<Method, Residual>,
     /// SHA-256 (hex) of every feedforward file written, by path relative to the session.
     pub feedforward_files: BTreeMap<String, String>,
     /// The measured files learned from, in order.
     pub learned: Vec<LearnedFile>,
+}
+
+/// A learned residual signal and the reference it belongs to.
+#[derive(Clone, Debug, PartialEq, Serialize, Deserialize)]
+#[serde(deny_unknown_fields)]
+pub struct Residual {
+    /// The reference it was learned on.
+    pub reference: String,
+    /// Its N + 1 samples \[A\].
+    pub f: Vec<f64>,
 }
 
 /// A measured file `pilc step` learned from.

@@ -30,6 +30,10 @@ pub fn method_colour(m: Method) -> Colour {
         Method::SIlc => Colour(31, 119, 180),
         Method::ConvPilc => Colour(255, 127, 14),
         Method::PropPilc => Colour(44, 160, 44),
+        Method::NoIlc => Colour(214, 39, 40),
+        Method::GradientIlc => Colour(148, 103, 189),
+        Method::ConstrainedIlc => Colour(140, 86, 75),
+        Method::HybridPilc => Colour(227, 119, 194),
     }
 }
 
@@ -39,6 +43,10 @@ pub fn method_marker(m: Method) -> Marker {
         Method::SIlc => Marker::Circle,
         Method::ConvPilc => Marker::Square,
         Method::PropPilc => Marker::Triangle,
+        Method::NoIlc => Marker::Diamond,
+        Method::GradientIlc => Marker::TriangleDown,
+        Method::ConstrainedIlc => Marker::Plus,
+        Method::HybridPilc => Marker::Cross,
     }
 }
 
@@ -48,6 +56,10 @@ pub fn method_label(m: Method) -> &'static str {
         Method::SIlc => "S-ILC",
         Method::ConvPilc => "Conv. P-ILC",
         Method::PropPilc => "Prop. P-ILC",
+        Method::NoIlc => "NO-ILC",
+        Method::GradientIlc => "Gradient ILC",
+        Method::ConstrainedIlc => "Constrained ILC",
+        Method::HybridPilc => "Hybrid P-ILC",
     }
 }
 
