@@ -278,7 +278,8 @@ impl Learner {
         }
         if has(Method::ConstrainedIlc) {
             let s = config.constrained_ilc;
-            updates.constrained = Some(Constrained::new(&design, n1, s.rho_f, s.rho_df, s.limits()));
+            updates.constrained =
+                Some(Constrained::new(&design, n1, s.rho_f, s.rho_df, s.limits()));
         }
         let mut learner = Self {
             config,
@@ -549,18 +550,32 @@ impl Learner {
         };
         let u = &self.updates;
         let f_next = match method {
-            Method::NoIlc => u.no_ilc.as_ref().expect("configured").update(&series.f, &series.e),
-            Method::GradientIlc => u.gradient.as_ref().expect("configured").update(&series.f, &series.e),
+            Method::NoIlc => u
+                .no_ilc
+                .as_ref()
+                .expect("configured")
+                .update(&series.f, &series.e),
+            Method::GradientIlc => u
+                .gradient
+                .as_ref()
+                .expect("configured")
+                .update(&series.f, &series.e),
             _ => {
                 let c = u.constrained.as_ref().expect("configured");
                 let solved = match series.i.len() == series.f.len() {
-                    true => c.delta(&series.f, &series.e, &series.i).map_err(|e| e.to_string()),
-                    false => Err("the trial has no current i, which the i_max bound needs".to_string()),
+                    true => c
+                        .delta(&series.f, &series.e, &series.i)
+                        .map_err(|e| e.to_string()),
+                    false => {
+                        Err("the trial has no current i, which the i_max bound needs".to_string())
+                    }
                 };
                 match solved {
                     Ok(df) => series.f.iter().zip(&df).map(|(f, d)| f + d).collect(),
                     Err(why) => {
-                        record.warnings.push(format!("{why}; the feedforward is kept"));
+                        record
+                            .warnings
+                            .push(format!("{why}; the feedforward is kept"));
                         series.f.clone()
                     }
                 }
@@ -618,7 +633,13 @@ impl Learner {
                     learning_step(&self.design, &f_theta, &series.e)
                 });
                 let est = self
-                    .estimate(method, set, &cols, theta_tilde.as_ref().unwrap_or(&f_tilde), sig)
+                    .estimate(
+                        method,
+                        set,
+                        &cols,
+                        theta_tilde.as_ref().unwrap_or(&f_tilde),
+                        sig,
+                    )
                     .map_err(|source| LearnError::Estimate {
                         trial: j,
                         method: method.name(),

@@ -184,12 +184,32 @@ where
             let (k, w) = (s.i(4.5), s.i(1.2).max(1));
             let bars = match m {
                 Marker::Plus => [
-                    vec![(x - k, y - w), (x + k, y - w), (x + k, y + w), (x - k, y + w)],
-                    vec![(x - w, y - k), (x + w, y - k), (x + w, y + k), (x - w, y + k)],
+                    vec![
+                        (x - k, y - w),
+                        (x + k, y - w),
+                        (x + k, y + w),
+                        (x - k, y + w),
+                    ],
+                    vec![
+                        (x - w, y - k),
+                        (x + w, y - k),
+                        (x + w, y + k),
+                        (x - w, y + k),
+                    ],
                 ],
                 _ => [
-                    vec![(x - k, y - k + w), (x - k + w, y - k), (x + k, y + k - w), (x + k - w, y + k)],
-                    vec![(x + k - w, y - k), (x + k, y - k + w), (x - k + w, y + k), (x - k, y + k - w)],
+                    vec![
+                        (x - k, y - k + w),
+                        (x - k + w, y - k),
+                        (x + k, y + k - w),
+                        (x + k - w, y + k),
+                    ],
+                    vec![
+                        (x + k - w, y - k),
+                        (x + k, y - k + w),
+                        (x - k + w, y + k),
+                        (x - k, y + k - w),
+                    ],
                 ],
             };
             area.draw(&Polygon::new(bars[0].clone(), style))

@@ -22,11 +22,20 @@ pub struct IlcSettingError {
     pub value: f64,
 }
 
-fn check(ok: bool, field: &'static str, range: &'static str, value: f64) -> Result<(), IlcSettingError> {
+fn check(
+    ok: bool,
+    field: &'static str,
+    range: &'static str,
+    value: f64,
+) -> Result<(), IlcSettingError> {
     if ok {
         Ok(())
     } else {
-        Err(IlcSettingError { field, range, value })
+        Err(IlcSettingError {
+            field,
+            range,
+            value,
+        })
     }
 }
 
@@ -34,7 +43,12 @@ fn check_weights(table: [&'static str; 2], rho_f: f64, rho_df: f64) -> Result<()
     let nonneg = |v: f64| v.is_finite() && v >= 0.0;
     check(nonneg(rho_f), table[0], "finite and >= 0", rho_f)?;
     check(nonneg(rho_df), table[1], "finite and >= 0", rho_df)?;
-    check(rho_f + rho_df > 0.0, table[1], "> 0 when rho_f is 0", rho_df)
+    check(
+        rho_f + rho_df > 0.0,
+        table[1],
+        "> 0 when rho_f is 0",
+        rho_df,
+    )
 }
 
 /// `[no-ilc]`: the weights of `min ||e - G df||^2 + rho_f ||f + df||^2 + rho_df ||df||^2`.
@@ -61,7 +75,11 @@ impl Default for NoIlcSettings {
 impl NoIlcSettings {
     /// Both weights >= 0, and not both 0.
     pub fn validate(&self) -> Result<(), IlcSettingError> {
-        check_weights(["[no-ilc] rho_f", "[no-ilc] rho_df"], self.rho_f, self.rho_df)
+        check_weights(
+            ["[no-ilc] rho_f", "[no-ilc] rho_df"],
+            self.rho_f,
+            self.rho_df,
+        )
     }
 }
 
@@ -105,7 +123,12 @@ impl GradientSettings {
     pub fn validate(&self) -> Result<(), IlcSettingError> {
         match self.beta {
             Beta::Auto(_) => Ok(()),
-            Beta::Value(b) => check(b.is_finite() && b > 0.0, "[gradient-ilc] beta", "\"auto\" or a finite number > 0", b),
+            Beta::Value(b) => check(
+                b.is_finite() && b > 0.0,
+                "[gradient-ilc] beta",
+                "\"auto\" or a finite number > 0",
+                b,
+            ),
         }
     }
 }
@@ -145,7 +168,11 @@ impl Default for ConstrainedSettings {
 impl ConstrainedSettings {
     /// The weights as `[no-ilc]`'s, each bound finite and > 0.
     pub fn validate(&self) -> Result<(), IlcSettingError> {
-        check_weights(["[constrained-ilc] rho_f", "[constrained-ilc] rho_df"], self.rho_f, self.rho_df)?;
+        check_weights(
+            ["[constrained-ilc] rho_f", "[constrained-ilc] rho_df"],
+            self.rho_f,
+            self.rho_df,
+        )?;
         for (field, v) in [
             ("[constrained-ilc] i_max", self.i_max),
             ("[constrained-ilc] f_max", self.f_max),

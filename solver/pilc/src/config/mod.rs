@@ -15,7 +15,8 @@ mod ilc;
 pub use error::ConfigError;
 pub use identify::{FrfSettings, FrictionSettings, IdentifySettings, IdentifySettingsError};
 pub use ilc::{
-    Auto, Beta, ConstrainedSettings, GradientSettings, IlcSettingError, NoIlcSettings, DEFAULT_RHO_DF,
+    Auto, Beta, ConstrainedSettings, GradientSettings, IlcSettingError, NoIlcSettings,
+    DEFAULT_RHO_DF,
 };
 
 use crate::basis::Bases;

@@ -13,9 +13,7 @@
 //! every bound it is the QP's solution and Clarabel is not run.
 
 use clarabel::algebra::CscMatrix;
-use clarabel::solver::{
-    DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT,
-};
+use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SolverStatus, SupportedConeT};
 
 use super::NormOptimal;
 use crate::design::{Design, DiscreteTf};
@@ -84,7 +82,11 @@ impl Constrained {
     pub fn new(design: &Design, n1: usize, rho_f: f64, rho_df: f64, limits: Limits) -> Self {
         let ti_tf = input_sensitivity(design);
         let gain = (0..=2048)
-            .map(|k| design.sp_freq_response(std::f64::consts::PI * k as f64 / 2048.0).norm())
+            .map(|k| {
+                design
+                    .sp_freq_response(std::f64::consts::PI * k as f64 / 2048.0)
+                    .norm()
+            })
             .fold(0.0, f64::max);
         Self {
             unconstrained: NormOptimal::new(&design.sp, n1, rho_f, rho_df),
@@ -152,7 +154,11 @@ impl Constrained {
         let mut a = Triplets::default();
         let mut rhs = Vec::new();
         // y[k] + sum a y[k-i] - (su/sy) sum b u[k-i] = 0, and the same for w with T_i.
-        let equations = |a: &mut Triplets, rhs: &mut Vec<f64>, (b, den): &(Vec<f64>, Vec<f64>), out: usize, scale: f64| {
+        let equations = |a: &mut Triplets,
+                         rhs: &mut Vec<f64>,
+                         (b, den): &(Vec<f64>, Vec<f64>),
+                         out: usize,
+                         scale: f64| {
             for k in 0..n1 {
                 let row = rhs.len();
                 for (j, &c) in den.iter().enumerate().take(k + 1) {
@@ -210,7 +216,10 @@ impl Constrained {
             .map_err(|e| ConstrainedError::Setup(e.to_string()))?;
         solver.solve();
         let sol = &solver.solution;
-        if !matches!(sol.status, SolverStatus::Solved | SolverStatus::AlmostSolved) {
+        if !matches!(
+            sol.status,
+            SolverStatus::Solved | SolverStatus::AlmostSolved
+        ) {
             return Err(ConstrainedError::Status(sol.status.to_string()));
         }
         Ok(sol.x[iu..iu + n1].iter().map(|u| u * su).collect())
@@ -229,7 +238,10 @@ impl Triplets {
     fn csc(mut self, rows: usize, cols: usize) -> CscMatrix<f64> {
         self.0.sort_by_key(|&(r, c, _)| (c, r));
         let mut colptr = vec![0; cols + 1];
-        let (mut rowval, mut nzval) = (Vec::with_capacity(self.0.len()), Vec::with_capacity(self.0.len()));
+        let (mut rowval, mut nzval) = (
+            Vec::with_capacity(self.0.len()),
+            Vec::with_capacity(self.0.len()),
+        );
         for &(r, c, v) in &self.0 {
             colptr[c + 1] += 1;
             rowval.push(r);

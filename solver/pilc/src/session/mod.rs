@@ -248,10 +248,7 @@ impl Session {
                         }
                     })?,
                     average: state.averages.get(&m).cloned(),
-                    f_next: state
-                        .residuals
-                        .get(&m)
-                        .map_or(Vec::new(), |r| r.f.clone()),
+                    f_next: state.residuals.get(&m).map_or(Vec::new(), |r| r.f.clone()),
                     residual_reference: state.residuals.get(&m).map(|r| r.reference.clone()),
                 },
             };
