@@ -11,6 +11,7 @@
 //! `measure.rs` through the runs of `runs.rs` and written as rows of `table.rs`.
 
 mod case1;
+mod field;
 mod long;
 mod measure;
 mod numpy;
@@ -152,6 +153,7 @@ pub fn run(opts: &BenchOptions) -> Result<BenchTable, BenchError> {
         table::HEAD
     );
     if wanted(Part::Update) {
+        field::field_updates(&mut out, &config)?;
         update::learning_update(&mut out, &config)?;
     }
     let with_fmu = [Part::Case1, Part::Sweep, Part::Long, Part::Step];

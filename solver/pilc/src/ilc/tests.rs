@@ -87,3 +87,126 @@ fn norm_optimal_and_gradient_equal_the_dense_lifted_formulas() {
     let r = rel(&next, &want);
     assert!(r <= TOL, "gradient: relative difference {r:.3e}");
 }
+
+/// Largest |i| over trials 3-5 of `method` on Case 1 (embedded plant), with `i_max` for the
+/// constrained method.
+fn max_current_trials_3_to_5(method: Method, i_max: Option<f64>) -> f64 {
+    let mut c = Config::case(1).unwrap();
+    c.methods = vec![method];
+    c.constrained_ilc.i_max = i_max;
+    c.set_total_trials(5);
+    let mut learner = Learner::new(c.clone()).unwrap();
+    let mut plant = EmbeddedPlant::new(&c.plant).unwrap();
+    let mut worst: f64 = 0.0;
+    for j in 1..=5 {
+        let t = learner.run_trial(&mut plant).unwrap().remove(0);
+        assert!(
+            t.record.warnings.is_empty(),
+            "trial {j}: {:?}",
+            t.record.warnings
+        );
+        if j >= 3 {
+            worst = t.series.i.iter().fold(worst, |m, v| m.max(v.abs()));
+        }
+    }
+    worst
+}
+
+#[test]
+fn constrained_ilc_keeps_the_measured_current_near_i_max_where_no_ilc_passes_it() {
+    let free = max_current_trials_3_to_5(Method::NoIlc, None);
+    let held = max_current_trials_3_to_5(Method::ConstrainedIlc, Some(7.0));
+    assert!(
+        free > 7.0,
+        "no-ilc draws at most {free} A: the bound would not bind"
+    );
+    // The bound is on the nominal model's prediction; the plant's friction and the feedback
+    // move the measured current a little: 5 %.
+    assert!(held <= 7.0 * 1.05, "constrained-ilc draws {held} A");
+}
+
+#[test]
+fn constrained_qp_with_a_binding_i_max_equals_a_dense_qp() {
+    use clarabel::algebra::CscMatrix;
+    use clarabel::solver::{DefaultSettings, DefaultSolver, IPSolver, SupportedConeT};
+    let (design, f, e) = case1_trial2();
+    // A short window of the trial keeps the dense problem small.
+    let n1 = 400;
+    let (f, e) = (&f[..n1], &e[..n1]);
+    let i = vec![0.0; n1];
+    let unconstrained = NormOptimal::new(&design.sp, n1, 0.0, 1e-14).delta(f, e);
+    let ti = constrained::input_sensitivity(&design);
+    let di_free = ti.filter(&unconstrained);
+    let peak = di_free.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let i_max = 0.5 * peak;
+    let limits = Limits {
+        i_max: Some(i_max),
+        ..Limits::default()
+    };
+    let c = Constrained::new(&design, n1, 0.0, 1e-14, limits);
+    let df = c.delta(f, e, &i).unwrap();
+    let di = c.current_change(&df);
+    let over = di.iter().fold(0.0f64, |m, v| m.max(v.abs() - i_max));
+    assert!(
+        over <= 1e-6 * i_max,
+        "the predicted current passes i_max by {over}"
+    );
+
+    // Dense, condensed: min 1/2 df^T H df + q^T df, |T df| <= i_max, H = 2 (G^T G + rho I).
+    let g = lifted(&design.sp, n1);
+    let t = lifted(&ti, n1);
+    // Scaled as the sparse solver does (df in units of su), so both meet the same tolerances.
+    let gain = (0..=2048)
+        .map(|k| {
+            design
+                .sp_freq_response(std::f64::consts::PI * k as f64 / 2048.0)
+                .norm()
+        })
+        .fold(0.0, f64::max);
+    let sy = e.iter().fold(0.0f64, |m, v| m.max(v.abs()));
+    let su = sy / gain;
+    let gs = &g * (su / sy);
+    let h =
+        (gs.transpose() * &gs + DMatrix::identity(n1, n1) * (1e-14 * su * su / (sy * sy))) * 2.0;
+    let ev = DVector::from_column_slice(e) / sy;
+    let q: Vec<f64> = (gs.transpose() * &ev * -2.0).iter().copied().collect();
+    let dense = |m: &DMatrix<f64>, upper: bool| {
+        let (mut cp, mut rv, mut nz) = (vec![0], Vec::new(), Vec::new());
+        for j in 0..m.ncols() {
+            for r in 0..m.nrows() {
+                if (!upper || r <= j) && m[(r, j)] != 0.0 {
+                    rv.push(r);
+                    nz.push(m[(r, j)]);
+                }
+            }
+            cp.push(rv.len());
+        }
+        CscMatrix::new(m.nrows(), m.ncols(), cp, rv, nz)
+    };
+    let mut a = DMatrix::zeros(2 * n1, n1);
+    a.view_mut((0, 0), (n1, n1)).copy_from(&t);
+    a.view_mut((n1, 0), (n1, n1)).copy_from(&(-&t));
+    let b = vec![i_max / su; 2 * n1];
+    let settings = DefaultSettings {
+        verbose: false,
+        tol_gap_abs: 1e-12,
+        tol_gap_rel: 1e-12,
+        tol_feas: 1e-12,
+        tol_ktratio: 1e-10,
+        max_iter: 200,
+        ..DefaultSettings::default()
+    };
+    let mut s = DefaultSolver::new(
+        &dense(&h, true),
+        &q,
+        &dense(&a, false),
+        &b,
+        &[SupportedConeT::NonnegativeConeT(2 * n1)],
+        settings,
+    )
+    .unwrap();
+    s.solve();
+    let want = DVector::from_iterator(n1, s.solution.x.iter().map(|x| x * su));
+    let r = rel(&df, &want);
+    assert!(r <= 1e-6, "sparse and dense QP differ by {r:.3e} relative");
+}
