@@ -29,7 +29,7 @@ fn run_fmu(args: &[&str], dir: &Path) -> Output {
 
 /// Which signal files of trials 1 and 2 exist, per format.
 fn present(dir: &Path, format: SignalFormat) -> usize {
-    Method::ALL
+    Method::PAPER
         .iter()
         .flat_map(|&m| [1, 2].map(|j| trial_signal_path(dir, m, j, 2, format)))
         .filter(|p| p.as_ref().is_some_and(|p| p.is_file()))
@@ -61,7 +61,7 @@ fn signals_are_written_in_the_format_asked_for() {
         RunFolder::open(&d.path().join("csv")).unwrap(),
         RunFolder::open(&d.path().join("parquet")).unwrap(),
     );
-    for m in Method::ALL {
+    for m in Method::PAPER {
         let a = csv.load_series(m, 2).unwrap().unwrap();
         let b = parquet.load_series(m, 2).unwrap().unwrap();
         let bits = |v: &[f64]| v.iter().map(|x| x.to_bits()).collect::<Vec<_>>();

@@ -99,7 +99,7 @@ pub fn check_written(dir: &Path, error: &str) {
     assert_eq!(v["completed"], serde_json::Value::Bool(false));
     let e = v["error"].as_str().expect("an error in summary.json");
     assert!(e.contains(error), "summary error {e:?} lacks {error:?}");
-    for m in Method::ALL {
+    for m in Method::PAPER {
         for j in [1, 2] {
             let p = pilc::run_folder::trial_csv_path(dir, m, j, 4);
             assert!(p.is_file(), "{} is missing", p.display());

@@ -71,7 +71,7 @@ fn check_cut_short(c: &Config, o: &RunOutput) -> String {
     let got: Vec<(usize, Method)> = rows(o).iter().map(|t| (t.trial, t.method)).collect();
     let want: Vec<(usize, Method)> = [1, 2]
         .into_iter()
-        .flat_map(|j| Method::ALL.map(|m| (j, m)))
+        .flat_map(|j| Method::PAPER.map(|m| (j, m)))
         .collect();
     assert_eq!(got, want, "the finished trials are kept");
     // They are the stage's own trials: the fault machinery changes nothing before the fault.

@@ -216,7 +216,7 @@ fn every_reference_change_gets_its_signals_and_friction_figures() {
         let trials = [before, after, before, after];
         for (p, j) in f.panels.iter().zip(trials) {
             assert!(p.title.ends_with(&format!("trial {j}")), "{}", p.title);
-            assert_eq!(p.series.len(), Method::ALL.len(), "{}", p.title);
+            assert_eq!(p.series.len(), Method::PAPER.len(), "{}", p.title);
         }
     }
     let f = find(&figs, "friction-2");

@@ -153,7 +153,7 @@ fn a_method_has_the_same_colour_in_every_figure() {
     };
     for id in ["fig12a", "fig12b", "fig12c-f"] {
         let img = load(id);
-        for m in Method::ALL {
+        for m in Method::PAPER {
             assert!(has_colour(&img, method_colour(m)), "{id}: {m:?}");
         }
     }
