@@ -203,11 +203,10 @@ impl Constrained {
         ];
         let settings = DefaultSettings {
             verbose: false,
-            tol_gap_abs: 1e-12,
-            tol_gap_rel: 1e-12,
-            tol_feas: 1e-12,
-            tol_ktratio: 1e-10,
-            max_iter: 200,
+            tol_gap_abs: 1e-10,
+            tol_gap_rel: 1e-10,
+            tol_feas: 1e-10,
+            max_iter: 500,
             ..DefaultSettings::default()
         };
         let p_csc = p.upper_csc(nv, nv);

@@ -128,10 +128,9 @@ impl NormOptimal {
         // Forward: df_k = kff_k - K_k x_k from x_0 = 0.
         let mut x = vec![0.0; n];
         let mut ax = vec![0.0; n];
-        for k in 0..self.n1 {
-            let gain = &self.k[k * n..(k + 1) * n];
-            let u = kff[k] - gain.iter().zip(&x).map(|(g, x)| g * x).sum::<f64>();
-            kff[k] = u;
+        for (kf, gain) in kff.iter_mut().zip(self.k.chunks_exact(n)) {
+            let u = *kf - gain.iter().zip(&x).map(|(g, x)| g * x).sum::<f64>();
+            *kf = u;
             self.ss.a_times(&x, &mut ax);
             for i in 0..n {
                 x[i] = ax[i] + b[i] * u;
