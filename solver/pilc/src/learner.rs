@@ -626,42 +626,42 @@ impl Learner {
             Some(cols) => {
                 let set = self.basis_of(method).expect("P-ILC has a basis");
                 let hybrid = method == Method::HybridPilc;
-                // Hybrid P-ILC estimates theta as P-ILC does from its parametric part alone:
-                // Q(Psi theta + L e), with e the error of the whole feedforward.
-                let theta_tilde = hybrid.then(|| {
-                    let f_theta = basis::feedforward(&cols, &state.theta_next);
-                    learning_step(&self.design, &f_theta, &series.e)
-                });
-                let est = self
-                    .estimate(
-                        method,
-                        set,
-                        &cols,
-                        theta_tilde.as_ref().unwrap_or(&f_tilde),
-                        sig,
-                    )
-                    .map_err(|source| LearnError::Estimate {
-                        trial: j,
-                        method: method.name(),
-                        reference: ref_name.to_string(),
-                        source,
-                    })?;
                 series.compensation = set.compensation(&cols, &state.theta_next);
-                record.warnings = trust_warnings(set, &est);
                 record.theta_applied = Some(state.theta_next.clone());
-                let settings = &self.config.estimator;
-                let average = settings.average.then(|| {
-                    ThetaAverage::next(
-                        state.average.as_ref(),
-                        ref_name,
-                        &est.theta,
-                        settings.average_skip,
-                    )
-                });
-                let theta = average.as_ref().map_or(&est.theta, |a| &a.mean).clone();
+                // Hybrid P-ILC learns theta only from a trial that Psi theta drove alone (no
+                // residual): there f~ is exactly P-ILC's. With a residual applied, e no longer
+                // says what Psi theta alone would do, and theta is kept.
+                let residual_applied = hybrid
+                    && !state.f_next.is_empty()
+                    && state.residual_reference.as_deref() == Some(ref_name);
+                let (theta, average) = match residual_applied {
+                    true => (state.theta_next.clone(), state.average.clone()),
+                    false => {
+                        let est =
+                            self.estimate(method, set, &cols, &f_tilde, sig)
+                                .map_err(|source| LearnError::Estimate {
+                                    trial: j,
+                                    method: method.name(),
+                                    reference: ref_name.to_string(),
+                                    source,
+                                })?;
+                        record.warnings = trust_warnings(set, &est);
+                        let settings = &self.config.estimator;
+                        let average = settings.average.then(|| {
+                            ThetaAverage::next(
+                                state.average.as_ref(),
+                                ref_name,
+                                &est.theta,
+                                settings.average_skip,
+                            )
+                        });
+                        let theta = average.as_ref().map_or(&est.theta, |a| &a.mean).clone();
+                        record.cond = Some(est.cond);
+                        record.estimate = Some(est);
+                        (theta, average)
+                    }
+                };
                 record.theta_next = Some(theta.clone());
-                record.cond = Some(est.cond);
-                record.estimate = Some(est);
                 // Hybrid P-ILC's residual: what the S-ILC step on the whole feedforward adds
                 // to Psi theta_next, learned from every trial but the first (its error, from no
                 // feedforward at all, is left to theta alone).

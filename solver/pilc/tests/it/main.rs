@@ -12,6 +12,7 @@ mod fmu_faults;
 mod fmu_load;
 mod fmu_plant;
 mod golden;
+mod hybrid_goals;
 mod identify;
 mod least_squares;
 mod measured_convergence;

@@ -161,6 +161,45 @@ fn a_session_reproduces_pilc_run_bit_for_bit() {
     assert_eq!(theta["x_mu"]["unit"], "m");
 }
 
+/// The four methods of the field through a session: the time-domain methods' learned signals
+/// and hybrid P-ILC's residual (with the reference it belongs to) round-trip through the
+/// session's files bit for bit, across the change of reference at trial 4.
+#[test]
+fn a_session_of_the_field_methods_reproduces_pilc_run_bit_for_bit() {
+    let mut config = Config::case(1).unwrap();
+    config.methods = vec![
+        Method::NoIlc,
+        Method::GradientIlc,
+        Method::ConstrainedIlc,
+        Method::HybridPilc,
+    ];
+    config.schedule[0].trials = 3;
+    config.schedule[1].trials = 2;
+    let mut plant = EmbeddedPlant::new(&config.plant).unwrap();
+    let run = run_schedule(&config, &mut plant, |_| {}).unwrap().summary;
+
+    let tmp = tempfile::tempdir().unwrap();
+    let dir = tmp.path().join("session");
+    init(&config, &dir);
+    for _ in 0..config.total_trials() {
+        trial_and_step(&dir, &mut plant, None);
+    }
+    let folder = RunFolder::open(&dir).unwrap();
+    for &m in &config.methods {
+        let (got, want) = (folder.summary.trials(m), run.trials(m));
+        assert_eq!(got.len(), 5, "{}", m.name());
+        for (a, b) in got.iter().zip(want) {
+            assert_same(a, b);
+        }
+    }
+    // The residual learned on ref2 is in the session, beside theta.
+    let session = Session::open(&dir).unwrap();
+    let residual = &session.state.residuals[&Method::HybridPilc];
+    assert_eq!(residual.reference, "ref2");
+    assert_eq!(residual.f.len(), 3001);
+    assert!(residual.f.iter().any(|v| *v != 0.0));
+}
+
 #[test]
 fn the_plan_changes_with_reference_and_goes_on_past_the_schedule() {
     let mut config = Config::case(1).unwrap();
