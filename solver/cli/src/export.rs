@@ -24,7 +24,8 @@ use crate::{interrupt, Failure};
 pub struct ExportArgs {
     /// The session folder, or the folder of a `pilc run` (the theta after its last trial).
     dir: PathBuf,
-    /// A P-ILC method of the folder: prop-pilc or conv-pilc.
+    /// A P-ILC method of the folder: prop-pilc, conv-pilc or hybrid-pilc (its theta; the
+    /// methods that learn a time signal have no parameters to export).
     #[arg(long, default_value = "prop-pilc")]
     method: String,
     /// Write pilc_feedforward.h and pilc_feedforward.c into this folder (made if missing).

@@ -17,8 +17,9 @@ pub struct FeedforwardArgs {
     /// The session folder, or the folder of a `pilc run` (what it learned after its last
     /// trial).
     dir: PathBuf,
-    /// A method of the folder: prop-pilc or conv-pilc (any reference), or s-ilc from a run
-    /// folder (its learned signal).
+    /// A method of the folder: prop-pilc, conv-pilc or hybrid-pilc (any reference; hybrid
+    /// P-ILC adds its residual on the reference it learned it on), or from a run folder s-ilc,
+    /// no-ilc, gradient-ilc, constrained-ilc (the signal each learned for its next trial).
     #[arg(long, default_value = "prop-pilc")]
     method: String,
     /// A reference by name (ref1 .. ref6, or of the session's config) or a CSV file with header

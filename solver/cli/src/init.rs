@@ -23,7 +23,8 @@ pub struct InitArgs {
     /// TOML file overriding the defaults (see examples/).
     #[arg(long)]
     config: Option<PathBuf>,
-    /// Methods to learn, comma-separated: s-ilc, conv-pilc, prop-pilc.
+    /// Methods to learn, comma-separated: s-ilc, conv-pilc, prop-pilc (the
+    /// default), no-ilc, gradient-ilc, constrained-ilc, hybrid-pilc.
     #[arg(long, value_delimiter = ',')]
     methods: Option<Vec<String>>,
     /// Number of trials planned (the schedule is cut or its last reference repeated; a session

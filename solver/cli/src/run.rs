@@ -65,7 +65,8 @@ pub struct RunArgs {
     /// `cargo xtask fmu`) when there is one, else the embedded model.
     #[arg(long, value_enum)]
     plant: Option<PlantKind>,
-    /// Methods to run, comma-separated: s-ilc, conv-pilc, prop-pilc.
+    /// Methods to run, comma-separated: s-ilc, conv-pilc, prop-pilc (the
+    /// default), no-ilc, gradient-ilc, constrained-ilc, hybrid-pilc.
     #[arg(long, value_delimiter = ',')]
     methods: Option<Vec<String>>,
     /// Number of trials (the schedule is cut or its last reference repeated).

@@ -4,7 +4,7 @@
 
 use std::path::Path;
 
-use crate::{assert_error, ok, pilc, stderr};
+use crate::{assert_error, assert_ok, ok, pilc, stderr};
 
 /// The `f_A` column of a CSV with header `t_s,r_m,f_A,...` (`pilc feedforward`) or of a trial
 /// CSV (`t_s,r_m,x_m,e_m,f_A,...`).
@@ -125,4 +125,68 @@ fn export_takes_a_run_folder() {
         "s-ilc learns a signal for one reference, not parameters",
     );
     assert!(!root.join("s").exists());
+}
+
+/// The field's methods from a run folder: each one's next feedforward is its own update of the
+/// last trial (not S-ILC's), bitwise what the next trial of a longer run applies: on the same
+/// reference (trial 4) and, for hybrid P-ILC, on a new one (trial 6 on ref2: Psi theta alone,
+/// its residual dropped). `pilc export` takes hybrid P-ILC's theta and refuses the methods that
+/// learn a time signal.
+#[test]
+fn feedforward_of_the_field_methods_is_what_their_next_trial_applies() {
+    let d = tempfile::tempdir().unwrap();
+    let root = d.path();
+    let methods = [
+        "--methods",
+        "no-ilc,gradient-ilc,constrained-ilc,hybrid-pilc",
+        "--no-report",
+    ];
+    for (name, trials) in [("three", "3"), ("four", "4"), ("five", "5"), ("six", "6")] {
+        run(root, name, trials, &methods);
+    }
+    let cases = [
+        ("three", "four", 4, "no-ilc"),
+        ("three", "four", 4, "gradient-ilc"),
+        ("three", "four", 4, "constrained-ilc"),
+        ("three", "four", 4, "hybrid-pilc"),
+        ("five", "six", 6, "hybrid-pilc"),
+        ("five", "six", 6, "no-ilc"),
+    ];
+    for (from, longer, trial, method) in cases {
+        let file = format!("{from}-{method}.csv");
+        // A run of five trials has no sixth in its schedule: ref2 is named.
+        let reference = if trial == 6 { "ref2" } else { "ref1" };
+        let o = pilc(
+            root,
+            &[
+                "feedforward",
+                from,
+                "--method",
+                method,
+                "--reference",
+                reference,
+                "--out",
+                &file,
+            ],
+        );
+        // no-ilc keeps its signal across a change of reference, as S-ILC does.
+        assert_ok(&o);
+        let learned = f_column(&root.join(&file));
+        let applied = f_column(&root.join(format!("{longer}/{method}/trial{trial:02}.csv")));
+        assert_eq!(learned.len(), applied.len(), "{method}");
+        let same = learned
+            .iter()
+            .zip(&applied)
+            .all(|(a, b)| a.to_bits() == b.to_bits());
+        assert!(same, "{method}: the feedforward of trial {trial}, bitwise");
+    }
+    ok(pilc(
+        root,
+        &["export", "six", "--method", "hybrid-pilc", "--c", "c"],
+    ));
+    let o = pilc(root, &["export", "six", "--method", "no-ilc", "--c", "n"]);
+    assert_error(
+        &o,
+        "no-ilc learns a signal for one reference, not parameters",
+    );
 }

@@ -6,11 +6,12 @@
 use std::collections::BTreeMap;
 use std::path::{Path, PathBuf};
 
+use super::state::Residual;
 use super::{feedforward_rel, Session, SessionError};
 use crate::basis;
 use crate::config::Config;
 use crate::design::Design;
-use crate::learner::LearnError;
+use crate::learner::{LearnError, Learner, MethodState};
 use crate::method::Method;
 use crate::reference::{RefSignal, Reference, TIME_TOL};
 use crate::run_folder::RunFolder;
@@ -35,6 +36,9 @@ enum Next {
     SignalFile(PathBuf),
     /// S-ILC of a run folder that kept no signals of its last trial.
     NoSignals,
+    /// Hybrid P-ILC: theta, and its residual with the reference it was learned on (the
+    /// feedforward there is Psi(r) theta plus the residual; elsewhere Psi(r) theta alone).
+    Hybrid(Vec<f64>, Option<Residual>),
 }
 
 /// What a session or a run folder has learned, method by method.
@@ -72,6 +76,9 @@ impl Learned {
             .iter()
             .map(|&m| {
                 let next = match s.state.theta_next.get(&m) {
+                    Some(theta) if m == Method::HybridPilc => {
+                        Next::Hybrid(theta.clone(), s.state.residuals.get(&m).cloned())
+                    }
                     Some(theta) if s.config().bases.of(m).is_some() => Next::Theta(theta.clone()),
                     _ => Next::SignalFile(s.dir.join(feedforward_rel(s.state.next_trial, m))),
                 };
@@ -110,10 +117,19 @@ impl Learned {
             };
             trials.insert(m, last.trial);
             last_reference = Some(last.reference.clone());
-            let n = match (&last.theta_next, config.bases.of(m)) {
-                (Some(theta), Some(_)) => Next::Theta(theta.clone()),
-                _ => match folder.load_series(m, last.trial)? {
+            let n = match (m, &last.theta_next) {
+                (Method::SIlc, _) => match folder.load_series(m, last.trial)? {
                     Some(s) => Next::Signal(design.q_of_f_plus_l_e(&s.f, &s.e)),
+                    None => Next::NoSignals,
+                },
+                (Method::ConvPilc | Method::PropPilc, Some(theta)) => Next::Theta(theta.clone()),
+                // The others learn their next state from the last trial's signals by their own
+                // update: the learner learns that trial again.
+                _ => match folder.load_series(m, last.trial)? {
+                    Some(s) => {
+                        let previous = rows.len().checked_sub(2).map(|k| &rows[k]);
+                        replay_last_trial(&config, m, last, previous, s)?
+                    }
                     None => Next::NoSignals,
                 },
             };
@@ -172,7 +188,7 @@ impl Learned {
     /// The theta a P-ILC method applies next (estimated from the last trial).
     pub fn theta(&self, method: Method) -> Result<&[f64], SessionError> {
         match self.next_of(method)? {
-            Next::Theta(theta) => Ok(theta),
+            Next::Theta(theta) | Next::Hybrid(theta, _) => Ok(theta),
             Next::SignalFile(file) => Err(SessionError::NoParameters {
                 method,
                 feedforward: file.clone(),
@@ -211,6 +227,25 @@ impl Learned {
                 let f = basis::feedforward(&cols, theta);
                 Ok((sig, f))
             }
+            Next::Hybrid(theta, residual) => {
+                let set = self
+                    .config
+                    .bases
+                    .of(method)
+                    .expect("hybrid P-ILC has a basis");
+                let sig = sample(&self.config, name, reference)?;
+                let cols = set
+                    .columns(&sig, self.config.x_mu)
+                    .map_err(|e| SessionError::Basis(name.to_string(), e))?;
+                let mut f = basis::feedforward(&cols, theta);
+                // As the learner composes it: the residual only on the reference it belongs to.
+                if let Some(r) = residual.as_ref().filter(|r| r.reference == name) {
+                    if r.f.len() == f.len() {
+                        f.iter_mut().zip(&r.f).for_each(|(f, r)| *f += r);
+                    }
+                }
+                Ok((sig, f))
+            }
             Next::Signal(f) => {
                 let sig = sample(&self.config, name, reference)?;
                 if sig.len() != f.len() {
@@ -234,6 +269,61 @@ impl Learned {
             }),
         }
     }
+}
+
+/// What `method` carries out of a run's `last` trial (its signals `series`; `previous` the row
+/// of the trial before): the learner is put where it stood before that trial and learns it
+/// again, so the result is bitwise what the run would have applied next.
+fn replay_last_trial(
+    config: &Config,
+    method: Method,
+    last: &crate::run_folder::TrialRecord,
+    previous: Option<&crate::run_folder::TrialRecord>,
+    series: crate::run_folder::TrialSeries,
+) -> Result<Next, SessionError> {
+    let mut alone = config.clone();
+    alone.methods = vec![method];
+    let mut learner = Learner::new(alone)?;
+    let state = match method {
+        Method::HybridPilc => {
+            // Its residual entered the last trial iff the trial before it, from trial 2 on,
+            // was on the same reference (only whether it did matters to the update).
+            let residual = previous
+                .filter(|p| p.trial >= 2 && p.reference == last.reference)
+                .map(|_| last.reference.clone());
+            MethodState {
+                f_next: match residual {
+                    Some(_) => vec![0.0; series.f.len()],
+                    None => Vec::new(),
+                },
+                theta_next: last.theta_applied.clone().unwrap_or_default(),
+                average: None,
+                residual_reference: residual,
+            }
+        }
+        _ => MethodState {
+            f_next: series.f.clone(),
+            theta_next: Vec::new(),
+            average: None,
+            residual_reference: None,
+        },
+    };
+    learner.resume(last.trial, BTreeMap::from([(method, state)]))?;
+    learner.learn_from(method, series)?;
+    let next = learner
+        .method_state(method)
+        .cloned()
+        .ok_or(LearnError::NotConfigured(method))?;
+    Ok(match method {
+        Method::HybridPilc => Next::Hybrid(
+            next.theta_next,
+            next.residual_reference.map(|reference| Residual {
+                reference,
+                f: next.f_next,
+            }),
+        ),
+        _ => Next::Signal(next.f_next),
+    })
 }
 
 /// The reference of trial `j` of `config`, or past the schedule's end `last` (a run's last
