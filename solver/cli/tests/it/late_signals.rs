@@ -89,6 +89,9 @@ fn interrupt_after_writing(root: &Path, args: &[&str], written: &Path) -> (Optio
         .unwrap();
     wait_for(written, &mut child);
     signal(child.id(), libc::SIGINT);
+    // The handler's thread takes its lock and blocks on the same full pipe; draining before it
+    // does would let the command finish first, which is a different moment to test.
+    std::thread::sleep(Duration::from_millis(300));
     let mut err = Vec::new();
     read.read_to_end(&mut err).unwrap();
     let status = child.wait().unwrap();

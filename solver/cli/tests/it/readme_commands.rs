@@ -62,7 +62,7 @@ fn has_placeholder(command: &str) -> bool {
         || command.contains("...")
         || command.split_whitespace().any(|word| {
             let name = word.split(['.', '/', '=']).next().unwrap_or("");
-            (name.len() > 1 && name.chars().all(|c| c.is_ascii_uppercase() || c == '_'))
+            (!name.is_empty() && name.chars().all(|c| c.is_ascii_uppercase() || c == '_'))
                 || (word.contains('|') && word != "|")
         })
 }
