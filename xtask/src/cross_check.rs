@@ -17,7 +17,7 @@ use std::path::{Path, PathBuf};
 
 use ballscrew_model::{Params, Plant};
 
-use crate::package::{package, platform_folder, target_dir};
+use crate::package::{package, platform_folder, target_dir, Toolchain};
 use crate::Result;
 
 /// The exporting tool's name in the kit path (the FMU's generationTool is `ballscrew-stage`).
@@ -57,7 +57,7 @@ pub fn run(args: &[String]) -> Result<Vec<PathBuf>> {
         return Err(format!("cross-check takes no arguments, got {args:?}"));
     }
     check_input(INPUT)?;
-    let fmu = package(&crate::stage_spec())?.fmi2;
+    let fmu = package(&crate::stage_spec(), Toolchain::Portable)?.fmi2;
     let dir = target_dir()?
         .join("cross-check/fmus/2.0/cs")
         .join(platform_folder()?)

@@ -3,6 +3,7 @@
 //!   with cargo-zigbuild on x86_64 Linux) and packages `<target>/fmu/BallScrewStage.fmu` (FMI
 //!   2.0), `<target>/fmu/fmi3/BallScrewStage.fmu` (FMI 3.0) and `<target>/fmu/PilcController.fmu`
 //!   (FMI 2.0, the generic controller that `pilc export --fmu` copies).
+//!   `--host` links with the host's cargo instead (no zig; the library needs this machine's glibc).
 //! - `cargo xtask fixtures`: packages the test-only FMUs into `<target>/fmu/fixtures/`.
 //! - `cargo xtask cross-check`: writes the FMI Cross-Check kit under `<target>/cross-check/`.
 //! - `cargo xtask modules [--graph]`: fails on a circle between sibling modules of any crate;
@@ -17,7 +18,7 @@ use std::env;
 use std::path::{Path, PathBuf};
 use std::process::ExitCode;
 
-use package::FmuSpec;
+use package::{FmuSpec, Toolchain};
 
 type Result<T> = std::result::Result<T, String>;
 
@@ -25,6 +26,7 @@ const USAGE: &str = "usage: cargo xtask <task>
   fmu          build ballscrew-stage and pilc-controller (release, glibc 2.17 with cargo-zigbuild:
                bash scripts/zigbuild.sh) and write <target>/fmu/BallScrewStage.fmu (FMI 2.0),
                <target>/fmu/fmi3/BallScrewStage.fmu and <target>/fmu/PilcController.fmu
+               (--host: linked by the host's cargo, for this machine's glibc; no zig needed)
   fixtures     package the test-only FMUs into <target>/fmu/fixtures/
   cross-check  write the FMI Cross-Check kit under <target>/cross-check/
   modules      fail on a circle between sibling modules of any workspace crate
@@ -80,17 +82,24 @@ fn main() -> ExitCode {
         return ExitCode::from(2);
     };
     match (task.as_str(), rest.is_empty()) {
-        ("fmu", true) => print_paths(
-            [stage_spec(), controller_spec()]
-                .iter()
-                .map(|spec| package::package(spec).map(|p| p.paths()))
-                .collect::<Result<Vec<_>>>()
-                .map(|paths| paths.concat()),
-        ),
+        ("fmu", _) if rest.len() <= 1 && rest.iter().all(|a| a == "--host") => {
+            let toolchain = if rest.is_empty() {
+                Toolchain::Portable
+            } else {
+                Toolchain::Host
+            };
+            print_paths(
+                [stage_spec(), controller_spec()]
+                    .iter()
+                    .map(|spec| package::package(spec, toolchain).map(|p| p.paths()))
+                    .collect::<Result<Vec<_>>>()
+                    .map(|paths| paths.concat()),
+            )
+        }
         ("fixtures", true) => print_paths(
             fixtures::specs()
                 .iter()
-                .map(|spec| package::package(spec).map(|p| p.paths()))
+                .map(|spec| package::package(spec, Toolchain::Portable).map(|p| p.paths()))
                 .collect::<Result<Vec<_>>>()
                 .map(|paths| paths.concat()),
         ),

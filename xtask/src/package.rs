@@ -37,6 +37,16 @@ struct ModelFiles {
     documentation: Option<Vec<u8>>,
 }
 
+/// Which toolchain links the FMU's library.
+#[derive(Clone, Copy, PartialEq, Eq)]
+pub enum Toolchain {
+    /// On x86_64 Linux cargo-zigbuild for [`LINUX64_TARGET`] (loads on glibc >= 2.17), else the
+    /// host's cargo.
+    Portable,
+    /// The host's cargo everywhere: the library needs this machine's glibc (no zig needed).
+    Host,
+}
+
 /// The FMUs made from one library.
 pub struct Packaged {
     pub fmi2: PathBuf,
@@ -209,9 +219,10 @@ fn zigbuild_command(target: &Path) -> Result<Command> {
 }
 
 /// Builds `spec`'s crate in release (the library and its files binary): with cargo-zigbuild for
-/// [`LINUX64_TARGET`] on x86_64 Linux, natively elsewhere. Returns the folder of the outputs.
-fn build(spec: &FmuSpec, target: &Path) -> Result<PathBuf> {
-    let linux64 = platform_folder()? == "linux64";
+/// [`LINUX64_TARGET`] on x86_64 Linux unless `toolchain` is [`Toolchain::Host`], natively
+/// elsewhere. Returns the folder of the outputs.
+fn build(spec: &FmuSpec, target: &Path, toolchain: Toolchain) -> Result<PathBuf> {
+    let linux64 = toolchain == Toolchain::Portable && platform_folder()? == "linux64";
     let (mut cmd, out) = if linux64 {
         let triple = LINUX64_TARGET.split('.').next().expect("a triple");
         let mut cmd = zigbuild_command(target)?;
@@ -266,10 +277,11 @@ fn write_fmu(path: &Path, entries: &[(&str, &[u8], u32)]) -> Result<()> {
 }
 
 /// Builds and packages `spec`: `<target>/<folder>/<id>.fmu` (FMI 2.0) and, when the model also
-/// exports FMI 3.0, `<target>/<folder>/fmi3/<id>.fmu`, both around the same library.
-pub fn package(spec: &FmuSpec) -> Result<Packaged> {
+/// exports FMI 3.0, `<target>/<folder>/fmi3/<id>.fmu`, both around the same library, linked by
+/// `toolchain`.
+pub fn package(spec: &FmuSpec, toolchain: Toolchain) -> Result<Packaged> {
     let target = target_dir()?;
-    let out = build(spec, &target)?;
+    let out = build(spec, &target, toolchain)?;
     let (built, packaged) = library_names(spec);
     let lib_path = out.join(&built);
     let lib = std::fs::read(&lib_path).map_err(|e| format!("read {}: {e}", lib_path.display()))?;

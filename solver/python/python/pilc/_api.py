@@ -36,8 +36,8 @@ def fmu_path() -> pathlib.Path:
     path = pathlib.Path(__file__).resolve().with_name(_FMU)
     if not path.is_file():
         raise _native.FmuError(
-            f"no FMU bundled at {path}: this pilc was built without it (scripts/wheel.sh "
-            "copies target/fmu/BallScrewStage.fmu from `cargo xtask fmu` into the package)"
+            f"no FMU bundled at {path}: this pilc was built without its feature bundled-fmu "
+            "(which pyproject.toml gives maturin's builds)"
         )
     return path
 
