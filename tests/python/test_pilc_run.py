@@ -131,3 +131,16 @@ def test_version_is_the_clis(pilc_bin):
 
     out = subprocess.run([str(pilc_bin), "--version"], capture_output=True, text=True, check=True)
     assert out.stdout.split() == ["pilc", pilc.__version__]
+
+
+def test_a_run_reuses_the_fmu_only_while_the_file_is_the_same(tmp_path):
+    # The second run of a file reuses the first's unpacked FMU (the bitwise tests above run
+    # one file many times); a file rewritten in place is opened afresh: here it is no FMU at
+    # all any more, which only a fresh open can tell.
+    fmu = tmp_path / "Stage.fmu"
+    fmu.write_bytes(pilc.fmu_path().read_bytes())
+    first = pilc.run(case=1, fmu=fmu, methods=["s-ilc"]).rms("s-ilc")
+    assert np.array_equal(first, pilc.run(case=1, fmu=fmu, methods=["s-ilc"]).rms("s-ilc"))
+    fmu.write_bytes(b"not a zip archive")
+    with pytest.raises(pilc.FmuError, match="is not a loadable FMU"):
+        pilc.run(case=1, fmu=fmu, methods=["s-ilc"])

@@ -6,6 +6,7 @@
 
 mod config;
 mod errors;
+mod fmu_cache;
 mod identify;
 mod interrupt;
 mod run;
@@ -21,6 +22,7 @@ fn _native(m: &Bound<'_, PyModule>) -> PyResult<()> {
     m.add_function(wrap_pyfunction!(run::run, m)?)?;
     m.add_class::<run::RunResult>()?;
     m.add_function(wrap_pyfunction!(identify::identify, m)?)?;
+    m.add_function(wrap_pyfunction!(fmu_cache::release_fmus, m)?)?;
     m.add_function(wrap_pyfunction!(session::session_init, m)?)?;
     m.add_function(wrap_pyfunction!(session::session_info, m)?)?;
     m.add_function(wrap_pyfunction!(session::session_feedforward, m)?)?;

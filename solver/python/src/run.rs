@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 
 use numpy::{PyArray1, PyArrayMethods};
 use pilc::config::{Config, Method};
-use pilc::plant::{EmbeddedSource, FmuFile, FmuLog, FmuSource, PlantSource};
+use pilc::plant::{EmbeddedSource, FmuLog, FmuSource, PlantSource};
 use pilc::run_folder::{summary_json, SignalFormat, Staging, Summary, TrialSeries};
 use pilc::schedule::{run_parallel, RunOutput};
 use pyo3::exceptions::PyValueError;
@@ -16,6 +16,7 @@ use pyo3::types::PyDict;
 
 use crate::config::ConfigArgs;
 use crate::errors::{self, to_py, IntoPy};
+use crate::fmu_cache;
 use crate::interrupt::{interruptible, pending_signal};
 
 /// The columns of a trial's signals, as in the trial CSV.
@@ -39,7 +40,7 @@ pub fn plant_source(
             Ok(Box::new(source))
         }
         (Some("fmu") | None, Some(path)) => Ok(Box::new(FmuSource {
-            file: FmuFile::open(path, &config.plant).py_err()?,
+            file: fmu_cache::open(path, &config.plant).py_err()?,
             stop_time: config.trial_length,
             log: FmuLog::Problems,
         })),

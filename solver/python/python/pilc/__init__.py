@@ -26,6 +26,13 @@ from ._native import (
 )
 from ._api import Run, Session, fmu_path, identify, run
 
+import atexit as _atexit
+
+from . import _native
+
+# A run keeps the FMU it unpacked for the next run of the same file; at exit it goes.
+_atexit.register(_native.release_fmus)
+
 __all__ = [
     "ConfigError",
     "FmuError",
