@@ -11,7 +11,7 @@ use indicatif::{ProgressBar, ProgressStyle};
 use pilc::checks;
 use pilc::config::{Config, ConfigError, Method};
 use pilc::estimator::BoundsSpec;
-use pilc::plant::{EmbeddedSource, FmuFile, FmuLog, FmuSource, PlantSource};
+use pilc::plant::{run_source, FmuFile, FmuLog, PlantSource};
 use pilc::run_folder::{summary_json, write_atomic, SignalFormat, StopReason, Trial};
 use pilc::schedule::run_parallel;
 
@@ -163,19 +163,11 @@ fn open_plant(args: &RunArgs, config: &Config) -> Result<Box<dyn PlantSource>, F
     } else {
         FmuLog::Problems
     };
-    Ok(match fmu {
-        Some(path) => Box::new(FmuSource {
-            file: FmuFile::open(&path, &config.plant)?,
-            stop_time: config.trial_length,
-            log,
-        }),
-        None => {
-            let source = EmbeddedSource(config.plant.clone());
-            // Refuse settings the embedded model cannot take before anything is printed.
-            source.open()?;
-            Box::new(source)
-        }
-    })
+    let file = fmu
+        .map(|path| FmuFile::open(&path, &config.plant))
+        .transpose()?;
+    // Settings the embedded model cannot take are refused here, before anything is printed.
+    Ok(run_source(file, &config.plant, config.trial_length, log)?)
 }
 
 /// The config of one case with the command line's overrides.

@@ -7,7 +7,7 @@ use std::sync::atomic::AtomicBool;
 
 use numpy::{PyArray1, PyArrayMethods};
 use pilc::config::{Config, Method};
-use pilc::plant::{EmbeddedSource, FmuLog, FmuSource, PlantSource};
+use pilc::plant::{run_source, FmuLog, PlantSource};
 use pilc::run_folder::{summary_json, SignalFormat, Staging, Summary, TrialSeries};
 use pilc::schedule::{run_parallel, RunOutput};
 use pyo3::exceptions::PyValueError;
@@ -23,34 +23,33 @@ use crate::interrupt::{interruptible, pending_signal};
 pub const SIGNAL_COLUMNS: [&str; 8] =
     ["t_s", "r_m", "x_m", "e_m", "f_A", "i_A", "T_f_Nm", "comp_A"];
 
-/// The plants of a run: the embedded model, or the FMU at `fmu`.
+/// The plants of a run: the embedded model, or the FMU at `fmu` (the last run's, when it is
+/// the same file).
 pub fn plant_source(
     plant: Option<&str>,
     fmu: Option<&Path>,
     config: &Config,
 ) -> PyResult<Box<dyn PlantSource>> {
-    match (plant, fmu) {
-        (Some("embedded"), Some(_)) => Err(errors::ConfigError::new_err(
-            "plant \"embedded\" and fmu contradict each other: the embedded model uses no FMU",
-        )),
-        (Some("embedded"), None) => {
-            let source = EmbeddedSource(config.plant.clone());
-            // Refuse settings the embedded model cannot take before any trial.
-            source.open().py_err()?;
-            Ok(Box::new(source))
+    let file = match (plant, fmu) {
+        (Some("embedded"), Some(_)) => {
+            return Err(errors::ConfigError::new_err(
+                "plant \"embedded\" and fmu contradict each other: the embedded model uses no FMU",
+            ))
         }
-        (Some("fmu") | None, Some(path)) => Ok(Box::new(FmuSource {
-            file: fmu_cache::open(path, &config.plant).py_err()?,
-            stop_time: config.trial_length,
-            log: FmuLog::Problems,
-        })),
-        (Some("fmu") | None, None) => Err(errors::FmuError::new_err(
-            "plant \"fmu\": no FMU given and none bundled with this pilc",
-        )),
-        (Some(other), _) => Err(PyValueError::new_err(format!(
-            "plant must be \"fmu\" or \"embedded\", not {other:?}"
-        ))),
-    }
+        (Some("embedded"), None) => None,
+        (Some("fmu") | None, Some(path)) => Some(fmu_cache::open(path, &config.plant).py_err()?),
+        (Some("fmu") | None, None) => {
+            return Err(errors::FmuError::new_err(
+                "plant \"fmu\": no FMU given and none bundled with this pilc",
+            ))
+        }
+        (Some(other), _) => {
+            return Err(PyValueError::new_err(format!(
+                "plant must be \"fmu\" or \"embedded\", not {other:?}"
+            )))
+        }
+    };
+    run_source(file, &config.plant, config.trial_length, FmuLog::Problems).py_err()
 }
 
 /// Runs the schedule of the configuration (see the Python wrapper `pilc.run`); `progress` is

@@ -137,6 +137,29 @@ impl PlantSource for EmbeddedSource {
     }
 }
 
+/// The plants of a run: instances of the FMU `fmu` when there is one, else of the embedded
+/// model with the `[plant]` settings `overrides` (checked now, before any trial); each set up
+/// for trials of `stop_time` seconds, an FMU's logging as `log` says.
+pub fn run_source(
+    fmu: Option<FmuFile>,
+    overrides: &PlantOverrides,
+    stop_time: f64,
+    log: FmuLog,
+) -> Result<Box<dyn PlantSource>, PlantError> {
+    Ok(match fmu {
+        Some(file) => Box::new(FmuSource {
+            file,
+            stop_time,
+            log,
+        }),
+        None => {
+            let source = EmbeddedSource(overrides.clone());
+            source.open()?;
+            Box::new(source)
+        }
+    })
+}
+
 /// Instances of an FMU, initialised for trials of `stop_time` seconds, logging as `log` says.
 pub struct FmuSource {
     /// The unpacked FMU with its `[plant]` settings.

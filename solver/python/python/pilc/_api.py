@@ -85,8 +85,8 @@ class Run:
         return max((len(m["trials"]) for m in self.summary["methods"].values()), default=0)
 
     def rms(self, method: str) -> "numpy.ndarray":
-        """RMS of the tracking error of each trial of ``method`` (``"s-ilc"``, ``"conv-pilc"``,
-        ``"prop-pilc"``) [m], in trial order."""
+        """RMS of the tracking error of each trial of ``method`` (e.g. ``"s-ilc"``,
+        ``"conv-pilc"``, ``"prop-pilc"``) [m], in trial order."""
         return self._native.rms(method)
 
     def theta(self, method: str) -> "numpy.ndarray":
@@ -174,7 +174,8 @@ def run(
     case:      1 (ref1 then ref2, the default), 2 (ref3, ref4) or 3 (micro-motion ref5, ref6)
     fmu:       the plant FMU (default: the bundled one, ``fmu_path()``)
     plant:     ``"fmu"`` (default) or ``"embedded"`` (the model in-process, without FMI)
-    methods:   names among ``"s-ilc"``, ``"conv-pilc"``, ``"prop-pilc"`` (default: the config's)
+    methods:   method names, e.g. ``"s-ilc"``, ``"conv-pilc"``, ``"prop-pilc"``, ``"no-ilc"``,
+               ``"gradient-ilc"`` (docs/protocol.md has them all; default: the config's)
     out:       also write this run folder, as ``pilc run --out`` (with the report unless
                ``report=False``); it must not exist, unless ``overwrite``
     progress:  a progress bar (tqdm's when installed: terminal and Jupyter; else a line on

@@ -28,6 +28,7 @@ class _Line:
         sys.stderr.flush()
 
     def close(self) -> None:
+        """Ends the line."""
         sys.stderr.write("\n")
 
 
@@ -44,6 +45,7 @@ class _Tqdm:
             self.close()
 
     def close(self) -> None:
+        """Closes the bar (tqdm prints its last state)."""
         if self._bar is not None:
             self._bar.close()
             self._bar = None
@@ -69,6 +71,7 @@ class Bar:
             self._open = False
 
     def close(self) -> None:
+        """Closes the bar unless the last trial did already."""
         if self._open:
             self._open = False
             self._impl.close()
