@@ -3,8 +3,8 @@
 # HEAD into a temporary folder, makes a fresh venv there, installs the package (maturin, numpy
 # and pandas from PyPI; everything compiled from scratch, the FMU packaged by the crate's build
 # script) and checks that the installed pilc carries its FMU and runs Case 1 on it. Prints how
-# long the install took. Slow (a cold release build: about 15 minutes on 2 cores), so not part of
-# scripts/test.sh.
+# long the install took. Slow (a cold release build, the FMU's too: 36 minutes on 2 cores shared
+# with other builds, 16 minutes of CPU), so not part of scripts/test.sh.
 #   bash scripts/fresh-install.sh          # KEEP=1 keeps the folder (its path is printed)
 set -euo pipefail
 
